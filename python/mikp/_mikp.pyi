@@ -322,6 +322,23 @@ class Robot:
         """Zeros clipped into the limits, (dof,)."""
     def contact_points(self, link: str) -> _FloatArray:
         """Contact points the model data gives for ``link``, (k, 3) in the link frame."""
+    @property
+    def source_path(self) -> str | None:
+        """The absolute path of the URDF file the robot was loaded from (``None`` otherwise)."""
+    @property
+    def link_parents(self) -> list[str | None]:
+        """The parent link of each link, in ``link_names`` order (``None`` for the root)."""
+    def geometries(self, kind: Literal["visual", "collision"] = "visual") -> list[dict[str, object]]:
+        """The URDF ``<visual>`` (or ``<collision>``) shapes of every link.
+
+        Each is a dictionary with ``link``, ``origin`` (a (4, 4) pose in the link frame),
+        ``type`` (``"box"``, ``"sphere"``, ``"cylinder"``, ``"capsule"`` or ``"mesh"``) and the
+        shape's parameters in metres: ``size`` (3 side lengths), ``radius``, ``length`` (along
+        z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none.
+
+        Raises:
+            ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.
+        """
     def fk(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> dict[str, _FloatArray]:
         """World pose (4, 4) of every link, by link name."""
     def link_pose(

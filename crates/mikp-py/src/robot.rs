@@ -16,13 +16,15 @@ use std::sync::Arc;
 #[pyclass(frozen, module = "mikp._mikp", name = "Robot")]
 pub(crate) struct PyRobot {
     pub(crate) model: Arc<Model>,
+    /// The URDF file the model came from (absolute), to resolve mesh file names against.
+    source: Option<std::path::PathBuf>,
 }
 
 type Res<T> = Result<T, PyMikpError>;
 
 impl PyRobot {
     pub(crate) fn new(model: Model) -> Self {
-        PyRobot { model: Arc::new(model) }
+        PyRobot { model: Arc::new(model), source: None }
     }
 
     fn data(&self, q: &Bound<'_, PyAny>, base_pose: Option<&Bound<'_, PyAny>>) -> PyResult<KinematicsData> {
@@ -82,7 +84,10 @@ impl PyRobot {
     /// Loads a robot from a URDF file.
     #[staticmethod]
     fn from_urdf(path: std::path::PathBuf) -> PyResult<Self> {
-        guard(|| Ok(PyRobot::new(Model::from_urdf_file(&path).map_err(PyMikpError::from)?)))
+        guard(|| {
+            let model = Model::from_urdf_file(&path).map_err(PyMikpError::from)?;
+            Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok() })
+        })
     }
 
     /// Loads a robot from URDF text.
@@ -143,6 +148,63 @@ impl PyRobot {
 
     fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.model.neutral())
+    }
+
+    #[getter]
+    fn source_path(&self) -> Option<String> {
+        self.source.as_ref().map(|p| p.display().to_string())
+    }
+
+    #[getter]
+    fn link_parents(&self) -> Vec<Option<String>> {
+        let links = self.model.links();
+        (0..links.len()).map(|l| self.model.parent_link(l).map(|p| links[p].name.clone())).collect()
+    }
+
+    /// The visual or collision shapes of every link, as dictionaries (see the stub file).
+    #[pyo3(signature = (kind="visual"))]
+    fn geometries<'py>(&self, py: Python<'py>, kind: &str) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        use mikp_core::model::Shape;
+        let mut out = Vec::new();
+        for link in self.model.links() {
+            let shapes = match kind {
+                "visual" => &link.visuals,
+                "collision" => &link.collisions,
+                _ => {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "kind must be 'visual' or 'collision', got {kind:?}"
+                    )));
+                }
+            };
+            for g in shapes {
+                let d = PyDict::new(py);
+                d.set_item("link", &link.name)?;
+                d.set_item("origin", pose_to_py(py, &g.origin))?;
+                match &g.shape {
+                    Shape::Box { size } => {
+                        d.set_item("type", "box")?;
+                        d.set_item("size", size.as_slice().to_vec())?;
+                    }
+                    Shape::Sphere { radius } => {
+                        d.set_item("type", "sphere")?;
+                        d.set_item("radius", radius)?;
+                    }
+                    Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                        let capsule = matches!(g.shape, Shape::Capsule { .. });
+                        d.set_item("type", if capsule { "capsule" } else { "cylinder" })?;
+                        d.set_item("radius", radius)?;
+                        d.set_item("length", length)?;
+                    }
+                    Shape::Mesh { filename, scale } => {
+                        d.set_item("type", "mesh")?;
+                        d.set_item("filename", filename)?;
+                        d.set_item("scale", scale.as_slice().to_vec())?;
+                    }
+                }
+                out.push(d);
+            }
+        }
+        Ok(out)
     }
 
     /// Contact points of `link` in its frame, (k, 3) (empty when the model has none).

@@ -66,6 +66,7 @@ fn strip(link: &Link) -> Link {
         name: link.name.clone(),
         inertial: link.inertial.clone(),
         collisions: link.collisions.clone(),
+        visuals: link.visuals.clone(),
         contacts: link.contacts.clone(),
         parent_joint: None,
         child_joints: Vec::new(),

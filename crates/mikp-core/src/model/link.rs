@@ -59,7 +59,7 @@ pub enum Shape {
         /// Length of the cylindrical part along z [m].
         length: f64,
     },
-    /// A mesh file (only its name is kept; mikp does not load meshes).
+    /// A mesh file (only its name is kept; the core never loads meshes).
     Mesh {
         /// The file name as written in the URDF.
         filename: String,
@@ -68,9 +68,9 @@ pub enum Shape {
     },
 }
 
-/// A collision shape placed in a link frame.
+/// A shape placed in a link frame (a URDF `<collision>` or `<visual>` element).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Collision {
+pub struct Geometry {
     /// Pose of the shape frame in the link frame.
     pub origin: Pose,
     /// The shape.
@@ -84,8 +84,10 @@ pub struct Link {
     pub name: String,
     /// Mass properties (massless when the URDF has no `<inertial>`).
     pub inertial: Inertial,
-    /// Collision primitives, in the link frame.
-    pub collisions: Vec<Collision>,
+    /// Collision shapes, in the link frame (their primitives give contact points).
+    pub collisions: Vec<Geometry>,
+    /// Visual shapes, in the link frame (only drawn, never used in computations).
+    pub visuals: Vec<Geometry>,
     /// Contact points in the link frame [m] that the model data provides (for example the NAO's
     /// sole outline); empty when none are known.
     pub contacts: Vec<Point3<f64>>,

@@ -12,7 +12,7 @@ mod link;
 mod urdf;
 
 pub use joint::{Coordinate, Joint, JointKind, JointSpec, Limits, Mimic};
-pub use link::{Collision, Inertial, Link, Shape};
+pub use link::{Geometry, Inertial, Link, Shape};
 
 use crate::error::{Error, Result, close_matches};
 use std::collections::HashMap;

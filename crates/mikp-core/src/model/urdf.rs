@@ -5,7 +5,7 @@
 //! removed before urdf-rs sees the text, because real files carry forms urdf-rs rejects
 //! (iCub's empty `<texture/>`) and mikp has no use for them.
 
-use super::{Collision, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Model, Shape};
+use super::{Geometry, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Model, Shape};
 use crate::error::{Error, Result};
 use crate::math::pose_from_xyz_rpy;
 use nalgebra::{Matrix3, Vector3};
@@ -75,24 +75,22 @@ fn convert_link(l: &urdf_rs::Link) -> Link {
     let local = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
     let r = origin.rotation.to_rotation_matrix();
     let inertial = Inertial { mass: i.mass.value, com: origin.translation.vector, inertia: r * local * r.transpose() };
-    let collisions = l
-        .collision
-        .iter()
-        .map(|c| {
-            let shape = match &c.geometry {
-                urdf_rs::Geometry::Box { size } => Shape::Box { size: Vector3::from(size.0) },
-                urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
-                urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, length: *length },
-                urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: *radius, length: *length },
-                urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
-                    filename: filename.clone(),
-                    scale: Vector3::from(scale.map(|s| s.0).unwrap_or([1.0; 3])),
-                },
-            };
-            Collision { origin: pose_from_xyz_rpy(c.origin.xyz.0, c.origin.rpy.0), shape }
-        })
-        .collect();
-    Link { name: l.name.clone(), inertial, collisions, ..Link::default() }
+    let collisions = l.collision.iter().map(|c| geometry(&c.origin, &c.geometry)).collect();
+    let visuals = l.visual.iter().map(|v| geometry(&v.origin, &v.geometry)).collect();
+    Link { name: l.name.clone(), inertial, collisions, visuals, ..Link::default() }
+}
+
+fn geometry(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry) -> Geometry {
+    let shape = match geometry {
+        urdf_rs::Geometry::Box { size } => Shape::Box { size: Vector3::from(size.0) },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, length: *length },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: *radius, length: *length },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            Shape::Mesh { filename: filename.clone(), scale: Vector3::from(scale.map(|s| s.0).unwrap_or([1.0; 3])) }
+        }
+    };
+    Geometry { origin: pose_from_xyz_rpy(origin.xyz.0, origin.rpy.0), shape }
 }
 
 fn convert_joint(j: &urdf_rs::Joint) -> Result<JointSpec> {
