@@ -174,3 +174,9 @@ def random_rigid(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
 
 def skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@pytest.fixture(scope="session")
+def nao() -> mikp.Robot:
+    """The built-in NAO (immutable, so one for the whole session)."""
+    return mikp.models.nao()

@@ -33,11 +33,6 @@ def arm() -> mikp.Robot:
     return mikp.Robot.from_urdf(TEST_ARM)
 
 
-@pytest.fixture(scope="module")
-def nao() -> mikp.Robot:
-    return mikp.models.nao()
-
-
 def test_properties_and_neutral(arm: mikp.Robot) -> None:
     assert arm.dof == len(arm.joint_names) == 5
     assert "finger_b_joint" not in arm.joint_names  # a mimic joint is not a coordinate

@@ -12,11 +12,6 @@ import mikp
 FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
 
 
-@pytest.fixture(scope="module")
-def nao() -> mikp.Robot:
-    return mikp.models.nao()
-
-
 def check_dense(robot: mikp.Robot, plan: mikp.Plan, supports: list[mikp.Support], margin: float, m: int = 400, drift: float = 1e-4) -> None:
     qs, bases = plan.dense(m)
     assert qs.shape == (m, robot.dof) and bases.shape == (m, 4, 4)

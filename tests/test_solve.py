@@ -32,11 +32,6 @@ def within_limits(robot: mikp.Robot, q: np.ndarray) -> bool:
 
 
 @pytest.fixture(scope="module")
-def nao() -> mikp.Robot:
-    return mikp.models.nao()
-
-
-@pytest.fixture(scope="module")
 def nao_pin(nao: mikp.Robot) -> PinFK:
     # The published-geometry NAO as URDF; its RHipYawPitch takes the coupled LHipYawPitch value.
     return PinFK(nao, NAO_URDF, aliases={"RHipYawPitch": "LHipYawPitch"})

@@ -72,11 +72,6 @@ class PinCom:
         return np.asarray(local @ m[:3, :3].T + m[:3, 3])
 
 
-@pytest.fixture(scope="module")
-def nao() -> mikp.Robot:
-    return mikp.models.nao()
-
-
 FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
 
 

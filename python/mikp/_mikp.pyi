@@ -176,7 +176,8 @@ class Solution:
         ``tol`` (the seed's soundness theorem)."""
     @property
     def status(self) -> str:
-        """``converged``, ``max_iterations``, ``stalled``, ``timed_out`` or ``skipped``."""
+        """``converged``, ``max_iterations``, ``stalled``, ``timed_out``, ``interrupted`` (Ctrl-C:
+        :meth:`Robot.solve` then raises ``KeyboardInterrupt`` instead) or ``skipped``."""
     @property
     def iterations(self) -> int: ...
     @property
@@ -420,6 +421,7 @@ class Robot:
         max_iter: int = 200,
         restarts: int = 0,
         seed: int = 0,
+        timeout: float | None = None,
         progress: Callable[[int, int], object] | None = None,
     ) -> Plan:
         """Plans a motion through ``steps`` (seed chapter 7).
@@ -446,10 +448,15 @@ class Robot:
             support_tolerance: Largest drift [m] of a further support between via points
                 (linear joint motion between two postures that close a loop opens it slightly).
             method, tol, max_iter, restarts, seed: Options of the IK solves.
-            progress: Called with ``(steps done, steps)`` after each step.
+            timeout: Time budget [s] of each IK solve (default none).
+            progress: Called with ``(steps done, steps)`` after each step; an exception it
+                raises stops the plan and propagates.
 
         Returns:
             The plan; an unreachable step gives ``success=False`` and the plan up to there.
+
+        Raises:
+            KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
         """
     def path_metrics(
         self,
@@ -524,6 +531,13 @@ class Robot:
             ValueError: bad ``q0``/``base_pose``, ``tol <= 0``, negative counts, an unknown
                 method; stability without supports, without contact points or on a massless
                 robot.
+            KeyboardInterrupt: Ctrl-C while solving (the solve stops within about 20 ms).
+
+        An empty target list is a problem like any other: only the supports (and constraints)
+        must hold, so it succeeds at once when they do at ``q0``. A target on a support link
+        is one more equation: consistent with the support, it is met; otherwise the solve fails
+        honestly. ``restarts`` beyond what the time allows are bounded by ``timeout`` (a huge
+        count without a timeout runs until a start succeeds).
         """
     def solve_batch(
         self,
@@ -549,6 +563,9 @@ class Robot:
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot)."""
+
+def _internal_error_for_tests(in_thread: bool = False) -> None:
+    """Panics inside mikp's panic guard (a test hook): raises :class:`MikpError`."""
 
 def nao() -> Robot:
     """The built-in NAO, RHipYawPitch coupled to LHipYawPitch (dof 23)."""

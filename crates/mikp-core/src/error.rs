@@ -15,6 +15,10 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// The caller's [`Interrupt`](crate::solve::Interrupt) stopped a computation that has no
+    /// partial result to return (a plan).
+    #[error("interrupted")]
+    Interrupted,
     /// The URDF text could not be read or parsed as XML.
     #[error("cannot read URDF: {0}")]
     Urdf(String),

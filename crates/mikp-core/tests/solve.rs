@@ -118,3 +118,30 @@ fn every_method_reaches_random_reachable_arm_poses() {
         }
     }
 }
+
+#[test]
+fn an_interrupt_ends_a_solve_with_no_time_limit_and_a_plan_with_an_error() {
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::solve::Interrupt;
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let arm = common::panda();
+    let far = [Target::position("panda_link8", Vector3::new(5.0, 0.0, 0.0))];
+    let q0 = arm.neutral();
+    let problem = Problem::new(&arm, &far, &[], &q0, &Pose::identity()).unwrap();
+    // The hook says stop on its third call; without it the solve would never end.
+    let calls = Arc::new(AtomicUsize::new(0));
+    let counter = calls.clone();
+    let stop = Interrupt::new(move || counter.fetch_add(1, Ordering::Relaxed) >= 2);
+    let opts = SolveOptions { restarts: usize::MAX, interrupt: Some(stop), ..SolveOptions::default() };
+    let sol = solve(&problem, &q0, &opts).unwrap();
+    assert!(!sol.success);
+    assert_eq!(sol.status, Status::Interrupted);
+    assert_eq!(calls.load(Ordering::Relaxed), 3, "asked once per period until it said stop");
+    assert!(sol.starts_run > 1 && sol.q.iter().zip(arm.lower()).all(|(q, lo)| q >= lo));
+    // The same (sticky) interrupt ends a plan at its first solve, with an error.
+    let steps = [Step { targets: far.to_vec(), supports: Vec::new() }];
+    let plan_opts = PlanOptions { solve: opts, ..PlanOptions::default() };
+    let err = plan(&arm, &q0, &Pose::identity(), &steps, &plan_opts, &mut |_, _| {}).unwrap_err();
+    assert!(matches!(err, mikp_core::Error::Interrupted), "{err}");
+}

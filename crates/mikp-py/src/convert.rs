@@ -1,7 +1,7 @@
 //! Conversions between Python inputs (array-likes) and core types, with clear errors.
 
 use mikp_core::math::{Pose, pose_from_row_major, pose_to_row_major};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -13,6 +13,12 @@ fn as_float_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'p
     let py = obj.py();
     if let Ok(a) = obj.cast::<numpy::PyArrayDyn<f64>>() {
         return Ok(a.as_untyped().clone());
+    }
+    // numpy would drop the imaginary part with only a warning.
+    if let Ok(a) = obj.cast::<numpy::PyUntypedArray>() {
+        if a.dtype().kind() == b'c' {
+            return Err(PyTypeError::new_err(format!("{what} must be real, got a complex array")));
+        }
     }
     let asarray =
         ASARRAY.get_or_try_init(py, || -> PyResult<_> { Ok(py.import("numpy")?.getattr("asarray")?.unbind()) })?;

@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod plan;
 mod robot;
+mod signals;
 mod solve;
 
 use pyo3::prelude::*;
@@ -60,6 +61,25 @@ mod _mikp {
     #[pyfunction]
     fn nao_independent_hips() -> PyRobot {
         PyRobot::new(mikp_core::models::nao_independent_hips())
+    }
+
+    /// A deliberate panic inside the guard every computing entry point runs behind (on a
+    /// worker thread when `in_thread`): the test hook showing that a bug in mikp reaches Python
+    /// as a `MikpError` and never aborts the interpreter.
+    #[pyfunction]
+    #[pyo3(signature = (in_thread=false))]
+    fn _internal_error_for_tests(in_thread: bool) -> PyResult<()> {
+        crate::errors::guard(|| {
+            let fail = || panic!("deliberate panic from the test hook");
+            if in_thread {
+                std::thread::scope(|s| {
+                    s.spawn(fail);
+                });
+            } else {
+                fail();
+            }
+            Ok(())
+        })
     }
 
     #[pymodule_init]

@@ -205,13 +205,14 @@ pub(crate) fn plan_steps(
             }
         }
     }
-    let opts = PlanOptions {
+    let (stop, opts) = crate::solve::interruptible(py, options.opts)?;
+    let plan_opts = PlanOptions {
         interpolation: interpolation_of(interpolation)?,
         max_deviation,
         joint_precision,
         stability,
         support_tolerance,
-        solve: options.opts,
+        solve: opts,
         ..PlanOptions::default()
     };
     if !(max_deviation > 0.0 && max_deviation.is_finite()) {
@@ -222,19 +223,16 @@ pub(crate) fn plan_steps(
     }
     let callback = progress.filter(|p| !p.is_none()).map(|p| p.clone().unbind());
     let result = py.detach(|| {
+        // An exception in the callback stops the plan (at its next solve) and is raised.
         let mut report = |done: usize, total: usize| {
             if let Some(cb) = &callback {
-                Python::attach(|py| {
-                    if let Err(e) = cb.call1(py, (done, total)) {
-                        e.restore(py);
-                    }
-                });
+                if let Err(e) = Python::attach(|py| cb.call1(py, (done, total))) {
+                    stop.fail(e);
+                }
             }
         };
-        planning::plan(model, &q0, &base, &steps, &opts, &mut report)
+        planning::plan(model, &q0, &base, &steps, &plan_opts, &mut report)
     });
-    if let Some(err) = PyErr::take(py) {
-        return Err(err);
-    }
-    Ok(PyPlan { model: model.clone(), inner: result.map_err(PyMikpError::from)? })
+    let inner = stop.finish(result.map_err(|e| PyMikpError::from(e).into()))?;
+    Ok(PyPlan { model: model.clone(), inner })
 }

@@ -390,12 +390,12 @@ impl PyRobot {
         base_pose: Option<&Bound<'_, PyAny>>,
         method: &str,
         tol: f64,
-        max_iter: i64,
-        restarts: i64,
-        seed: u64,
+        max_iter: i128,
+        restarts: i128,
+        seed: i128,
         timeout: Option<f64>,
         select: &str,
-        top_k: i64,
+        top_k: i128,
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyDict>>,
@@ -431,12 +431,12 @@ impl PyRobot {
         base_pose: Option<&Bound<'_, PyAny>>,
         method: &str,
         tol: f64,
-        max_iter: i64,
-        restarts: i64,
-        seed: u64,
+        max_iter: i128,
+        restarts: i128,
+        seed: i128,
         timeout: Option<f64>,
         select: &str,
-        top_k: i64,
+        top_k: i128,
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyDict>>,
@@ -512,7 +512,7 @@ impl PyRobot {
     }
 
     /// Plans through `steps` from `q0` (see the stub for the documented API).
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation="linear", max_deviation=0.005, joint_precision=0.001, support_tolerance=1e-4, method="auto", tol=1e-6, max_iter=200, restarts=0, seed=0, progress=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation="linear", max_deviation=0.005, joint_precision=0.001, support_tolerance=1e-4, method="auto", tol=1e-6, max_iter=200, restarts=0, seed=0, timeout=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -527,9 +527,10 @@ impl PyRobot {
         support_tolerance: f64,
         method: &str,
         tol: f64,
-        max_iter: i64,
-        restarts: i64,
-        seed: u64,
+        max_iter: i128,
+        restarts: i128,
+        seed: i128,
+        timeout: Option<f64>,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::plan::PyPlan> {
         let options = Options::new(
@@ -539,7 +540,7 @@ impl PyRobot {
             max_iter,
             restarts,
             seed,
-            None,
+            timeout,
             "first",
             3,
             true,

@@ -3,6 +3,7 @@
 
 use crate::convert::{matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
+use crate::signals::Stop;
 use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::solve::{self, Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target};
@@ -288,20 +289,24 @@ impl Options {
         model: &Model,
         method: &str,
         tol: f64,
-        max_iter: i64,
-        restarts: i64,
-        seed: u64,
+        max_iter: i128,
+        restarts: i128,
+        seed: i128,
         timeout: Option<f64>,
         select: &str,
-        top_k: i64,
+        top_k: i128,
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyDict>>,
         constraints: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let count = |v: i64, what: &str| {
-            usize::try_from(v).map_err(|_| PyValueError::new_err(format!("{what} must be >= 0, got {v}")))
+        // Counts beyond the address space mean "no limit": the timeout bounds them.
+        let count = |v: i128, what: &str| match v {
+            ..0 => Err(PyValueError::new_err(format!("{what} must be >= 0, got {v}"))),
+            _ => Ok(usize::try_from(v).unwrap_or(usize::MAX)),
         };
+        let seed = u64::try_from(seed)
+            .map_err(|_| PyValueError::new_err(format!("seed must be in [0, 2**64), got {seed}")))?;
         let method: Method = method.parse().map_err(PyMikpError::from)?;
         let select: Select = select.parse().map_err(PyMikpError::from)?;
         let mut library = Vec::new();
@@ -371,6 +376,14 @@ fn wrap(model: &Model, sol: Solution) -> PySolution {
     PySolution { inner: sol, joint_names: model.joint_names().into_iter().map(String::from).collect() }
 }
 
+/// `opts` made to stop on Ctrl-C (a signal that arrived before the call is raised at once).
+pub(crate) fn interruptible(py: Python<'_>, opts: SolveOptions) -> PyResult<(Stop, SolveOptions)> {
+    py.check_signals()?;
+    let stop = Stop::default();
+    let opts = SolveOptions { interrupt: Some(stop.interrupt()), ..opts };
+    Ok((stop, opts))
+}
+
 /// `Robot.solve`: converts, releases the GIL, solves.
 pub(crate) fn solve_one(
     py: Python<'_>,
@@ -388,12 +401,13 @@ pub(crate) fn solve_one(
         None => model.neutral(),
     };
     let base = pose(base_pose, "base_pose")?;
+    let (stop, opts) = interruptible(py, options.opts)?;
     let sol = py.detach(|| -> mikp_core::Result<Solution> {
         let problem =
             crate::constraints::apply(Problem::new(model, &targets, &supports, &q0, &base)?, &options.constraints)?;
-        solve::solve(&problem, &q0, &options.opts)
+        solve::solve(&problem, &q0, &opts)
     });
-    Ok(wrap(model, sol.map_err(PyMikpError::from)?))
+    stop.finish(sol.map_err(|e| PyMikpError::from(e).into())).map(|s| wrap(model, s))
 }
 
 /// `Robot.solve_batch`: one problem per target list, solved in parallel.
@@ -417,15 +431,17 @@ pub(crate) fn solve_many(
         None => model.neutral(),
     };
     let base = pose(base_pose, "base_pose")?;
-    let sols = py.detach(|| -> mikp_core::Result<Vec<Solution>> {
+    let (stop, opts) = interruptible(py, options.opts)?;
+    let sols = stop.watch(py, || -> mikp_core::Result<Vec<Solution>> {
         let problems = lists
             .iter()
             .map(|t| Problem::new(model, t, &supports, &q0, &base))
             .collect::<mikp_core::Result<Vec<_>>>()?;
         let starts = vec![q0.clone(); problems.len()];
-        solve::solve_batch(&problems, &starts, &options.opts)
+        solve::solve_batch(&problems, &starts, &opts)
     });
-    Ok(sols.map_err(PyMikpError::from)?.into_iter().map(|s| wrap(model, s)).collect())
+    let sols = stop.finish(sols.map_err(|e| PyMikpError::from(e).into()))?;
+    Ok(sols.into_iter().map(|s| wrap(model, s)).collect())
 }
 
 /// The names `method=` accepts.

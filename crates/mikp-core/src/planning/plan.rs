@@ -280,6 +280,8 @@ fn segment_distance(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
 /// Plans `steps` from `q0` with the root at `base_pose` (see the module docs). An unreachable
 /// step ends the plan there: `success` is false and the plan holds what was reached.
 /// `progress` is called after each step with (steps done, steps).
+///
+/// Errors: bad input, and [`Error::Interrupted`] when `opts.solve.interrupt` stops a solve.
 pub fn plan(
     model: &Model,
     q0: &[f64],
@@ -310,7 +312,7 @@ pub fn plan(
         if let Some((margin, gravity)) = opts.stability {
             problem = problem.with_stability(margin, gravity, None)?;
         }
-        let goal = solve(&problem, &q, &opts.solve)?;
+        let goal = solve_step(&problem, &q, opts)?;
         if !goal.success {
             out.success = false;
             break;
@@ -349,7 +351,7 @@ pub fn plan(
         while vias.len() <= opts.max_via_points + 1 {
             // The goal as seen from here: the IK answer warm-started at the current via point
             // (a redundant robot has many; the nearest keeps the last segment short).
-            let near = solve(&problem, &current, &opts.solve)?;
+            let near = solve_step(&problem, &current, opts)?;
             let finish = if near.success { near.q } else { goal.q.clone() };
             if checker.certify(&frame, &current, &finish).ok {
                 vias.push(finish);
@@ -367,7 +369,7 @@ pub fn plan(
                     Some((margin, gravity)) => p.with_stability(margin, gravity, None)?,
                     None => p,
                 };
-                let sol = solve(&p, &current, &opts.solve)?;
+                let sol = solve_step(&p, &current, opts)?;
                 if sol.success && checker.certify(&frame, &current, &sol.q).ok {
                     next = Some((lambda, sol.q));
                     break;
@@ -531,4 +533,13 @@ fn zmp_margin(
         }
     }
     worst
+}
+
+/// One IK solve of the planner; an interrupted solve ends the plan.
+fn solve_step(problem: &Problem<'_>, q0: &[f64], opts: &PlanOptions) -> Result<crate::solve::Solution> {
+    let sol = solve(problem, q0, &opts.solve)?;
+    if sol.status == crate::solve::Status::Interrupted {
+        return Err(Error::Interrupted);
+    }
+    Ok(sol)
 }

@@ -13,22 +13,27 @@
 //! column removed and the step is proposed again (an active set on the bounds), so the other
 //! joints take up the motion instead of the clamp silently eating it.
 
-use super::options::SolveOptions;
+use super::options::{Interrupt, SolveOptions};
 use super::problem::{Evaluation, Problem, StepLimit, Workspace};
 use super::solution::{IterationRecord, Status};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-/// Stops a start early: the time budget, or a lower-index start that already succeeded.
+/// Stops a start early: the caller's interrupt, the time budget, or a lower-index start that
+/// already succeeded.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Cancel<'a> {
     pub(crate) deadline: Option<Instant>,
+    pub(crate) interrupt: Option<&'a Interrupt>,
     /// The lowest successful start index so far, and this start's index.
     pub(crate) first_success: Option<(&'a AtomicUsize, usize)>,
 }
 
 impl Cancel<'_> {
     pub(crate) fn check(&self) -> Option<Status> {
+        if self.interrupt.is_some_and(Interrupt::requested) {
+            return Some(Status::Interrupted);
+        }
         if let Some((first, me)) = self.first_success {
             if first.load(Ordering::Relaxed) < me {
                 return Some(Status::Skipped);

@@ -27,6 +27,6 @@ mod rng;
 mod solution;
 
 pub use multi_start::{solve, solve_batch};
-pub use options::{Method, Select, SolveOptions, VariableRule};
+pub use options::{Interrupt, Method, Select, SolveOptions, VariableRule};
 pub use problem::{Evaluation, Mask, Problem, Support, Target, Workspace};
 pub use solution::{IterationRecord, Solution, Status};

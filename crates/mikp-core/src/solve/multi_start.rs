@@ -4,7 +4,7 @@
 
 use super::descent::{Attempt, Cancel, Ctx};
 use super::methods;
-use super::options::{Method, Select, SolveOptions};
+use super::options::{Interrupt, Method, Select, SolveOptions};
 use super::problem::{Problem, Workspace};
 use super::rng::Stream;
 use super::solution::{Solution, Status};
@@ -89,13 +89,15 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
     problem.model.check_configuration(q0)?;
     let t0 = Instant::now();
     let deadline = opts.timeout.map(|s| t0 + Duration::from_secs_f64(s.min(1e9)));
+    let interrupt = opts.interrupt.as_ref();
+    let stopped = || deadline.is_some_and(|d| Instant::now() >= d) || interrupt.is_some_and(Interrupt::requested);
     let method = resolve(opts.method, problem);
     let starts = opts.restarts.saturating_add(1);
     let first_success = AtomicUsize::new(usize::MAX);
     let ran = AtomicUsize::new(0);
     let run = |index: usize, ws: &mut Workspace| -> Option<Checked> {
-        let cancel =
-            Cancel { deadline, first_success: (opts.select == Select::First).then_some((&first_success, index)) };
+        let lowest = (opts.select == Select::First).then_some((&first_success, index));
+        let cancel = Cancel { deadline, interrupt, first_success: lowest };
         if index > 0 && cancel.check().is_some() {
             return None;
         }
@@ -137,11 +139,7 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
     let done = |best: &Option<Checked>| best.as_ref().is_some_and(|b| b.success && opts.select == Select::First);
     // The next starts on this thread too, for up to SERIAL_BUDGET: most problems that start 0
     // misses fall to the first few restarts, which then cost no thread-pool wake-up.
-    while next < starts
-        && !done(&best)
-        && t0.elapsed() < SERIAL_BUDGET
-        && !deadline.is_some_and(|d| Instant::now() >= d)
-    {
+    while next < starts && !done(&best) && t0.elapsed() < SERIAL_BUDGET && !stopped() {
         if let Some(c) = run(next, &mut ws) {
             best = Some(match best.take() {
                 Some(b) => pick(b, c),
@@ -151,7 +149,7 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
         next += 1;
     }
     let mut wave = rayon::current_num_threads().max(1);
-    while next < starts && !done(&best) && !deadline.is_some_and(|d| Instant::now() >= d) {
+    while next < starts && !done(&best) && !stopped() {
         let end = next.saturating_add(wave).min(starts);
         let results: Vec<Checked> =
             (next..end).into_par_iter().map_init(|| Workspace::new(problem), |ws, i| run(i, ws)).flatten().collect();
@@ -168,6 +166,10 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
     let mut status = best.attempt.status;
     if best.success {
         status = Status::Converged;
+    } else if interrupt.is_some_and(Interrupt::requested) {
+        status = Status::Interrupted;
+    } else if next < starts && deadline.is_some_and(|d| Instant::now() >= d) {
+        status = Status::TimedOut; // starts were left: the budget, not the problem, ended it
     } else if status == Status::Converged {
         status = Status::Stalled; // met by the solver's own test but not by the fresh check
     }

@@ -2,6 +2,9 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 /// How a single-variable solver picks its joint each iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -145,6 +148,79 @@ pub struct SolveOptions {
     pub postures: Vec<(String, Vec<f64>)>,
     /// Record the residual and step norm of every iteration (default true).
     pub history: bool,
+    /// The caller's stop request, polled while solving: the solve then ends with
+    /// [`Status::Interrupted`](super::Status::Interrupted) (default none).
+    pub interrupt: Option<Interrupt>,
+}
+
+/// A caller's stop request, polled during long computations (for example Python's Ctrl-C
+/// check).
+///
+/// The hook is asked at most once per [`Interrupt::PERIOD`] over the life of the `Interrupt`
+/// and its clones (the first time one period after [`Interrupt::new`]), from whichever thread is
+/// solving; its first true answer sticks. One `Interrupt` shared by many solves (a plan, a
+/// batch) thus costs one call per period in all.
+///
+/// ```
+/// use mikp_core::solve::{Interrupt, SolveOptions};
+/// let stop = Interrupt::new(|| true);
+/// assert!(!stop.requested()); // not asked before one period has passed
+/// std::thread::sleep(Interrupt::PERIOD);
+/// assert!(stop.requested());
+/// let opts = SolveOptions { interrupt: Some(stop), ..SolveOptions::default() };
+/// assert!(opts.interrupt.is_some());
+/// ```
+#[derive(Clone)]
+pub struct Interrupt(Arc<Poll>);
+
+struct Poll {
+    hook: Box<dyn Fn() -> bool + Send + Sync>,
+    t0: Instant,
+    /// When the hook may next be asked, in microseconds since `t0`.
+    due: AtomicU64,
+    hit: AtomicBool,
+}
+
+impl Interrupt {
+    /// The least time between two calls of the hook.
+    pub const PERIOD: Duration = Duration::from_millis(20);
+
+    /// Wraps `hook`, which answers true to stop.
+    pub fn new(hook: impl Fn() -> bool + Send + Sync + 'static) -> Self {
+        let period = Self::PERIOD.as_micros() as u64;
+        Interrupt(Arc::new(Poll {
+            hook: Box::new(hook),
+            t0: Instant::now(),
+            due: AtomicU64::new(period),
+            hit: AtomicBool::new(false),
+        }))
+    }
+
+    /// Whether to stop: true once the hook has said so; asks it when a period has passed.
+    pub fn requested(&self) -> bool {
+        let p = &self.0;
+        if p.hit.load(Ordering::Relaxed) {
+            return true;
+        }
+        let now = p.t0.elapsed().as_micros() as u64;
+        let due = p.due.load(Ordering::Relaxed);
+        let next = now + Self::PERIOD.as_micros() as u64;
+        // Not due yet, or another thread is asking right now.
+        if now < due || p.due.compare_exchange(due, next, Ordering::Relaxed, Ordering::Relaxed).is_err() {
+            return false;
+        }
+        let stop = (p.hook)();
+        if stop {
+            p.hit.store(true, Ordering::Relaxed);
+        }
+        stop
+    }
+}
+
+impl fmt::Debug for Interrupt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Interrupt(..)")
+    }
 }
 
 impl Default for SolveOptions {
@@ -163,6 +239,7 @@ impl Default for SolveOptions {
             max_step: 0.5,
             postures: Vec::new(),
             history: true,
+            interrupt: None,
         }
     }
 }

@@ -15,6 +15,8 @@ pub enum Status {
     Stalled,
     /// The time budget ran out.
     TimedOut,
+    /// The caller's [`Interrupt`](super::Interrupt) asked to stop.
+    Interrupted,
     /// Not run (another start had already succeeded, or no time was left).
     Skipped,
 }
@@ -27,6 +29,7 @@ impl Status {
             Status::MaxIterations => "max_iterations",
             Status::Stalled => "stalled",
             Status::TimedOut => "timed_out",
+            Status::Interrupted => "interrupted",
             Status::Skipped => "skipped",
         }
     }
@@ -50,7 +53,8 @@ pub struct Solution {
     pub base_pose: Pose,
     /// True only when a fresh forward-kinematics check finds every equation within tolerance.
     pub success: bool,
-    /// Why the returned start ended.
+    /// Why the solve ended: the returned start's own reason, except that a failed solve cut short
+    /// (starts left) by the caller's interrupt or the timeout says so.
     pub status: Status,
     /// Iterations of the returned start.
     pub iterations: usize,
