@@ -1,0 +1,215 @@
+"""Matplotlib figures of postures, convergence, GCoM paths and plan metrics (seed chapter 8).
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
+state, no display needed); save it with ``fig.savefig("name.png")``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import numpy.typing as npt
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+import mikp
+
+_FloatArray = npt.NDArray[np.float64]
+
+#: The three projection planes of :func:`posture`: (name, horizontal axis, vertical axis).
+PLANES = (("XY (top)", 0, 1), ("XZ (side)", 0, 2), ("YZ (front)", 1, 2))
+_AXIS = "xyz"
+
+
+def _bones(robot: mikp.Robot, poses: Mapping[str, _FloatArray]) -> list[tuple[_FloatArray, _FloatArray]]:
+    """Segments from each link's parent origin to its own origin (zero-length ones left out)."""
+    out = []
+    for link, parent in zip(robot.link_names, robot.link_parents):
+        if parent is not None:
+            a, b = poses[parent][:3, 3], poses[link][:3, 3]
+            if np.linalg.norm(b - a) > 1e-9:
+                out.append((a, b))
+    return out
+
+
+def _closed(hull: _FloatArray) -> _FloatArray:
+    return np.vstack([hull, hull[:1]])
+
+
+def posture(
+    robot: mikp.Robot,
+    q: npt.ArrayLike,
+    *,
+    base_pose: npt.ArrayLike | None = None,
+    supports: Sequence[mikp.Support] = (),
+    targets: Sequence[mikp.Target] = (),
+    title: str | None = None,
+) -> Figure:
+    """A posture projected on the XY, XZ and YZ planes (like the seed's Figure 8-1): the links as
+    a stick figure, the CoM, and with ``supports`` the support polygon's hull and the ground-
+    projected CoM (gravity along -z); ``targets`` are drawn as crosses at their goals.
+
+    >>> import mikp, mikp.viz
+    >>> nao = mikp.models.nao()
+    >>> fig = mikp.viz.posture(nao, nao.postures["stand"], supports=[mikp.Support("l_sole"), mikp.Support("r_sole")])
+    >>> len(fig.axes)
+    3
+    """
+    q = np.asarray(q, dtype=float)
+    poses = robot.fk(q, base_pose=base_pose)
+    bones = _bones(robot, poses)
+    com = robot.com(q, base_pose=base_pose) if robot.total_mass > 0 else None
+    hull = robot.support_polygon(q, list(supports), base_pose=base_pose) if supports else None
+    ground = min(float(poses[s.link][2, 3]) for s in supports) if supports else 0.0
+    fig = Figure(figsize=(12, 4.2))
+    for ax, (name, i, j) in zip(fig.subplots(1, 3), PLANES):
+        for a, b in bones:
+            ax.plot([a[i], b[i]], [a[j], b[j]], color="tab:blue", lw=2, solid_capstyle="round")
+        origins = np.array([p[:3, 3] for p in poses.values()])
+        ax.plot(origins[:, i], origins[:, j], ".", color="tab:blue", ms=3)
+        if hull is not None:
+            ground_pts = np.column_stack([hull, np.full(len(hull), ground)])
+            if (i, j) == (0, 1):
+                closed = _closed(hull)
+                ax.fill(closed[:, 0], closed[:, 1], color="tab:green", alpha=0.25, label="support polygon")
+            else:
+                ax.plot(ground_pts[:, i], ground_pts[:, j], color="tab:green", lw=4, alpha=0.6, label="support polygon")
+        if com is not None:
+            ax.plot(com[i], com[j], "o", color="tab:red", ms=7, label="CoM")
+            if supports:
+                g = np.array([com[0], com[1], ground])
+                ax.plot(g[i], g[j], "x", color="tab:red", ms=9, mew=2, label="GCoM")
+        for t in targets:
+            goal = t.goal[:3, 3]
+            ax.plot(goal[i], goal[j], "+", color="tab:orange", ms=12, mew=2, label=f"target {t.link}")
+        ax.set_xlabel(f"{_AXIS[i]} [m]")
+        ax.set_ylabel(f"{_AXIS[j]} [m]")
+        ax.set_title(name)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.3)
+    _legend_once(fig.axes[0])
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _legend_once(ax: Axes) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    if unique:
+        ax.legend(unique.values(), unique.keys(), fontsize="small", loc="best")
+
+
+def convergence(solutions: Mapping[str, mikp.Solution], *, title: str | None = None) -> Figure:
+    """Residual and step size per iteration for each solve (the seed's Figures 8-8 to 8-14),
+    from :attr:`mikp.Solution.history`, on log scales; keys label the curves.
+
+    >>> import mikp, mikp.viz
+    >>> nao = mikp.models.nao()
+    >>> goal = nao.link_pose(nao.postures["stand"], "r_gripper")[:3, 3] + [0.0, 0.0, 0.05]
+    >>> sols = {m: nao.solve([mikp.Target("r_gripper", goal)], method=m) for m in ("basic", "damped")}
+    >>> [ax.get_ylabel() for ax in mikp.viz.convergence(sols).axes]
+    ['residual [m, rad]', 'RMS step [rad, m]']
+    """
+    fig = Figure(figsize=(11, 4))
+    res_ax, step_ax = fig.subplots(1, 2)
+    for name, sol in solutions.items():
+        h = sol.history
+        if len(h) == 0:
+            continue
+        it = np.arange(1, len(h) + 1)
+        res_ax.semilogy(it, np.maximum(h[:, 0], 1e-17), marker=".", label=name)
+        step_ax.semilogy(it, np.maximum(h[:, 1], 1e-17), marker=".", label=name)
+    for ax, label in ((res_ax, "residual [m, rad]"), (step_ax, "RMS step [rad, m]")):
+        ax.set_xlabel("iteration")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+    if solutions:
+        res_ax.legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def gcom_path(
+    robot: mikp.Robot,
+    path: mikp.Plan | npt.ArrayLike,
+    supports: Sequence[mikp.Support],
+    *,
+    base_poses: npt.ArrayLike | None = None,
+    samples: int = 200,
+    title: str | None = None,
+) -> Figure:
+    """The ground-projected CoM along a motion against the support polygon's hull (the seed's
+    Figure 8-22), seen from above. ``path`` is a :class:`mikp.Plan` (sampled ``samples`` times,
+    with its base poses) or a (k, dof) array of configurations (with ``base_poses`` (k, 4, 4)
+    when the root moves). The hull is the supports' at the first configuration.
+
+    >>> import mikp, mikp.viz, numpy as np
+    >>> nao = mikp.models.nao()
+    >>> feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    >>> qs = np.linspace(nao.postures["stand"], nao.neutral(), 5)
+    >>> mikp.viz.gcom_path(nao, qs, feet).axes[0].get_title()
+    'GCoM path and support polygon'
+    """
+    if isinstance(path, mikp.Plan):
+        qs, bases = path.dense(samples)
+    else:
+        qs = np.atleast_2d(np.asarray(path, dtype=float))
+        bases = np.broadcast_to(np.eye(4), (len(qs), 4, 4)) if base_poses is None else np.asarray(base_poses, float)
+    if len(bases) != len(qs):
+        raise ValueError(f"base_poses must hold one pose per configuration ({len(qs)}), got {len(bases)}")
+    hull = _closed(robot.support_polygon(qs[0], list(supports), base_pose=bases[0]))
+    track = np.array([robot.gcom(q, list(supports), base_pose=b) for q, b in zip(qs, bases)])
+    fig = Figure(figsize=(6, 5))
+    ax = fig.subplots()
+    ax.fill(hull[:, 0], hull[:, 1], color="tab:green", alpha=0.25, label="support polygon")
+    ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=2, label="GCoM")
+    ax.plot(*track[0], "o", color="tab:red", label="start")
+    ax.plot(*track[-1], "s", color="tab:red", label="end")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    ax.set_title("GCoM path and support polygon")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+#: The metrics :func:`plan_metrics` draws: (key of :meth:`mikp.Robot.path_metrics`, label).
+METRICS = (("L", "end-effector path length L [m]"), ("E", "aggregated joint distance E"), ("accuracy", "accuracy m [m]"))
+
+
+def plan_metrics(
+    counts: Sequence[int], metrics: Mapping[str, Sequence[Mapping[str, float | bool]]], *, title: str | None = None
+) -> Figure:
+    """Path metrics against the number of via points (seed chapter 7, Figures 7-2 to 7-10):
+    ``metrics[kind][i]`` is :meth:`mikp.Robot.path_metrics`' answer for ``counts[i]`` via points
+    with interpolation ``kind``; one panel per entry of :data:`METRICS`.
+
+    >>> import mikp.viz
+    >>> m = {"linear": [{"L": 0.2, "E": 1.0, "accuracy": 0.0}, {"L": 0.18, "E": 0.9, "accuracy": 0.0}]}
+    >>> len(mikp.viz.plan_metrics([1, 2], m).axes)
+    3
+    """
+    fig = Figure(figsize=(13, 4))
+    for ax, (key, label) in zip(fig.subplots(1, len(METRICS)), METRICS):
+        for kind, rows in metrics.items():
+            if len(rows) != len(counts):
+                raise ValueError(f"metrics[{kind!r}] has {len(rows)} entries for {len(counts)} via-point counts")
+            ax.plot(list(counts), [float(r[key]) for r in rows], marker="o", label=kind)
+        ax.set_xlabel("number of via points")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    if metrics:
+        fig.axes[0].legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
