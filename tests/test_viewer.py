@@ -1,0 +1,290 @@
+"""The 3D viewer (mikp.viz): what the figure holds, checked against fresh kinematics, and what a
+real browser draws from the exported HTML (headless Chromium, screenshot, robot-coloured pixels).
+"""
+
+from __future__ import annotations
+
+import importlib
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import matplotlib.colors as mcolors
+import matplotlib.image as mimage
+import numpy as np
+import pytest
+import trimesh
+
+import mikp
+import mikp.viz
+from conftest import random_configurations, random_rigid, urdf_path
+from mikp.viz.viewer import ROBOT_COLOR
+
+FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+
+
+@pytest.fixture(scope="module")
+def nao() -> mikp.Robot:
+    return mikp.models.nao()
+
+
+@pytest.fixture(scope="module")
+def panda() -> mikp.Robot:
+    return mikp.Robot.from_urdf(urdf_path("panda"))
+
+
+@pytest.fixture(scope="module")
+def sit(nao: mikp.Robot) -> tuple[mikp.Plan, list[mikp.Target]]:
+    """The seed's experiment 8.2 as a plan: the hips down and back, both feet planted, stable."""
+    q0 = nao.postures["stand"]
+    targets = [mikp.Target("torso", nao.link_pose(q0, "torso")[:3, 3] + [-0.09, 0.0, -0.05])]
+    plan = nao.plan(q0, [mikp.Step(targets, FEET)], constraints=[mikp.Stability(0.01)])
+    assert plan.success
+    return plan, targets
+
+
+def trace(fig: Any, name: str) -> Any:
+    """The figure's trace called ``name``."""
+    (out,) = [t for t in fig.data if t.name == name]
+    return out
+
+
+def points(t: Any) -> np.ndarray:
+    """A trace's (n, 3) points (NaN rows are the gaps between segments)."""
+    return np.column_stack([np.asarray(t.x, dtype=float), np.asarray(t.y, dtype=float), np.asarray(t.z, dtype=float)])
+
+
+def segments(xyz: np.ndarray) -> list[np.ndarray]:
+    """The runs of points between NaN gaps."""
+    breaks = np.flatnonzero(np.isnan(xyz[:, 0]))
+    runs = [run[~np.isnan(run[:, 0])] for run in np.split(xyz, breaks)]
+    return [run for run in runs if len(run)]
+
+
+def expected_sticks(robot: mikp.Robot, q: np.ndarray, base: np.ndarray) -> list[np.ndarray]:
+    """The stick figure by fresh FK: the root's origin alone, then each link's parent's origin and
+    its own, in ``link_names`` order."""
+    origins = {link: pose[:3, 3] for link, pose in robot.fk(q, base).items()}
+    return [np.array([origins[p], origins[link]] if p else [origins[link]]) for link, p in zip(robot.link_names, robot.link_parents)]
+
+
+def assert_same_runs(drawn: list[np.ndarray], expected: list[np.ndarray]) -> None:
+    assert [len(r) for r in drawn] == [len(r) for r in expected]
+    np.testing.assert_allclose(np.vstack(drawn), np.vstack(expected), atol=1e-6)
+
+
+def test_stick_figure_joins_each_link_origin_to_its_parents(nao: mikp.Robot) -> None:
+    rng = np.random.default_rng(0)
+    base = random_rigid(rng)
+    for q in random_configurations(nao, 3, rng):
+        fig = mikp.viz.figure(nao, q, base_pose=base)
+        assert_same_runs(segments(points(trace(fig, "robot"))), expected_sticks(nao, q, base))
+
+
+def test_support_polygon_gcom_and_targets_are_drawn_where_the_api_puts_them(nao: mikp.Robot) -> None:
+    q = nao.postures["stand"]
+    goal = nao.link_pose(q, "r_gripper")[:3, 3] + [0.0, 0.0, 0.08]
+    fig = mikp.viz.figure(nao, q, supports=FEET, targets=[mikp.Target("r_gripper", goal)])
+    sole = nao.link_pose(q, "l_sole")[2, 3]
+    polygon = points(trace(fig, "support polygon"))
+    np.testing.assert_allclose(polygon[:, :2], nao.support_polygon(q, FEET), atol=1e-6)
+    np.testing.assert_allclose(polygon[:, 2], sole, atol=1e-6)
+    assert len(trace(fig, "support polygon").i) == len(polygon) - 2  # a triangle fan fills it
+    com, gcom = points(trace(fig, "CoM and GCoM"))
+    np.testing.assert_allclose(com, nao.com(q), atol=1e-6)
+    np.testing.assert_allclose(gcom, [*nao.gcom(q, FEET), sole], atol=1e-6)
+    targets = trace(fig, "targets")
+    np.testing.assert_allclose(points(targets), [goal], atol=1e-6)
+    assert list(targets.text) == ["r_gripper"]
+
+
+def test_a_plan_becomes_frames_at_its_own_pace(nao: mikp.Robot, sit: tuple[mikp.Plan, list[mikp.Target]]) -> None:
+    plan, targets = sit
+    fig = mikp.viz.figure(nao, plan, supports=FEET, targets=targets, frames=12)
+    assert len(fig.frames) == 12 and len(fig.layout.sliders[0].steps) == 12
+    play = fig.layout.updatemenus[0].buttons[0]
+    assert play.label == "Play"
+    assert play.args[1]["frame"]["duration"] == pytest.approx(1000 * plan.duration / 11)
+    qs, bases = plan.dense(12)
+    moving = list(fig.frames[0].traces)
+    robot = moving.index(list(fig.data).index(trace(fig, "robot")))
+    for frame, q, base in zip(fig.frames, qs, bases):
+        assert_same_runs(segments(points(frame.data[robot])), expected_sticks(nao, q, base))
+    assert "targets" not in {fig.data[i].name for i in moving}  # the goals stay put
+
+
+def test_configurations_with_base_poses_animate_too(nao: mikp.Robot) -> None:
+    rng = np.random.default_rng(1)
+    qs = random_configurations(nao, 4, rng)
+    bases = np.array([random_rigid(rng) for _ in qs])
+    fig = mikp.viz.figure(nao, qs, base_pose=bases)
+    assert len(fig.frames) == 4
+    for frame, q, base in zip(fig.frames, qs, bases):
+        assert_same_runs(segments(points(frame.data[0])), expected_sticks(nao, q, base))
+
+
+def test_bad_inputs_are_refused(nao: mikp.Robot, sit: tuple[mikp.Plan, list[mikp.Target]]) -> None:
+    with pytest.raises(ValueError, match="base_pose"):
+        mikp.viz.figure(nao, sit[0], base_pose=np.eye(4))
+    with pytest.raises(ValueError, match="frames"):
+        mikp.viz.figure(nao, sit[0], frames=1)
+    with pytest.raises(ValueError, match="configuration"):
+        mikp.viz.figure(nao, np.zeros(nao.dof + 1))
+    with pytest.raises(ValueError, match="base_pose"):
+        mikp.viz.figure(nao, np.zeros((3, nao.dof)), base_pose=np.eye(4)[None].repeat(2, axis=0))
+
+
+def test_panda_meshes_ride_on_their_links(panda: mikp.Robot) -> None:
+    rng = np.random.default_rng(2)
+    q1, q2 = random_configurations(panda, 2, rng)
+    base = random_rigid(rng)
+    mesh1, mesh2 = (trace(mikp.viz.figure(panda, q, base_pose=base, max_faces=8000), "robot") for q in (q1, q2))
+    assert mesh1.type == "mesh3d" and len(mesh1.i) <= 8000 * 1.01
+    links = np.array(mesh1.hovertext)
+    assert set(links) == {g["link"] for g in panda.geometries("visual")}
+    local = []  # each link's vertices back in the link frame, at each configuration
+    for q, mesh in ((q1, mesh1), (q2, mesh2)):
+        poses = panda.fk(q, base)
+        local.append({link: (points(mesh)[links == link] - poses[link][:3, 3]) @ poses[link][:3, :3] for link in set(links)})
+    for link, shape in local[0].items():
+        assert np.linalg.norm(shape, axis=1).max() < 0.3, link  # the Panda's links are under 0.3 m
+        np.testing.assert_allclose(local[1][link], shape, atol=1e-5, err_msg=link)  # rigidly attached
+
+
+def test_collada_y_up_meshes_are_turned_z_up() -> None:
+    """iCub's COLLADA files are Y_UP: each leg segment's mesh must point at the next joint."""
+    icub = mikp.Robot.from_urdf(urdf_path("icub"))
+    q = icub.neutral()
+    fig = mikp.viz.figure(icub, q)
+    mesh = trace(fig, "robot")
+    links = np.array(mesh.hovertext)
+    poses = icub.fk(q)
+    for link, child in (("l_upper_leg", "l_lower_leg"), ("l_lower_leg", "l_ankle_1"), ("r_lower_leg", "r_ankle_1")):
+        local = (points(mesh)[links == link] - poses[link][:3, 3]) @ poses[link][:3, :3]
+        _, _, axes = np.linalg.svd(local - local.mean(axis=0))  # axes[0]: the mesh's long axis
+        bone = np.linalg.inv(poses[link])[:3, :] @ poses[child][:, 3]
+        assert abs(axes[0] @ bone) / np.linalg.norm(bone) > 0.9, link
+
+
+def test_visual_files_are_found_like_ros_does_and_a_missing_one_warns_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    urdf = tmp_path / "robot" / "arm.urdf"
+    urdf.parent.mkdir()
+    trimesh.creation.box(extents=[0.1, 0.1, 0.1]).export(urdf.parent / "beside.stl")
+    (tmp_path / "share" / "parts" / "meshes").mkdir(parents=True)
+    trimesh.creation.icosphere(radius=0.05).export(tmp_path / "share" / "parts" / "meshes" / "ball.stl")
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "share"))
+    links = {
+        "base": '<cylinder radius="0.05" length="0.2"/>',
+        "upper": '<mesh filename="package://parts/meshes/ball.stl" scale="2 2 2"/>',
+        "lower": '<mesh filename="beside.stl"/>',
+        "hand": '<mesh filename="package://parts/meshes/missing.stl"/>',
+    }
+    names = list(links)
+    urdf.write_text(
+        "<robot name='arm'>"
+        + "".join(f"<link name='{n}'><visual><geometry>{g}</geometry></visual></link>" for n, g in links.items())
+        + "".join(
+            f"<joint name='j{k}' type='revolute'><parent link='{a}'/><child link='{b}'/><origin xyz='0 0 0.3'/>"
+            "<axis xyz='0 1 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+            for k, (a, b) in enumerate(zip(names, names[1:]))
+        )
+        + "</robot>"
+    )
+    robot = mikp.Robot.from_urdf(urdf)
+    with pytest.warns(UserWarning, match="1 visual.*hand: mesh file 'package://parts/meshes/missing.stl' not found") as caught:
+        fig = mikp.viz.figure(robot, robot.neutral())
+    assert len(caught) == 1
+    mesh = trace(fig, "robot")
+    drawn = np.array(mesh.hovertext)
+    assert set(drawn) == {"base", "upper", "lower"}
+    ball = points(mesh)[drawn == "upper"] - [0.0, 0.0, 0.3]
+    np.testing.assert_allclose(np.linalg.norm(ball, axis=1), 0.1, atol=1e-6)  # scaled by 2
+    sticks = segments(points(trace(fig, "links without visuals")))
+    np.testing.assert_allclose(np.array(sticks), [[[0, 0, 0.6], [0, 0, 0.9]]], atol=1e-6)
+
+
+def test_without_plotly_the_error_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "plotly", None)
+    monkeypatch.setitem(sys.modules, "plotly.graph_objects", None)
+    for name in ("mikp.viz", "mikp.viz.viewer"):
+        monkeypatch.delitem(sys.modules, name)
+    with pytest.raises(ImportError, match=r"pip install 'mikp\[viz\]'"):
+        importlib.import_module("mikp.viz")
+
+
+# --- In a real browser ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    """The Chromium binary; the tests skip only where there is none (``.ci/run`` installs
+    Debian's ``chromium``, which needs apt and root)."""
+    found = next(filter(None, map(shutil.which, ("chromium", "chromium-browser", "google-chrome"))), None)
+    if found is None:
+        pytest.skip("no Chromium to render the exported HTML: `apt-get install chromium` (as .ci/run does)")
+    return found
+
+
+def screenshot(chromium: str, html: Path) -> np.ndarray:
+    """What headless Chromium (software WebGL) shows of ``html`` in an 800x600 window, as (600,
+    800, 3) RGB in [0, 1]."""
+    png = html.with_suffix(".png")
+    command = [
+        chromium,
+        "--headless=new",
+        "--disable-gpu",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--no-sandbox",
+        f"--user-data-dir={html.parent / 'chromium-profile'}",
+        "--hide-scrollbars",
+        "--window-size=800,600",
+        "--virtual-time-budget=10000",
+        f"--screenshot={png}",
+        html.as_uri(),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=180)
+    assert png.is_file(), f"Chromium wrote no screenshot (exit {result.returncode}):\n{result.stderr[-3000:]}"
+    return np.asarray(mimage.imread(png), dtype=float)[..., :3]
+
+
+def robot_pixels(image: np.ndarray) -> np.ndarray:
+    """Mask of the pixels in the robot's hue (shading changes brightness, not hue), right of the
+    legend (whose robot swatch must not count)."""
+    hue, saturation, value = np.moveaxis(np.asarray(mcolors.rgb_to_hsv(image), dtype=float), -1, 0)
+    robot_hue = mcolors.rgb_to_hsv(mcolors.to_rgb(ROBOT_COLOR))[0]
+    distance = np.abs(hue - robot_hue)
+    mask: np.ndarray = (np.minimum(distance, 1.0 - distance) < 0.03) & (saturation > 0.5) & (value > 0.25)
+    mask[:, :200] = False
+    return mask
+
+
+def assert_robot_drawn(image: np.ndarray) -> None:
+    mask = robot_pixels(image)
+    rows = np.flatnonzero(mask.any(axis=1))
+    assert mask.sum() > 1500, f"only {mask.sum()} robot-coloured pixels"
+    assert rows[-1] - rows[0] > 150, "the robot-coloured pixels do not span a robot's height"
+
+
+def test_chromium_draws_the_nao_stick_figure_of_a_plan(
+    chromium: str, tmp_path: Path, nao: mikp.Robot, sit: tuple[mikp.Plan, list[mikp.Target]]
+) -> None:
+    html = mikp.viz.export_html(nao, sit[0], tmp_path / "nao.html", supports=FEET, targets=sit[1], frames=20)
+    assert "<script src=" not in html.read_text()  # plotly.js is inlined: the file opens offline
+    assert_robot_drawn(screenshot(chromium, html))
+
+
+def test_chromium_draws_the_panda_meshes(chromium: str, tmp_path: Path, panda: mikp.Robot) -> None:
+    html = mikp.viz.export_html(panda, panda.neutral(), tmp_path / "panda.html")
+    assert_robot_drawn(screenshot(chromium, html))
+
+
+def test_a_page_without_the_robot_fails_the_check(chromium: str, tmp_path: Path, nao: mikp.Robot) -> None:
+    fig = mikp.viz.figure(nao, nao.postures["stand"], supports=FEET)
+    trace(fig, "robot").visible = "legendonly"  # axes, polygon, CoM and the legend: no robot
+    html = tmp_path / "empty.html"
+    fig.write_html(html, include_plotlyjs=True)
+    with pytest.raises(AssertionError, match="robot-coloured pixels"):
+        assert_robot_drawn(screenshot(chromium, html))
