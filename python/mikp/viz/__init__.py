@@ -1,4 +1,6 @@
-"""Pictures of mikp's results: matplotlib figures (:mod:`mikp.viz.plots`).
+"""Pictures of mikp's results: matplotlib figures (:mod:`mikp.viz.plots`: :func:`posture`,
+:func:`convergence`, :func:`gcom_path`, :func:`plan_metrics`) and a 3D view in the browser
+(:mod:`mikp.viz.viewer`: :func:`view`, :func:`export_html`, :func:`figure`).
 
 Needs the ``viz`` extra: ``pip install "mikp[viz]"``.
 """
@@ -11,5 +13,6 @@ except ImportError as e:  # pragma: no cover - depends on the environment
     raise ImportError('mikp.viz needs matplotlib: pip install "mikp[viz]"') from e
 
 from mikp.viz.plots import convergence, gcom_path, plan_metrics, posture
+from mikp.viz.viewer import export_html, figure, view
 
-__all__ = ["convergence", "gcom_path", "plan_metrics", "posture"]
+__all__ = ["convergence", "export_html", "figure", "gcom_path", "plan_metrics", "posture", "view"]
