@@ -12,6 +12,7 @@ from conftest import urdf_path
 from pin_fk import PinFK
 
 import mikp
+from mikp import demos
 
 NAO_URDF = Path(__file__).resolve().parents[1] / "crates" / "mikp-core" / "tests" / "data" / "nao_reference.urdf"
 LITERAL = {"single_variable_diagonal", "single_variable_column_sum"}
@@ -45,10 +46,8 @@ def panda() -> tuple[mikp.Robot, PinFK]:
 
 
 def raise_hand_problem(nao: mikp.Robot) -> tuple[np.ndarray, list[mikp.Target], list[mikp.Support]]:
-    q0 = nao.neutral()
-    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
-    targets = [mikp.Target("r_gripper", hand + np.array([-0.05, 0.0, 0.08]))]
-    return q0, targets, [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    demo = demos.raise_hand(nao)  # seed 8.1
+    return demo.q0, demo.targets, demo.supports
 
 
 @pytest.mark.parametrize("method", mikp.METHODS)

@@ -1,15 +1,22 @@
 """Command line entry point: ``mikp`` or ``python -m mikp``.
 
-- ``mikp demo raise-hand``: the seed's experiment 8.1 on the built-in NAO (both feet planted,
-  the right hand raised), solved by every method, as a table. ``mikp`` alone runs it.
-- ``mikp info [--urdf FILE]``: summarises a robot (the built-in NAO by default): joints with
-  limits, total mass, and the neutral-posture positions of its effector frames and CoM.
+- ``mikp demo raise-hand|stand-to-sit|reach [--out DIR]``: a seed chapter 8 experiment on the
+  built-in NAO, solved by every method with and without stability, as a table; with ``--out``
+  the plots (posture, convergence, GCoM path, via-point metrics) as PNG files. ``mikp`` alone
+  runs ``mikp demo raise-hand``.
+- ``mikp solve [--urdf FILE] --target LINK X Y Z [--support LINK ...] [--method M]``: one IK
+  solve, printed as a JSON object (or ``--format table``); exit code 0 when solved, 1 when not.
+- ``mikp info [--urdf FILE]``: chains, joints with limits, mass, and effector positions.
+
+Errors in arguments or files print one line (``mikp: error: ...``) and exit with code 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -17,45 +24,171 @@ import mikp
 from mikp import demos
 
 
+def _robot(urdf: str | None) -> mikp.Robot:
+    return mikp.Robot.from_urdf(urdf) if urdf else mikp.models.nao()
+
+
 def _info(robot: mikp.Robot) -> str:
     q = robot.neutral()
-    lines = [repr(robot), "", f"{'joint':<18} {'lower':>9} {'upper':>9}  [rad or m]"]
-    for name, lo, hi in zip(robot.joint_names, robot.lower, robot.upper):
-        lines.append(f"{name:<18} {lo:>9.4f} {hi:>9.4f}")
+    lines = [repr(robot), "", "chains (last link: joints):"]
+    for tip, joints in robot.chains:
+        lines.append(f"  {tip}: {', '.join(joints)}")
+    lines += ["", f"{'joint':<24} {'lower':>9} {'upper':>9} {'velocity':>9}  [rad or m, per s]"]
+    for name, lo, hi, v in zip(robot.joint_names, robot.lower, robot.upper, robot.velocity_limits):
+        lines.append(f"{name:<24} {lo:>9.4f} {hi:>9.4f} {v:>9.3f}")
+    lines += ["", f"total mass: {robot.total_mass:.4f} kg", f"at the neutral posture ({robot.root_link} frame), in metres:"]
     poses = robot.fk(q)
-    leaves = [n for n in robot.link_names if n.endswith(("gripper", "sole"))] or robot.link_names[-1:]
-    lines.append("")
-    lines.append(f"at the neutral posture (world = {robot.root_link} frame), in metres:")
-    for name in leaves:
-        x, y, z = poses[name][:3, 3]
-        lines.append(f"  {name:<16} ({x:+.4f}, {y:+.4f}, {z:+.4f})")
+    for tip, _ in robot.chains:
+        x, y, z = poses[tip][:3, 3]
+        lines.append(f"  {tip:<24} ({x:+.4f}, {y:+.4f}, {z:+.4f})")
     if robot.total_mass > 0:
         x, y, z = robot.com(q)
-        lines.append(f"  {'centre of mass':<16} ({x:+.4f}, {y:+.4f}, {z:+.4f})")
+        lines.append(f"  {'centre of mass':<24} ({x:+.4f}, {y:+.4f}, {z:+.4f})")
     return "\n".join(lines)
+
+
+def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow], out: Path) -> list[Path]:
+    """The demo's figures as PNG files in ``out``; returns their paths."""
+    from mikp import viz  # the viz extra: imported only when plots are asked for
+
+    out.mkdir(parents=True, exist_ok=True)
+    default = {r.stability: r for r in rows if r.method == "auto"} or {r.stability: r for r in rows}
+    figures = {}
+    for stable, row in default.items():
+        sol = row.solution
+        label = "with" if stable else "without"
+        figures[f"{demo.name}-posture-{label}-stability.png"] = viz.posture(
+            robot,
+            sol.q,
+            base_pose=sol.base_pose,
+            supports=demo.supports,
+            targets=demo.targets,
+            title=f"{demo.title}\n{label} stability: margin {row.margin:+.4f} m, success {row.success}",
+        )
+    free = {r.method: r.solution for r in rows if not r.stability}
+    figures[f"{demo.name}-convergence.png"] = viz.convergence(free, title=f"{demo.title}: convergence without stability")
+    plan = robot.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    figures[f"{demo.name}-gcom-path.png"] = viz.gcom_path(
+        robot, plan, demo.supports, title=f"{demo.title}: planned motion with stability (success {plan.success})"
+    )
+    counts = list(range(0, 9))
+    figures[f"{demo.name}-via-points.png"] = viz.plan_metrics(
+        counts, demos.via_point_study(robot, demo, counts), title=f"{demo.title}: path metrics (seed chapter 7)"
+    )
+    paths = []
+    for name, fig in figures.items():
+        fig.savefig(out / name, dpi=110)
+        paths.append(out / name)
+    return paths
+
+
+def _demo(args: argparse.Namespace) -> int:
+    robot = mikp.models.nao()
+    demo = demos.DEMOS[args.name](robot)
+    methods = args.methods.split(",") if args.methods else None
+    unknown = sorted(set(methods or ()) - set(mikp.METHODS))
+    if unknown:
+        raise ValueError(f"unknown method(s) {', '.join(unknown)}; choose from {', '.join(mikp.METHODS)}")
+    print(f"{demo.title} (built-in NAO, stability margin {demo.margin} m)")
+    rows = demos.run(robot, demo, methods)
+    print(demos.table(rows))
+    if args.out:
+        for path in _write_plots(robot, demo, rows, Path(args.out)):
+            print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _solution_json(robot: mikp.Robot, sol: mikp.Solution) -> dict[str, object]:
+    out: dict[str, object] = {
+        "success": sol.success,
+        "status": sol.status,
+        "q": sol.q.tolist(),
+        "joint_names": sol.joint_names,
+        "base_pose": sol.base_pose.tolist(),
+        "residual": sol.residual,
+        "iterations": sol.iterations,
+        "method": sol.method,
+        "time": sol.time,
+    }
+    if sol.margin is not None:
+        out["margin"] = sol.margin
+    return out
+
+
+def _solve(args: argparse.Namespace) -> int:
+    robot = _robot(args.urdf)
+    targets = [mikp.Target(link, [float(v) for v in xyz]) for link, *xyz in args.target]
+    supports = [mikp.Support(link) for link in args.support]
+    constraints = [mikp.Stability(args.stability)] if args.stability is not None else None
+    for link in [t.link for t in targets] + args.support:
+        robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any output
+    print(f"solving {len(targets)} target(s) on {robot.name} with {args.method}...", file=sys.stderr)
+    sol = robot.solve(
+        targets,
+        supports=supports,
+        method=args.method,
+        tol=args.tol,
+        restarts=args.restarts,
+        timeout=args.timeout,
+        constraints=constraints,
+    )
+    if args.format == "json":
+        print(json.dumps(_solution_json(robot, sol)))
+    else:
+        print(f"success {sol.success} ({sol.status}), method {sol.method}, {sol.iterations} iterations, "
+              f"residual {sol.residual:.3e}, {sol.time * 1e3:.3f} ms")
+        if sol.margin is not None:
+            print(f"stability margin {sol.margin:+.4f} m")
+        for name, v in zip(sol.joint_names, sol.q):
+            print(f"  {name:<24} {v:+.6f}")
+    if not sol.success:
+        print(f"mikp: warning: not solved ({sol.status}, residual {sol.residual:.3e})", file=sys.stderr)
+    return 0 if sol.success else 1
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mikp", description="mikp: multiple-target inverse kinematics and stable postures")
+    sub = parser.add_subparsers(dest="command")
+    demo = sub.add_parser("demo", help="a seed chapter 8 experiment on the built-in NAO")
+    demo.add_argument("name", choices=list(demos.DEMOS), help="which experiment")
+    demo.add_argument("--out", metavar="DIR", help="write the plots as PNG files here (needs mikp[viz])")
+    demo.add_argument("--methods", metavar="M,M", help="comma-separated methods (default: all)")
+    solve = sub.add_parser("solve", help="solve one IK problem and print the answer")
+    solve.add_argument("--urdf", help="a URDF file (default: the built-in NAO)")
+    solve.add_argument("--target", nargs=4, action="append", required=True, metavar=("LINK", "X", "Y", "Z"),
+                       help="a link that must reach world position X Y Z [m] (repeatable)")
+    solve.add_argument("--support", action="append", default=[], metavar="LINK", help="a link that stays put (repeatable)")
+    solve.add_argument("--method", default="auto", choices=mikp.METHODS)
+    solve.add_argument("--stability", type=float, metavar="MARGIN", help="keep the GCoM this far inside the support polygon [m]")
+    solve.add_argument("--tol", type=float, default=1e-6, help="tolerance [m, rad] (default 1e-6)")
+    solve.add_argument("--restarts", type=int, default=0, help="random restarts after the first start")
+    solve.add_argument("--timeout", type=float, help="time budget [s]")
+    solve.add_argument("--format", choices=["json", "table"], default="json")
+    info = sub.add_parser("info", help="summarise a robot (default: the built-in NAO)")
+    info.add_argument("--urdf", help="a URDF file instead of the built-in NAO")
+    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Runs the command line; returns the exit code."""
-    parser = argparse.ArgumentParser(prog="mikp", description=__doc__.splitlines()[0] if __doc__ else None)
-    sub = parser.add_subparsers(dest="command")
-    info = sub.add_parser("info", help="summarise a robot (default: the built-in NAO)")
-    info.add_argument("--urdf", help="a URDF file instead of the built-in NAO")
-    demo = sub.add_parser("demo", help="the seed's chapter 8 experiments on the built-in NAO")
-    demo.add_argument("name", choices=["raise-hand"], help="which experiment")
+    parser = _parser()
     args = parser.parse_args(argv)
-    if args.command in (None, "demo"):
-        print("seed 8.1 on the built-in NAO: both feet planted, right hand raised 8 cm and drawn back 5 cm")
-        print(demos.table(demos.raise_hand()))
-        return 0
+    if args.command is None:
+        args = parser.parse_args(["demo", "raise-hand"])
     try:
-        robot = mikp.Robot.from_urdf(args.urdf) if getattr(args, "urdf", None) else mikp.models.nao()
-    except (mikp.MikpError, OSError) as e:
+        if args.command == "demo":
+            return _demo(args)
+        if args.command == "solve":
+            return _solve(args)
+        np.set_printoptions(precision=4, suppress=True)
+        print(_info(_robot(args.urdf)))
+        return 0
+    except (mikp.MikpError, OSError, ValueError, KeyError, ImportError, RuntimeError) as e:
         print(f"mikp: error: {e}", file=sys.stderr)
         return 2
-    np.set_printoptions(precision=4, suppress=True)
-    print(_info(robot))
-    return 0
+    except KeyboardInterrupt:
+        print("mikp: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -327,6 +327,10 @@ class Robot:
     def source_path(self) -> str | None:
         """The absolute path of the URDF file the robot was loaded from (``None`` otherwise)."""
     @property
+    def chains(self) -> list[tuple[str, list[str]]]:
+        """The kinematic chains (seed 4.1.2): serial runs of joints from the root or a branching
+        link to a leaf or the next branching, each as (last link, its joints in ``q`` order)."""
+    @property
     def link_parents(self) -> list[str | None]:
         """The parent link of each link, in ``link_names`` order (``None`` for the root)."""
     def geometries(self, kind: Literal["visual", "collision"] = "visual") -> list[dict[str, object]]:

@@ -1,7 +1,21 @@
-"""The seed's chapter 8 experiments on the built-in NAO, as functions the CLI and tests share."""
+"""The seed's chapter 8 experiments on the built-in NAO, as data the CLI, the docs and the tests
+share: each demo is a problem (start posture, targets, supports) solved by every method with
+and without the stability constraint.
+
+>>> import mikp
+>>> from mikp import demos
+>>> nao = mikp.models.nao()
+>>> demo = demos.DEMOS["stand-to-sit"](nao)
+>>> rows = demos.run(nao, demo, methods=["damped"])
+>>> [(r.method, r.stability, r.success) for r in rows]
+[('damped', False, True), ('damped', True, True)]
+>>> rows[1].margin >= demo.margin - 1e-6
+True
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,42 +23,147 @@ import numpy.typing as npt
 
 import mikp
 
+_FloatArray = npt.NDArray[np.float64]
+
 
 @dataclass(frozen=True)
-class DemoRow:
-    """One method's result on a demo problem."""
+class Demo:
+    """A posture problem of the seed's chapter 8: reach ``targets`` from ``q0`` while
+    ``supports`` stay put; with stability, keep the GCoM ``margin`` [m] inside the polygon."""
 
-    method: str
-    success: bool
-    iterations: int
-    residual: float
-    time: float
+    name: str
+    title: str
+    q0: _FloatArray
+    targets: list[mikp.Target]
+    supports: list[mikp.Support]
+    margin: float = 0.01
 
 
-def raise_hand_problem(robot: mikp.Robot) -> tuple[npt.NDArray[np.float64], list[mikp.Target], list[mikp.Support]]:
-    """Seed 8.1: both feet on the floor, the right hand raised 8 cm and drawn back 5 cm from the
+def _feet() -> list[mikp.Support]:
+    return [mikp.Support("l_sole"), mikp.Support("r_sole")]
+
+
+def raise_hand(robot: mikp.Robot) -> Demo:
+    """Seed 8.1: both feet planted, the right hand raised 8 cm and drawn back 5 cm from the
     neutral posture (a position target on ``r_gripper``)."""
     q0 = robot.neutral()
     hand = robot.link_pose(q0, "r_gripper")[:3, 3]
-    targets = [mikp.Target("r_gripper", hand + np.array([-0.05, 0.0, 0.08]))]
-    return q0, targets, [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    return Demo(
+        "raise-hand",
+        "seed 8.1: both feet planted, right hand raised 8 cm and drawn back 5 cm",
+        q0,
+        [mikp.Target("r_gripper", hand + np.array([-0.05, 0.0, 0.08]))],
+        _feet(),
+    )
 
 
-def raise_hand(robot: mikp.Robot | None = None) -> list[DemoRow]:
-    """Solves seed 8.1 with every method; the one-joint methods get 50 000 iterations."""
-    robot = robot or mikp.models.nao()
-    q0, targets, supports = raise_hand_problem(robot)
+def stand_to_sit(robot: mikp.Robot) -> Demo:
+    """Seed 8.2: from standing, the torso lowered 5 cm and moved back 9 cm towards a seat, feet
+    planted (without stability the robot tips backwards)."""
+    q0 = robot.postures["stand"]
+    torso = robot.link_pose(q0, "torso")[:3, 3]
+    return Demo(
+        "stand-to-sit",
+        "seed 8.2: torso lowered 5 cm and moved back 9 cm, feet planted",
+        q0,
+        [mikp.Target("torso", torso + np.array([-0.09, 0.0, -0.05]))],
+        _feet(),
+    )
+
+
+def reach(robot: mikp.Robot) -> Demo:
+    """A far reach: from standing, the right hand 20 cm forward and 10 cm down, feet planted
+    (without stability the GCoM leaves the polygon)."""
+    q0 = robot.postures["stand"]
+    hand = robot.link_pose(q0, "r_gripper")[:3, 3]
+    return Demo(
+        "reach",
+        "far reach: right hand 20 cm forward and 10 cm down, feet planted",
+        q0,
+        [mikp.Target("r_gripper", hand + np.array([0.20, 0.0, -0.10]))],
+        _feet(),
+    )
+
+
+#: The demos by CLI name.
+DEMOS: dict[str, Callable[[mikp.Robot], Demo]] = {"raise-hand": raise_hand, "stand-to-sit": stand_to_sit, "reach": reach}
+
+
+@dataclass(frozen=True)
+class DemoRow:
+    """One solve of a demo: which method, with or without stability, and how it went;
+    ``margin`` is the GCoM's signed distance to the polygon's boundary at the answer [m],
+    recomputed by :meth:`mikp.Robot.stability_margin` (negative: it would tip)."""
+
+    method: str
+    stability: bool
+    success: bool
+    iterations: int
+    residual: float
+    margin: float
+    time: float
+    solution: mikp.Solution
+
+
+def iterations_for(method: str) -> int:
+    """The iteration budget a method needs on the demos: the one-joint-at-a-time methods
+    (Algorithms 4-6) move little per iteration."""
+    return 50_000 if method.startswith("single_variable") or method == "top_k" else 300
+
+
+def run(robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None) -> list[DemoRow]:
+    """Solves ``demo`` with each method (all by default), without then with
+    ``mikp.Stability(demo.margin)``."""
     rows = []
-    for method in mikp.METHODS:
-        slow = method.startswith("single_variable") or method == "top_k"
-        sol = robot.solve(targets, supports=supports, q0=q0, method=method, max_iter=50_000 if slow else 300)  # type: ignore[arg-type]
-        rows.append(DemoRow(method, sol.success, sol.iterations, sol.residual, sol.time))
+    for method in methods if methods is not None else mikp.METHODS:
+        for stable in (False, True):
+            sol = robot.solve(
+                demo.targets,
+                supports=demo.supports,
+                q0=demo.q0,
+                method=method,  # type: ignore[arg-type]
+                max_iter=iterations_for(method),
+                constraints=[mikp.Stability(demo.margin)] if stable else None,
+            )
+            margin = robot.stability_margin(sol.q, demo.supports, base_pose=sol.base_pose)
+            rows.append(DemoRow(method, stable, sol.success, sol.iterations, sol.residual, margin, sol.time, sol))
     return rows
 
 
-def table(rows: list[DemoRow]) -> str:
+def table(rows: Sequence[DemoRow]) -> str:
     """The rows as a fixed-width text table."""
-    lines = [f"{'method':<28} {'success':>7} {'iterations':>10} {'residual':>10} {'time [ms]':>10}"]
+    head = f"{'method':<27} {'stability':>9} {'success':>7} {'iterations':>10} {'residual':>9} {'margin [m]':>10} {'time [ms]':>9}"
+    lines = [head]
     for r in rows:
-        lines.append(f"{r.method:<28} {str(r.success):>7} {r.iterations:>10} {r.residual:>10.2e} {r.time * 1e3:>10.3f}")
+        lines.append(
+            f"{r.method:<27} {'yes' if r.stability else 'no':>9} {str(r.success):>7} {r.iterations:>10} "
+            f"{r.residual:>9.2e} {r.margin:>+10.4f} {r.time * 1e3:>9.3f}"
+        )
     return "\n".join(lines)
+
+
+def via_point_study(
+    robot: mikp.Robot, demo: Demo, counts: Sequence[int] = range(0, 9), kinds: Sequence[str] = ("linear", "spline", "bezier")
+) -> dict[str, list[dict[str, float | bool]]]:
+    """Seed chapter 7 on a demo's first target: for each via-point count ``n``, ``n`` via points
+    on the straight line from the target point's start to its goal (Eq. 7.13), each solved by IK
+    from the previous one (or, failing that, from the start with restarts), and :meth:`mikp.Robot.path_metrics` of the path through them for each
+    interpolation kind. Raises :class:`RuntimeError` if a via point cannot be reached."""
+    target = demo.targets[0]
+    start = robot.link_pose(demo.q0, target.link)[:3, 3]
+    goal = target.goal[:3, 3]
+    out: dict[str, list[dict[str, float | bool]]] = {k: [] for k in kinds}
+    for n in counts:
+        points, q = [demo.q0], demo.q0
+        for k in range(1, n + 2):
+            step = mikp.Target(target.link, start + (goal - start) * k / (n + 1))
+            sol = robot.solve([step], supports=demo.supports, q0=q)
+            if not sol.success:  # the warm start can lead astray: from the start, with restarts
+                sol = robot.solve([step], supports=demo.supports, q0=demo.q0, restarts=50)
+            if not sol.success:
+                raise RuntimeError(f"via point {k} of {n} is unreachable: {sol}")
+            q = sol.q
+            points.append(q)
+        for kind in kinds:
+            out[kind].append(robot.path_metrics(np.array(points), target.link, interpolation=kind, samples=400))  # type: ignore[arg-type]
+    return out

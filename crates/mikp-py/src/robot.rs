@@ -156,6 +156,16 @@ impl PyRobot {
     }
 
     #[getter]
+    fn chains(&self) -> Vec<(String, Vec<String>)> {
+        let names = self.model.joint_names();
+        self.model
+            .chains()
+            .iter()
+            .map(|c| (c.name.clone(), c.coordinates.iter().map(|&i| names[i].to_string()).collect()))
+            .collect()
+    }
+
+    #[getter]
     fn link_parents(&self) -> Vec<Option<String>> {
         let links = self.model.links();
         (0..links.len()).map(|l| self.model.parent_link(l).map(|p| links[p].name.clone())).collect()

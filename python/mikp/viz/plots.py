@@ -6,10 +6,12 @@ state, no display needed); save it with ``fig.savefig("name.png")``.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
+from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -89,8 +91,12 @@ def posture(
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
     _legend_once(fig.axes[0])
+    return _finish(fig, title)
+
+
+def _finish(fig: Figure, title: str | None) -> Figure:
     if title:
-        fig.suptitle(title)
+        fig.suptitle(textwrap.fill(title, width=int(fig.get_figwidth() * 11)), fontsize="medium")
     fig.tight_layout()
     return fig
 
@@ -115,6 +121,10 @@ def convergence(solutions: Mapping[str, mikp.Solution], *, title: str | None = N
     """
     fig = Figure(figsize=(11, 4))
     res_ax, step_ax = fig.subplots(1, 2)
+    cmap = colormaps["tab20"]  # the whole method family stays distinguishable
+    colors = [cmap(k / 19) for k in range(20)]
+    for ax in (res_ax, step_ax):
+        ax.set_prop_cycle(color=colors)
     for name, sol in solutions.items():
         h = sol.history
         if len(h) == 0:
@@ -128,10 +138,7 @@ def convergence(solutions: Mapping[str, mikp.Solution], *, title: str | None = N
         ax.grid(True, which="both", alpha=0.3)
     if solutions:
         res_ax.legend(fontsize="small")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title)
 
 
 def gcom_path(
@@ -176,10 +183,7 @@ def gcom_path(
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     ax.set_title("GCoM path and support polygon")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title)
 
 
 #: The metrics :func:`plan_metrics` draws: (key of :meth:`mikp.Robot.path_metrics`, label).
@@ -209,7 +213,4 @@ def plan_metrics(
         ax.grid(True, alpha=0.3)
     if metrics:
         fig.axes[0].legend(fontsize="small")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title)

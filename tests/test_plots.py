@@ -1,0 +1,81 @@
+"""``mikp.viz`` matplotlib figures: what they draw is what fresh kinematics, the support polygon
+and the solver history say."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mikp
+import mikp.viz
+from mikp import demos
+
+FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+
+
+def test_posture_draws_fk_bones_hull_com_and_targets(nao: mikp.Robot) -> None:
+    demo = demos.stand_to_sit(nao)
+    base = np.eye(4)
+    base[:3, 3] = [0.1, -0.2, 0.3]
+    q = demo.q0
+    fig = mikp.viz.posture(nao, q, base_pose=base, supports=FEET, targets=demo.targets)
+    poses = nao.fk(q, base_pose=base)
+    bones = {
+        (tuple(np.round(poses[p][:3, 3], 9)), tuple(np.round(poses[c][:3, 3], 9)))
+        for c, p in zip(nao.link_names, nao.link_parents)
+        if p is not None and np.linalg.norm(poses[c][:3, 3] - poses[p][:3, 3]) > 1e-9
+    }
+    hull = nao.support_polygon(q, FEET, base_pose=base)
+    com = nao.com(q, base_pose=base)
+    for ax, (_, i, j) in zip(fig.axes, mikp.viz.plots.PLANES):
+        segments = {
+            (tuple(np.round(line.get_xdata(), 9)), tuple(np.round(line.get_ydata(), 9)))
+            for line in ax.get_lines()
+            if line.get_color() == "tab:blue" and len(line.get_xdata()) == 2
+        }
+        assert segments == {((a[i], b[i]), (a[j], b[j])) for a, b in bones}
+        markers = {line.get_label(): (line.get_xdata(), line.get_ydata()) for line in ax.get_lines()}
+        np.testing.assert_allclose(np.ravel(markers["CoM"]), [com[i], com[j]])
+        goal = demo.targets[0].goal[:3, 3]
+        np.testing.assert_allclose(np.ravel(markers["target torso"]), [goal[i], goal[j]])
+    top = fig.axes[0]
+    np.testing.assert_allclose(np.ravel(next(l for l in top.get_lines() if l.get_label() == "GCoM").get_xydata()), nao.gcom(q, FEET, base_pose=base))
+    drawn = top.patches[0].get_xy()[:-1]  # the closed fill
+    np.testing.assert_allclose(drawn[: len(hull)], hull)
+
+
+def test_convergence_plots_each_history(nao: mikp.Robot) -> None:
+    demo = demos.raise_hand(nao)
+    sols = {m: nao.solve(demo.targets, supports=demo.supports, q0=demo.q0, method=m) for m in ("basic", "damped", "hierarchical")}  # type: ignore[arg-type]
+    fig = mikp.viz.convergence(sols)
+    for ax, col in zip(fig.axes, (0, 1)):
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        assert set(lines) == set(sols)
+        for name, sol in sols.items():
+            np.testing.assert_allclose(lines[name].get_ydata(), np.maximum(sol.history[:, col], 1e-17))
+            assert len(lines[name].get_xdata()) == sol.iterations == len(sol.history)
+
+
+def test_gcom_path_of_a_plan_follows_the_recomputed_gcom(nao: mikp.Robot) -> None:
+    demo = demos.stand_to_sit(nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    assert plan.success
+    fig = mikp.viz.gcom_path(nao, plan, FEET, samples=50)
+    track = next(l for l in fig.axes[0].get_lines() if l.get_label() == "GCoM").get_xydata()
+    qs, bases = plan.dense(50)
+    expected = np.array([nao.gcom(q, FEET, base_pose=b) for q, b in zip(qs, bases)])
+    np.testing.assert_allclose(track, expected, atol=1e-12)
+    # Stable along the whole plan: every drawn point is inside the drawn hull by the margin.
+    assert min(nao.stability_margin(q, FEET, base_pose=b) for q, b in zip(qs, bases)) >= demo.margin - 1e-6
+    with pytest.raises(ValueError, match="one pose per configuration"):
+        mikp.viz.gcom_path(nao, qs, FEET, base_poses=bases[:3])
+
+
+def test_plan_metrics_draws_the_given_values() -> None:
+    metrics = {"linear": [{"L": 0.3, "E": 2.0, "accuracy": 0.01}, {"L": 0.25, "E": 1.5, "accuracy": 0.0}]}
+    fig = mikp.viz.plan_metrics([1, 3], metrics)
+    for ax, (key, _) in zip(fig.axes, mikp.viz.plots.METRICS):
+        (line,) = ax.get_lines()
+        np.testing.assert_allclose(line.get_xydata(), [[1, metrics["linear"][0][key]], [3, metrics["linear"][1][key]]])
+    with pytest.raises(ValueError, match="2 entries for 3"):
+        mikp.viz.plan_metrics([1, 2, 3], metrics)
