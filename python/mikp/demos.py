@@ -6,9 +6,9 @@ and without the stability constraint.
 >>> from mikp import demos
 >>> nao = mikp.models.nao()
 >>> demo = demos.DEMOS["stand-to-sit"](nao)
->>> rows = demos.run(nao, demo, methods=["damped"])
+>>> rows = demos.run(nao, demo, methods=["auto"])
 >>> [(r.method, r.stability, r.success) for r in rows]
-[('damped', False, True), ('damped', True, True)]
+[('auto', False, True), ('auto', True, True)]
 >>> rows[1].margin >= demo.margin - 1e-6
 True
 """

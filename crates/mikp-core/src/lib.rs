@@ -36,5 +36,14 @@ pub mod solve;
 pub mod stability;
 
 pub use error::{Error, Result};
+
+/// The Rust examples of the README and the user guide, compiled and run as doctests.
+#[cfg(doctest)]
+mod doc_examples {
+    #[doc = include_str!("../../../README.md")]
+    struct Readme;
+    #[doc = include_str!("../../../docs/guide.md")]
+    struct Guide;
+}
 pub use kinematics::KinematicsData;
 pub use model::Model;

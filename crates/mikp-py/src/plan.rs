@@ -121,7 +121,7 @@ impl PyPlan {
         Ok(d)
     }
 
-    /// `(q, base_pose)` at time `t` [s].
+    /// `(q, base_pose)` at time `t` \[s\].
     fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
         if !t.is_finite() {
             return Err(PyValueError::new_err(format!("t must be finite, got {t}")));

@@ -492,7 +492,7 @@ impl PyRobot {
         })
     }
 
-    /// The signed distance [m] of the GCoM to the support polygon's boundary at `q` (positive
+    /// The signed distance \[m\] of the GCoM to the support polygon's boundary at `q` (positive
     /// inside).
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]
     fn stability_margin(

@@ -33,13 +33,13 @@ pub struct DhRow {
     pub joint: String,
     /// Name of the link the joint moves.
     pub link: String,
-    /// Link length `a` [m].
+    /// Link length `a` \[m\].
     pub a: f64,
-    /// Link twist `alpha` [rad].
+    /// Link twist `alpha` \[rad\].
     pub alpha: f64,
-    /// Link offset `d` [m].
+    /// Link offset `d` \[m\].
     pub d: f64,
-    /// Constant added to the joint angle: `theta = sign * q + theta_offset` [rad].
+    /// Constant added to the joint angle: `theta = sign * q + theta_offset` \[rad\].
     pub theta_offset: f64,
     /// `+1` or `-1`: the direction in which the joint value turns the D-H angle.
     pub sign: f64,
@@ -58,7 +58,7 @@ pub struct DhEffector {
     pub link: String,
     /// The end-effector transform, applied after the chain's rotation.
     pub pose: Pose,
-    /// Contact points in the effector frame [m] (for example a foot sole outline).
+    /// Contact points in the effector frame \[m\] (for example a foot sole outline).
     pub contacts: Vec<Point3<f64>>,
 }
 

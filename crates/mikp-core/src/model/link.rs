@@ -6,9 +6,9 @@ use nalgebra::{Matrix3, Point3, Vector3};
 /// Mass properties of a link, in the link frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inertial {
-    /// Mass [kg] (zero for a massless link).
+    /// Mass \[kg\] (zero for a massless link).
     pub mass: f64,
-    /// Centre of mass in the link frame [m].
+    /// Centre of mass in the link frame \[m\].
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, in link-frame axes [kg m^2].
     pub inertia: Matrix3<f64>,
@@ -35,28 +35,28 @@ impl Default for Inertial {
 /// A primitive collision shape, centred at its own frame (URDF conventions: a cylinder's axis is z).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
-    /// A box with these full side lengths [m].
+    /// A box with these full side lengths \[m\].
     Box {
-        /// Side lengths along x, y, z [m].
+        /// Side lengths along x, y, z \[m\].
         size: Vector3<f64>,
     },
-    /// A sphere [m].
+    /// A sphere \[m\].
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A cylinder along z [m].
+    /// A cylinder along z \[m\].
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length along z [m].
+        /// Length along z \[m\].
         length: f64,
     },
-    /// A capsule along z [m].
+    /// A capsule along z \[m\].
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length of the cylindrical part along z [m].
+        /// Length of the cylindrical part along z \[m\].
         length: f64,
     },
     /// A mesh file (only its name is kept; the core never loads meshes).
@@ -88,7 +88,7 @@ pub struct Link {
     pub collisions: Vec<Geometry>,
     /// Visual shapes, in the link frame (only drawn, never used in computations).
     pub visuals: Vec<Geometry>,
-    /// Contact points in the link frame [m] that the model data provides (for example the NAO's
+    /// Contact points in the link frame \[m\] that the model data provides (for example the NAO's
     /// sole outline); empty when none are known.
     pub contacts: Vec<Point3<f64>>,
     /// Index of the joint whose child this link is; `None` for the root (set on build).

@@ -1,6 +1,6 @@
 //! The robot model: an immutable kinematic tree of links and joints.
 //!
-//! A [`Model`] is built once (from URDF, from D-H tables, or from [`LinkSpec`]-style parts with
+//! A [`Model`] is built once (from URDF, from D-H tables, or from [`Link`] and [`JointSpec`] parts with
 //! [`Model::new`]), validated, and then shared read-only (`Send + Sync`) by every computation.
 //! Configurations are plain `&[f64]` slices in [`Model::joint_names`] order, one value per
 //! independent movable joint; mimic joints take their value from their leader.
@@ -380,7 +380,7 @@ impl Model {
         self.active.iter().map(|&j| self.joints[j].limits.velocity).collect()
     }
 
-    /// Sum of all link masses [kg].
+    /// Sum of all link masses \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.links.iter().map(|l| l.inertial.mass).sum()
     }

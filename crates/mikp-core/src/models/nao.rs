@@ -38,7 +38,7 @@ use crate::model::{Inertial, Limits, Link, Mimic, Model};
 use nalgebra::{Matrix3, Point3, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-/// Aldebaran's link dimensions of the NAO H25 V3.3 and later [m].
+/// Aldebaran's link dimensions of the NAO H25 V3.3 and later \[m\].
 #[derive(Debug, Clone, Copy)]
 pub struct NaoDimensions;
 
@@ -486,7 +486,7 @@ fn build(coupled: bool) -> Model {
     model.with_postures(library).expect("the built-in NAO postures lie within the limits")
 }
 
-/// Some joint values of a posture, by joint name [rad].
+/// Some joint values of a posture, by joint name \[rad\].
 type Values = &'static [(&'static str, f64)];
 
 /// Arms hanging by the sides, elbows a little bent.

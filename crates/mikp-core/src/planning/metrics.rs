@@ -23,9 +23,9 @@ use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 /// The metrics of one path (see the module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathMetrics {
-    /// Cartesian distance between start and end effector positions [m].
+    /// Cartesian distance between start and end effector positions \[m\].
     pub distance: f64,
-    /// Effector path length [m].
+    /// Effector path length \[m\].
     pub length: f64,
     /// Aggregated joint motion weighted by link length [rad m].
     pub joint_motion: f64,
@@ -33,9 +33,9 @@ pub struct PathMetrics {
     pub feasible: bool,
     /// Smallest singular value of the effector position Jacobian along the path [m/rad].
     pub min_sigma: f64,
-    /// Worst effector position error propagated from the joint precision [m].
+    /// Worst effector position error propagated from the joint precision \[m\].
     pub accuracy: f64,
-    /// Largest distance of the effector from the start-end segment [m].
+    /// Largest distance of the effector from the start-end segment \[m\].
     pub max_deviation: f64,
 }
 
@@ -73,7 +73,7 @@ fn link_lengths(model: &Model, link: usize, point: &Point3<f64>) -> Vec<f64> {
 }
 
 /// The metrics of `path` for the point `point` on `link`, with the root at `base`, from
-/// `samples` intervals (at least 1) and the joint precision `sigma` [rad].
+/// `samples` intervals (at least 1) and the joint precision `sigma` \[rad\].
 pub fn path_metrics(
     model: &Model,
     path: &JointPath,

@@ -45,19 +45,19 @@ pub struct Step {
 pub struct PlanOptions {
     /// Interpolation between via points (default linear).
     pub interpolation: Interpolation,
-    /// Largest distance of the first target point from the straight line [m] (default 0.005).
+    /// Largest distance of the first target point from the straight line \[m\] (default 0.005).
     pub max_deviation: f64,
-    /// Joint precision for the accuracy metric [rad] (default 0.001).
+    /// Joint precision for the accuracy metric \[rad\] (default 0.001).
     pub joint_precision: f64,
-    /// Stability margin [m] and gravity, when asked for.
+    /// Stability margin \[m\] and gravity, when asked for.
     pub stability: Option<(f64, Vector3<f64>)>,
     /// Options of the IK solves.
     pub solve: SolveOptions,
     /// Largest number of via points per step (default 64).
     pub max_via_points: usize,
-    /// Shortest segment duration [s] (default 0.05).
+    /// Shortest segment duration \[s\] (default 0.05).
     pub min_segment_time: f64,
-    /// Largest drift [m] of a further support between via points (default 1e-4): linear joint
+    /// Largest drift \[m\] of a further support between via points (default 1e-4): linear joint
     /// interpolation between two postures that close a kinematic loop (both feet down) opens it
     /// at second order, and segments are shortened until the drift stays below this.
     pub support_tolerance: f64,
@@ -83,9 +83,9 @@ impl Default for PlanOptions {
 pub struct Segment {
     /// The joint path over `s in [0, 1]`.
     pub path: JointPath,
-    /// Start time [s].
+    /// Start time \[s\].
     pub start: f64,
-    /// Duration [s]; `s(t)` follows the minimum-jerk law `10 u^3 - 15 u^4 + 6 u^5`.
+    /// Duration \[s\]; `s(t)` follows the minimum-jerk law `10 u^3 - 15 u^4 + 6 u^5`.
     pub duration: f64,
     /// The step it belongs to.
     pub step: usize,
@@ -94,21 +94,21 @@ pub struct Segment {
 /// Metrics of a whole plan (seed 7.1 along every segment, plus stability and the ZMP).
 #[derive(Debug, Clone, Default)]
 pub struct PlanMetrics {
-    /// Sum over steps of the first target's start-to-goal distance [m] (Eq. 7.1).
+    /// Sum over steps of the first target's start-to-goal distance \[m\] (Eq. 7.1).
     pub distance: f64,
-    /// Path length of the first target point [m] (Eq. 7.2-7.6).
+    /// Path length of the first target point \[m\] (Eq. 7.2-7.6).
     pub length: f64,
     /// Aggregated joint motion weighted by link length [rad m] (Eq. 7.7).
     pub joint_motion: f64,
-    /// Smallest stability margin along the plan [m] (when stability was asked for).
+    /// Smallest stability margin along the plan \[m\] (when stability was asked for).
     pub min_margin: Option<f64>,
-    /// Smallest ZMP margin of the timed plan [m] (when stability was asked for).
+    /// Smallest ZMP margin of the timed plan \[m\] (when stability was asked for).
     pub min_zmp_margin: Option<f64>,
     /// Smallest singular value of the target point's position Jacobian along the plan.
     pub min_sigma: f64,
-    /// Largest deviation of the target point from its straight line [m].
+    /// Largest deviation of the target point from its straight line \[m\].
     pub max_deviation: f64,
-    /// Worst propagated position error from the joint precision [m] (Eq. 7.10-7.11).
+    /// Worst propagated position error from the joint precision \[m\] (Eq. 7.10-7.11).
     pub accuracy: f64,
     /// Whether every sample is within the joint limits.
     pub feasible: bool,
@@ -145,7 +145,7 @@ pub struct Plan {
     pub waypoints: Vec<Vec<f64>>,
     /// Base pose at each via point.
     pub base_poses: Vec<Pose>,
-    /// Time of each via point [s].
+    /// Time of each via point \[s\].
     pub times: Vec<f64>,
     /// The timed segments.
     pub segments: Vec<Segment>,
@@ -161,7 +161,7 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Total duration [s].
+    /// Total duration \[s\].
     pub fn duration(&self) -> f64 {
         self.times.last().copied().unwrap_or(0.0)
     }

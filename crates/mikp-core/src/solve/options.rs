@@ -119,7 +119,7 @@ impl FromStr for Select {
 pub struct SolveOptions {
     /// The solver (default [`Method::Auto`]).
     pub method: Method,
-    /// Success tolerance on every equation: position error [m] and rotation error [rad]
+    /// Success tolerance on every equation: position error \[m\] and rotation error \[rad\]
     /// (default 1e-6).
     pub tolerance: f64,
     /// Largest number of iterations per start (default 200).
@@ -260,7 +260,7 @@ impl SolveOptions {
         self
     }
 
-    /// Sets the time budget [s].
+    /// Sets the time budget \[s\].
     #[must_use]
     pub fn with_timeout(mut self, seconds: f64) -> Self {
         self.timeout = Some(seconds);

@@ -13,8 +13,8 @@
 //! anchored form has the same solutions with fewer, better conditioned rows. The Jacobian rows
 //! are relative Jacobians (Eq. 4.5) in world axes.
 //!
-//! Each equation's error is `[p_goal - p; log(R_goal R^T)]` in world axes (position [m], then
-//! rotation vector [rad]), masked per axis and scaled by the equation's weight.
+//! Each equation's error is `[p_goal - p; log(R_goal R^T)]` in world axes (position \[m\], then
+//! rotation vector \[rad\]), masked per axis and scaled by the equation's weight.
 
 use crate::constraints::{Constraint, ConstraintInput, ConstraintKind};
 use crate::error::{Error, Result};
@@ -154,7 +154,7 @@ pub struct Evaluation {
     /// `|e_k|^2 / 2` of each priority group `k`, in priority order.
     pub group_costs: Vec<f64>,
     /// Per equation (further supports, then targets), the norms of the unweighted position error
-    /// [m] and rotation error [rad] over the constrained components.
+    /// \[m\] and rotation error \[rad\] over the constrained components.
     pub errors: Vec<(f64, f64)>,
     /// Per constraint, how far it is from holding (0 when it holds; objectives are always 0).
     pub violations: Vec<f64>,
@@ -230,7 +230,7 @@ impl Evaluation {
         }
     }
 
-    /// Whether every equation is within `tol` (position [m] and rotation [rad]) and every
+    /// Whether every equation is within `tol` (position \[m\] and rotation \[rad\]) and every
     /// constraint holds to `tol`.
     pub fn satisfied(&self, tol: f64) -> bool {
         self.errors.iter().all(|&(p, r)| p <= tol && r <= tol) && self.violations.iter().all(|&v| v <= tol)
@@ -390,7 +390,7 @@ impl<'m> Problem<'m> {
         self
     }
 
-    /// Adds whole-body static stability (seed section 6.4): the GCoM at least `margin` [m]
+    /// Adds whole-body static stability (seed section 6.4): the GCoM at least `margin` \[m\]
     /// inside the support polygon of the problem's supports (their contacts at `q0`, projected
     /// along `gravity`), at `priority` (default [`crate::constraints::STABILITY_PRIORITY`]).
     ///
@@ -691,7 +691,7 @@ impl<'m> Problem<'m> {
     }
 
     /// The stability report at `q` when the problem has a stability constraint: the signed
-    /// distance of the GCoM to the support polygon's boundary [m] and the seed's inside verdict.
+    /// distance of the GCoM to the support polygon's boundary \[m\] and the seed's inside verdict.
     pub fn stability_report(&self, q: &[f64], base: &Pose) -> Option<(f64, bool)> {
         let s = self.stability.as_ref()?;
         let mut data = KinematicsData::new(self.model);

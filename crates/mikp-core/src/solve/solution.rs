@@ -60,11 +60,11 @@ pub struct Solution {
     pub iterations: usize,
     /// Norm of the unweighted errors of all equations at `q` (fresh check).
     pub residual: f64,
-    /// Per equation (further supports first, then targets), position [m] and rotation [rad]
+    /// Per equation (further supports first, then targets), position \[m\] and rotation \[rad\]
     /// errors at `q` (fresh check).
     pub errors: Vec<(f64, f64)>,
     /// With stability asked for: the signed distance of the GCoM to the support polygon's
-    /// boundary at `q` [m] (positive inside).
+    /// boundary at `q` \[m\] (positive inside).
     pub margin: Option<f64>,
     /// With stability asked for: the seed's inside test (Eq. 6.32-6.33) at `q`.
     pub stable: Option<bool>,
@@ -76,6 +76,6 @@ pub struct Solution {
     pub start_index: usize,
     /// Starts that were run.
     pub starts_run: usize,
-    /// Wall-clock time of the whole solve [s].
+    /// Wall-clock time of the whole solve \[s\].
     pub time: f64,
 }

@@ -11,7 +11,7 @@ use crate::constraints::{Constraint, ConstraintInput, ConstraintKind, STABILITY_
 pub struct StabilityConstraint {
     /// The support polygon (fixed: the supports do not move during a solve).
     pub polygon: SupportPolygon,
-    /// Required signed distance of the GCoM to the hull boundary [m].
+    /// Required signed distance of the GCoM to the hull boundary \[m\].
     pub margin: f64,
     /// Priority (default [`STABILITY_PRIORITY`]).
     pub priority: i64,

@@ -32,7 +32,7 @@ pub fn gravity_direction(g: Vector3<f64>) -> Result<Unit<Vector3<f64>>> {
 }
 
 /// Stability of one posture: the support polygon of `supports` at `q` (root at `base`), the
-/// GCoM in its plane coordinates, its signed distance to the boundary [m] (positive inside) and
+/// GCoM in its plane coordinates, its signed distance to the boundary \[m\] (positive inside) and
 /// the seed's inside verdict.
 #[derive(Debug, Clone)]
 pub struct StabilityReport {
@@ -40,7 +40,7 @@ pub struct StabilityReport {
     pub polygon: SupportPolygon,
     /// The ground-projected centre of mass, in the polygon's plane coordinates.
     pub gcom: nalgebra::Vector2<f64>,
-    /// Signed distance of the GCoM to the hull boundary [m].
+    /// Signed distance of the GCoM to the hull boundary \[m\].
     pub margin: f64,
     /// The seed's inside test (Eq. 6.32-6.33).
     pub stable: bool,

@@ -36,7 +36,7 @@ pub struct SupportPolygon {
     pub shape: PolygonShape,
 }
 
-/// Points closer than this [m] count as one.
+/// Points closer than this \[m\] count as one.
 const MERGE: f64 = 1e-9;
 
 impl SupportPolygon {

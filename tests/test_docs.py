@@ -1,0 +1,65 @@
+"""Every code example in the docs runs: the Python blocks of README.md and docs/*.md (each
+file's blocks in order, in one namespace, from a scratch directory), and the doctests of the
+``mikp`` modules. The Rust blocks run as doctests of mikp-core (``cargo test``), and
+docs/api.md is the generator's current output."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import os
+import pkgutil
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import plotly.graph_objects as go
+import pytest
+
+import mikp
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
+
+
+def python_blocks(path: Path) -> list[str]:
+    return BLOCK.findall(path.read_text())
+
+
+def test_the_docs_have_examples() -> None:
+    assert len(python_blocks(ROOT / "README.md")) >= 2
+    assert len(python_blocks(ROOT / "docs" / "guide.md")) >= 10
+
+
+@pytest.mark.parametrize("path", [p for p in DOCS if python_blocks(p)], ids=lambda p: p.name)
+def test_python_examples_run(path: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    shown: list[go.Figure] = []
+    monkeypatch.setattr(go.Figure, "show", lambda self, *a, **k: shown.append(self))  # no browser in tests
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, Any] = {"__name__": "__docs__"}
+    for i, block in enumerate(python_blocks(path)):
+        try:
+            exec(compile(block, f"{path.name}[block {i + 1}]", "exec"), namespace)
+        except Exception as e:
+            raise AssertionError(f"{path.name}, block {i + 1} failed:\n{block}") from e
+
+
+def _modules() -> list[str]:
+    names = ["mikp"]
+    names += [m.name for m in pkgutil.walk_packages(mikp.__path__, "mikp.") if not m.name.endswith("__main__")]
+    return names
+
+
+@pytest.mark.parametrize("name", _modules())
+def test_module_doctests(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(go.Figure, "show", lambda self, *a, **k: None)
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+
+
+def test_api_reference_is_current() -> None:
+    out = subprocess.run([sys.executable, str(ROOT / "docs" / "gen_api.py"), "--check"], capture_output=True, text=True, env={**os.environ})
+    assert out.returncode == 0, out.stdout + out.stderr
