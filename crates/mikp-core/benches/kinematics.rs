@@ -11,20 +11,9 @@ use mikp_core::math::Pose;
 use mikp_core::{KinematicsData, Model, models};
 use nalgebra::{Matrix3xX, Matrix6xX, Point3};
 use std::hint::black_box;
-use std::path::PathBuf;
 
-fn robots_dir() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("EXAMPLE_ROBOT_DATA") {
-        return Some(PathBuf::from(dir));
-    }
-    let out = std::process::Command::new("python3")
-        .args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"])
-        .output()
-        .ok()?;
-    let dir =
-        PathBuf::from(String::from_utf8(out.stdout).ok()?.trim()).join("cmeel.prefix/share/example-robot-data/robots");
-    dir.is_dir().then_some(dir)
-}
+mod common;
+use common::robots_dir;
 
 fn robots() -> Vec<(String, Model, &'static str)> {
     let mut list = vec![("nao-23dof".to_string(), models::nao(), "r_gripper")];

@@ -166,6 +166,10 @@ pub struct Evaluation {
     pub base: Pose,
 }
 
+/// The shortest fraction of a step the ratio test keeps: a row that would cut the step
+/// shorter is activated instead, so that no iteration is spent on a sliver of a step.
+pub(crate) const MIN_CUT: f64 = 0.5;
+
 impl Evaluation {
     fn new(problem: &Problem<'_>) -> Self {
         let (rows, dof) = (problem.rows, problem.model.dof());
@@ -184,9 +188,10 @@ impl Evaluation {
 
     /// The linearised active set for the step `dq`. Pending (inactive) inequality rows that
     /// `dq` would take below their hold point: those already within a band of it (`value < 2
-    /// hold`) are activated (equations holding them at the hold point) and `Activate` asks for
-    /// the step again; otherwise the step is cut where the first of them reaches its hold point
-    /// (`Cut(alpha)`, a ratio test), so the next iteration finds it at the boundary.
+    /// hold`), or that would cut the step to less than [`MIN_CUT`] of itself, are activated
+    /// (equations holding them at the hold point) and `Activate` asks for the step again;
+    /// otherwise the step is cut where the first of them reaches its hold point (`Cut(alpha)`,
+    /// a ratio test), so the next iteration finds it at the boundary.
     pub(crate) fn limit_step(&mut self, dq: &[f64]) -> StepLimit {
         let n = dq.len();
         let mut activated = false;
@@ -200,8 +205,10 @@ impl Evaluation {
                 k += 1;
                 continue;
             }
-            if p.value >= 2.0 * p.hold {
-                alpha = alpha.min((p.value - p.hold) / (p.value - predicted));
+            // How much of the step stays before the row reaches its hold point.
+            let reach = (p.value - p.hold) / (p.value - predicted);
+            if p.value >= 2.0 * p.hold && reach >= MIN_CUT {
+                alpha = alpha.min(reach);
                 k += 1;
                 continue;
             }

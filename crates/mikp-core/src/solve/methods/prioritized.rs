@@ -68,7 +68,9 @@ impl StepRule for Hierarchical {
         let n = dq.len();
         let (j, e) = (ws.current.jacobian.as_ref(), &ws.current.e);
         dq.iter_mut().for_each(|v| *v = 0.0);
-        let mut null = DMatrix::<f64>::identity(n, n);
+        // The null space of the groups done so far is N = I - V V^T, V the orthonormal right
+        // singular vectors they used: projecting costs rows x dof per vector, not dof^2.
+        let mut used: Vec<DVector<f64>> = Vec::new();
         // Rows that take part: inactive inequality rows (all zero) do not.
         let live = |row: usize| e[row] != 0.0 || (0..n).any(|c| j[(row, c)] != 0.0);
         let groups: Vec<Vec<usize>> = (0..ctx.problem.groups)
@@ -82,34 +84,36 @@ impl StepRule for Hierarchical {
             })
             .collect();
         let last = groups.iter().rposition(|rows| !rows.is_empty());
-        let dqv = |dq: &[f64]| DVector::from_column_slice(dq);
         for (group, rows) in groups.iter().enumerate() {
             if rows.is_empty() {
                 continue;
             }
-            // A = J_k N, r = L_k - J_k V.
+            // A = J_k N = J_k - (J_k V) V^T, r = L_k - J_k V_step.
             let jk = DMatrix::from_fn(rows.len(), n, |i, c| j[(rows[i], c)]);
-            let a = &jk * &null;
-            let r = DVector::from_iterator(rows.len(), rows.iter().map(|&row| e[row])) - &jk * dqv(dq);
+            let mut a = jk.clone();
+            for v in &used {
+                let w = &jk * v;
+                a.ger(-1.0, &w, v, 1.0);
+            }
+            let r = DVector::from_iterator(rows.len(), rows.iter().map(|&row| e[row]))
+                - &jk * DVector::from_column_slice(dq);
             // Directions the higher groups have used up leave singular values at rounding
             // level; the cut-off is relative to this group's own Jacobian, not to the projected one.
             let cutoff = 1e-7 * jk.amax();
             let objective = ctx.problem.group_is_objective(group);
-            let mut x = DVector::<f64>::zeros(n);
             for (sigma, u, v) in right_singular(&a, cutoff) {
                 // Objectives take a damped step (sigma / (sigma^2 + 1)), so that their weight sets
                 // how fast they pull instead of the full null-space jump.
                 let gain = if objective { sigma / (sigma * sigma + 1.0) } else { 1.0 / sigma };
-                x += &v * (u.dot(&r) * gain);
-                // N <- N - v v^T (the row space of A lies in the range of N); the last group
-                // leaves no one to project for.
-                if Some(group) != last {
-                    null -= &v * v.transpose();
+                let c = u.dot(&r) * gain;
+                // v lies in the range of N (a combination of A's rows).
+                for i in 0..n {
+                    dq[i] += v[i] * c;
                 }
-            }
-            // x lies in the range of N (a combination of A's right singular vectors).
-            for i in 0..n {
-                dq[i] += x[i];
+                // The last group leaves no one to project for.
+                if Some(group) != last {
+                    used.push(v);
+                }
             }
         }
         dq.iter().any(|v| *v != 0.0)
