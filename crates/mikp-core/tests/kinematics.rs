@@ -3,10 +3,12 @@
 
 mod common;
 
-use common::{Rng, fd_columns, fk};
+use common::{
+    Rng, assert_close_columns, assert_com_jacobian_matches_fd, assert_link_jacobians_match_fd, fd_columns, fk,
+};
 use mikp_core::math::Pose;
 use mikp_core::{KinematicsData, Model, models};
-use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
+use nalgebra::{Matrix6xX, Point3, Vector3};
 
 fn test_arm() -> Model {
     Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/test_arm.urdf")).unwrap()
@@ -14,16 +16,6 @@ fn test_arm() -> Model {
 
 fn models_under_test() -> Vec<Model> {
     vec![models::nao(), models::nao_independent_hips(), test_arm()]
-}
-
-fn assert_close_columns(what: &str, analytic: impl Fn(usize, usize) -> f64, fd: &[[f64; 6]], rows: usize) {
-    let scale = fd.iter().flat_map(|c| c.iter().take(rows)).fold(1.0f64, |m, v| m.max(v.abs()));
-    for (c, col) in fd.iter().enumerate() {
-        for r in 0..rows {
-            let (a, f) = (analytic(r, c), col[r]);
-            assert!((a - f).abs() <= 1e-6 * scale, "{what}: J[{r},{c}] = {a}, finite differences {f}");
-        }
-    }
 }
 
 #[test]
@@ -34,22 +26,7 @@ fn link_jacobians_match_finite_differences() {
             let q = rng.configuration(&model);
             let base = rng.pose();
             let point = Point3::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
-            let data = fk(&model, &q, &base);
-            for link in 0..model.links().len() {
-                let mut j = Matrix6xX::zeros(model.dof());
-                data.jacobian_into(&model, link, &point, &mut j);
-                let fd = fd_columns(&model, &q, |q| {
-                    let d = fk(&model, q, &base);
-                    let p = d.link_poses[link];
-                    (p * point, *p.rotation.to_rotation_matrix().matrix())
-                });
-                assert_close_columns(
-                    &format!("{} link {}", model.name(), model.links()[link].name),
-                    |r, c| j[(r, c)],
-                    &fd,
-                    6,
-                );
-            }
+            assert_link_jacobians_match_fd(&model, &q, &base, &point);
         }
     }
 }
@@ -125,13 +102,7 @@ fn com_and_com_jacobian_match_direct_sum_and_finite_differences() {
             let expected = moment / model.total_mass();
             let com = data.com(&model).unwrap();
             assert!((com.coords - expected).norm() < 1e-12, "{}: com {com} vs {expected}", model.name());
-            let mut jc = Matrix3xX::zeros(model.dof());
-            data.com_jacobian_into(&model, &mut jc);
-            let fd = fd_columns(&model, &q, |q| {
-                let mut d = fk(&model, q, &base);
-                (d.com(&model).unwrap(), nalgebra::Matrix3::identity())
-            });
-            assert_close_columns(&format!("{} CoM", model.name()), |r, c| jc[(r, c)], &fd, 3);
+            assert_com_jacobian_matches_fd(&model, &q, &base);
         }
     }
 }

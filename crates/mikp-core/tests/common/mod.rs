@@ -4,7 +4,7 @@
 
 use mikp_core::math::Pose;
 use mikp_core::{KinematicsData, Model};
-use nalgebra::{Matrix3, Point3, Vector3};
+use nalgebra::{Matrix3, Matrix3xX, Matrix6xX, Point3, Vector3};
 
 /// A small deterministic generator (xorshift64*), so tests need no extra crate.
 pub struct Rng(u64);
@@ -74,6 +74,42 @@ pub fn fd_columns(model: &Model, q: &[f64], f: impl Fn(&[f64]) -> (Point3<f64>, 
             [v.x, v.y, v.z, w.x, w.y, w.z]
         })
         .collect()
+}
+
+/// Asserts that `analytic(row, column)` matches the finite-difference columns `fd` in their first
+/// `rows` rows, to 1e-6 of the largest entry (at least 1e-6).
+pub fn assert_close_columns(what: &str, analytic: impl Fn(usize, usize) -> f64, fd: &[[f64; 6]], rows: usize) {
+    let scale = fd.iter().flat_map(|c| c.iter().take(rows)).fold(1.0f64, |m, v| m.max(v.abs()));
+    for (c, col) in fd.iter().enumerate() {
+        for r in 0..rows {
+            let (a, f) = (analytic(r, c), col[r]);
+            assert!((a - f).abs() <= 1e-6 * scale, "{what}: J[{r},{c}] = {a}, finite differences {f}");
+        }
+    }
+}
+
+/// Asserts that the Jacobian of the point `point` on every link matches finite differences of
+/// its world position and orientation at `q` (root at `base`).
+pub fn assert_link_jacobians_match_fd(model: &Model, q: &[f64], base: &Pose, point: &Point3<f64>) {
+    let data = fk(model, q, base);
+    for link in 0..model.links().len() {
+        let mut j = Matrix6xX::zeros(model.dof());
+        data.jacobian_into(model, link, point, &mut j);
+        let fd = fd_columns(model, q, |q| {
+            let p = fk(model, q, base).link_poses[link];
+            (p * point, *p.rotation.to_rotation_matrix().matrix())
+        });
+        assert_close_columns(&format!("{} link {}", model.name(), model.links()[link].name), |r, c| j[(r, c)], &fd, 6);
+    }
+}
+
+/// Asserts that the centre-of-mass Jacobian matches finite differences of the centre of mass at
+/// `q` (root at `base`); the model must have mass.
+pub fn assert_com_jacobian_matches_fd(model: &Model, q: &[f64], base: &Pose) {
+    let mut jc = Matrix3xX::zeros(model.dof());
+    fk(model, q, base).com_jacobian_into(model, &mut jc);
+    let fd = fd_columns(model, q, |q| (fk(model, q, base).com(model).unwrap(), Matrix3::identity()));
+    assert_close_columns(&format!("{} CoM", model.name()), |r, c| jc[(r, c)], &fd, 3);
 }
 
 /// The Franka Emika Panda arm from its published modified D-H parameters and joint limits
