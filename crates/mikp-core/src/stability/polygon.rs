@@ -182,6 +182,19 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape) {
     if area < 0.0 {
         out.reverse();
     }
+    // parry keeps points in the middle of an edge (two feet side by side have collinear toes):
+    // drop every vertex within MERGE of the line through its neighbours, as for a segment.
+    while out.len() > 3 {
+        let n = out.len();
+        let on_edge = |i: usize| {
+            let (a, b, c) = (out[(i + n - 1) % n], out[i], out[(i + 1) % n]);
+            (c - a).normalize().perp(&(b - a)).abs() < MERGE
+        };
+        match (0..n).find(|&i| on_edge(i)) {
+            Some(i) => out.remove(i),
+            None => break,
+        };
+    }
     (out, PolygonShape::Polygon)
 }
 
@@ -210,6 +223,20 @@ mod tests {
         assert!(s.contains_seed(&Vector2::new(0.2, 0.7)));
         assert!(!s.contains_seed(&Vector2::new(1.0, 0.5)), "on the boundary is unstable");
         assert!(!s.contains_seed(&Vector2::new(1.5, 0.5)));
+    }
+
+    #[test]
+    fn points_in_the_middle_of_an_edge_are_not_vertices() {
+        // Regression (found by the hull property): parry kept the midpoint of the triangle's
+        // first edge as a vertex.
+        let pts: Vec<Point3<f64>> = [(0.05, 0.0), (0.05, 0.025), (0.05, -0.025), (0.0, 0.0)]
+            .iter()
+            .map(|&(x, y)| Point3::new(x, y, 0.0))
+            .collect();
+        let s = SupportPolygon::new(&pts, -Vector3::z()).unwrap();
+        assert_eq!(s.vertices.len(), 3, "{:?}", s.vertices);
+        assert_eq!(s.half_planes().len(), 3);
+        assert!((s.area() - 0.05 * 0.05 / 2.0).abs() < 1e-15);
     }
 
     #[test]
