@@ -60,3 +60,51 @@ fn report_matches_the_direct_gcom() {
     // Both soles' outlines: 64 points, of which the hull keeps the outer ones.
     assert!(r.polygon.vertices.len() >= 8 && r.polygon.area() > 2.0 * 0.0122 * 0.9);
 }
+
+/// Regression (found by the property tests): with a negative margin the stability rows (one
+/// half-plane per edge) also hold near the corners of the mitred offset polygon, farther from
+/// the polygon than the margin allows, and such a GCoM was reported a success. A 1 kg point
+/// moved by two prismatic joints over a unit-square support, margin -0.1: its target 0.127 m
+/// from the corner cannot be stable enough, one 0.071 m from it can.
+#[test]
+fn a_negative_margin_is_measured_from_the_polygon_not_its_edge_lines() {
+    use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+    use mikp_core::solve::{SolveOptions, solve};
+    let prismatic = |name: &str, parent: &str, child: &str, axis: Vector3<f64>| JointSpec {
+        name: name.into(),
+        kind: JointKind::Prismatic,
+        parent: parent.into(),
+        child: child.into(),
+        origin: Pose::identity(),
+        axis,
+        limits: Limits::position(-2.0, 2.0),
+        mimic: None,
+    };
+    let links = vec![
+        Link::new("floor", Inertial::massless()),
+        Link::new("rail", Inertial::massless()),
+        Link::new("mass", Inertial::point(1.0, Vector3::zeros())),
+    ];
+    let joints = vec![prismatic("x", "floor", "rail", Vector3::x()), prismatic("y", "rail", "mass", Vector3::y())];
+    let model = mikp_core::Model::new("slider", links, joints).unwrap();
+    let square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].map(|(x, y)| nalgebra::Point3::new(x, y, 0.0));
+    let supports = [Support { contacts: Some(square.to_vec()), ..Support::new("floor") }];
+    let q0 = [0.5, 0.5];
+    for (beyond, stable_enough) in [(0.09, false), (0.05, true)] {
+        let goal = Vector3::new(1.0 + beyond, 1.0 + beyond, 0.0);
+        let problem = Problem::new(&model, &[Target::position("mass", goal)], &supports, &q0, &Pose::identity())
+            .unwrap()
+            .with_stability(-0.1, -Vector3::z(), None)
+            .unwrap();
+        let sol = solve(&problem, &q0, &SolveOptions::default()).unwrap();
+        assert_eq!(sol.success, stable_enough, "target {beyond} m beyond both edges: {sol:?}");
+        // The point mass is the CoM; beyond the corner (1, 1) its distance to the square is the
+        // distance to the corner.
+        let com = fk(&model, &sol.q, &sol.base_pose).com(&model).unwrap();
+        let outside = (com.x - 1.0).max(0.0).hypot((com.y - 1.0).max(0.0));
+        assert!(outside > 0.0 && (sol.margin.unwrap() + outside).abs() < 1e-12, "{com} vs margin {:?}", sol.margin);
+        if sol.success {
+            assert!(outside <= 0.1 + 1e-6 && (com.coords - goal).norm() <= 1e-6);
+        }
+    }
+}

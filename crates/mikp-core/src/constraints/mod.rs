@@ -81,4 +81,16 @@ pub trait Constraint: fmt::Debug + Send + Sync {
     }
     /// Writes `C(q)` (`dim` values) and `dC/dq` (`dim x dof`, row-major).
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]);
+    /// How far the constraint is from holding at `input`, given its rows `value` there (0 when
+    /// it holds; success needs at most the tolerance). By default the largest row error: `|C|`
+    /// for equalities, `-C` for inequalities, 0 for objectives. A constraint whose rows only
+    /// approximate it measures the real thing here.
+    fn violation(&self, input: &ConstraintInput<'_>, value: &[f64]) -> f64 {
+        let _ = input;
+        match self.kind() {
+            ConstraintKind::Equality => value.iter().fold(0.0, |m, v| m.max(v.abs())),
+            ConstraintKind::Inequality => value.iter().fold(0.0, |m, v| m.max(-v)),
+            ConstraintKind::Objective => 0.0,
+        }
+    }
 }

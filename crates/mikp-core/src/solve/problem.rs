@@ -611,17 +611,11 @@ impl<'m> Problem<'m> {
             let dim = c.dim();
             let (value, rows) = (&mut ws.value[..dim], &mut ws.rows[..dim * n]);
             c.evaluate(&input, value, rows);
-            let mut violation = 0.0f64;
             for i in 0..dim {
                 // Residual row and whether its Jacobian row counts (inactive inequality rows do not).
                 let (e, active) = match c.kind() {
-                    ConstraintKind::Equality => {
-                        violation = violation.max(value[i].abs());
-                        (-value[i], true)
-                    }
-                    ConstraintKind::Objective => (-value[i], true),
+                    ConstraintKind::Equality | ConstraintKind::Objective => (-value[i], true),
                     ConstraintKind::Inequality => {
-                        violation = violation.max(-value[i]);
                         let band = c.activation();
                         if value[i] < 0.5 * band { (0.5 * band - value[i], true) } else { (0.0, false) }
                     }
@@ -645,7 +639,7 @@ impl<'m> Problem<'m> {
                     }
                 }
             }
-            ev.violations[k] = violation.max(0.0);
+            ev.violations[k] = c.violation(&input, value).max(0.0);
         }
     }
 

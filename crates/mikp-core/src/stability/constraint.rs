@@ -1,7 +1,9 @@
 //! `margin(q) >= m` as constraint rows: one half-plane per hull edge,
-//! `n_e . (GCoM(q) - a_e) - m >= 0`, with Jacobian `n_e^T [u v]^T J_com(q)`. When every row
-//! holds, the GCoM is at least `m` inside the polygon (for a convex polygon the distance to the
-//! boundary is the smallest edge distance).
+//! `n_e . (GCoM(q) - a_e) - m >= 0`, with Jacobian `n_e^T [u v]^T J_com(q)`. For `m >= 0`, when
+//! every row holds, the GCoM is at least `m` inside the polygon (for a convex polygon the distance
+//! to the boundary is the smallest edge distance). For `m < 0` the rows also admit the corners of
+//! the mitred offset, farther than `-m` from the polygon, so whether the constraint holds is
+//! measured by the signed distance itself ([`Constraint::violation`]).
 
 use super::SupportPolygon;
 use crate::constraints::{Constraint, ConstraintInput, ConstraintKind, STABILITY_PRIORITY};
@@ -45,6 +47,14 @@ impl Constraint for StabilityConstraint {
     /// Active within 1 mm of the bound, held 0.5 mm inside it.
     fn activation(&self) -> f64 {
         1e-3
+    }
+    /// `margin - signed distance` of the GCoM itself: the rows agree with it inside the polygon,
+    /// but outside it their half-planes reach beyond the polygon's rounded offset at the vertices
+    /// (and a degenerate polygon's four form a rectangle around it), so with a negative margin
+    /// every row may hold while the GCoM is farther out than allowed.
+    fn violation(&self, input: &ConstraintInput<'_>, _: &[f64]) -> f64 {
+        let com = input.com.expect("stability asks for the CoM");
+        self.margin - self.polygon.signed_distance(&self.polygon.project(&com))
     }
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
         let (com, jc) = (input.com.expect("stability asks for the CoM"), input.com_jacobian.expect("and its Jacobian"));
