@@ -118,3 +118,34 @@ fn every_method_reaches_random_reachable_arm_poses() {
         }
     }
 }
+
+/// Regression (found by the property tests): on a robot without movable joints the strict
+/// hierarchy panicked in nalgebra's eigen-decomposition of an empty matrix. Every method answers,
+/// and succeeds exactly when the rigid tool already is at its goal.
+#[test]
+fn every_method_answers_on_a_robot_without_movable_joints() {
+    use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+    let links =
+        vec![Link::new("base", Inertial::point(1.0, Vector3::zeros())), Link::new("tool", Inertial::massless())];
+    let mount = JointSpec {
+        name: "mount".into(),
+        kind: JointKind::Fixed,
+        parent: "base".into(),
+        child: "tool".into(),
+        origin: Pose::translation(0.0, 0.0, 0.1),
+        axis: Vector3::z(),
+        limits: Limits::default(),
+        mimic: None,
+    };
+    let model = Model::new("rigid", links, vec![mount]).unwrap();
+    for method in all_methods() {
+        for z in [0.1, 0.12] {
+            let targets = [Target::position("tool", Vector3::new(0.0, 0.0, z))];
+            let problem = Problem::new(&model, &targets, &[], &[], &Pose::identity()).unwrap();
+            let sol = solve(&problem, &[], &SolveOptions { method, ..SolveOptions::default() }).unwrap();
+            assert!(sol.q.is_empty());
+            assert_eq!(sol.success, z == 0.1, "{method}, goal z = {z}: {sol:?}");
+            assert!((sol.residual - (z - 0.1)).abs() < 1e-12, "{method}: residual {}", sol.residual);
+        }
+    }
+}

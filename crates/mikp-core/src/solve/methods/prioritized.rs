@@ -18,6 +18,10 @@ use nalgebra::{DMatrix, DVector};
 /// `a` is tall): much cheaper than a general SVD at these sizes, and accurate to about 1e-8 of
 /// the largest singular value, well inside the cut-off.
 fn right_singular(a: &DMatrix<f64>, cutoff: f64) -> Vec<(f64, DVector<f64>, DVector<f64>)> {
+    // nalgebra's eigen-decomposition panics on an empty matrix (a model without movable joints).
+    if a.is_empty() {
+        return Vec::new();
+    }
     let wide = a.nrows() <= a.ncols();
     let gram = if wide { a * a.transpose() } else { a.transpose() * a };
     let eig = gram.symmetric_eigen();
