@@ -174,3 +174,61 @@ def random_rigid(rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
 
 def skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def hull(points: np.ndarray, merge: float = 1e-9) -> np.ndarray:
+    """Andrew's monotone chain: counter-clockwise hull vertices of 2-D points [m], points closer
+    than ``merge`` counting as one and a point within ``merge`` of the line through its
+    neighbours not a vertex (one vertex for coincident points, two for collinear ones)."""
+    kept: list[np.ndarray] = []
+    for p in np.asarray(points, dtype=float):
+        if all(np.linalg.norm(p - k) >= merge for k in kept):
+            kept.append(p)
+    pts = sorted((float(p[0]), float(p[1])) for p in kept)
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for p in seq:
+            # Pop while the last point turns right of, or lies within merge of, the line to p.
+            while len(out) >= 2:
+                (ax, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > merge * np.hypot(p[0] - ax, p[1] - ay):
+                    break
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def signed_distance(h: np.ndarray, p: np.ndarray) -> float:
+    """Distance to the boundary of the convex polygon ``h`` (CCW), positive inside; a point or a
+    segment hull (one or two vertices) has no inside."""
+    if len(h) == 1:
+        return -float(np.linalg.norm(p - h[0]))
+    d = []
+    inside = len(h) >= 3
+    for a, b in zip(h, np.roll(h, -1, axis=0)):
+        e = b - a
+        n = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        s = float(n @ (p - a))
+        inside &= s >= 0
+        t = np.clip((p - a) @ e / (e @ e), 0.0, 1.0)
+        d.append((s, float(np.linalg.norm(p - (a + t * e)))))
+    return min(s for s, _ in d) if inside else -min(x for _, x in d)
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """The angle [rad] between the rotations of two (4, 4) poses (from both its sine and cosine,
+    accurate at small angles too)."""
+    r = a[:3, :3].T @ b[:3, :3]
+    sine = np.linalg.norm([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2.0
+    return float(np.arctan2(sine, (np.trace(r) - 1.0) / 2.0))
+
+
+def within_limits(robot: mikp.Robot, q: np.ndarray) -> bool:
+    """Whether every entry of ``q`` lies within the robot's joint limits."""
+    return bool(np.all(q >= robot.lower) and np.all(q <= robot.upper))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import urdf_path
+from conftest import rotation_angle, urdf_path, within_limits
 from pin_fk import PinFK
 
 import mikp
@@ -20,15 +20,6 @@ SLOW = {"single_variable", "top_k"}  # one or three joints per iteration: linear
 
 def budget(method: str) -> int:
     return 50_000 if method in SLOW else 300
-
-
-def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
-    c = (np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0
-    return float(np.arccos(np.clip(c, -1.0, 1.0)))
-
-
-def within_limits(robot: mikp.Robot, q: np.ndarray) -> bool:
-    return bool(np.all(q >= robot.lower) and np.all(q <= robot.upper))
 
 
 @pytest.fixture(scope="module")
@@ -281,7 +272,7 @@ def test_answer_does_not_depend_on_the_thread_count() -> None:
 
     script = (
         "import mikp, numpy as np, sys;"
-        "from conftest import urdf_path;"
+        "from conftest import rotation_angle, urdf_path, within_limits;"
         "arm = mikp.Robot.from_urdf(urdf_path('panda')).chain('panda_link0', 'panda_link8');"
         "rng = np.random.default_rng(4);"
         "goals = [arm.link_pose(rng.uniform(arm.lower, arm.upper), 'panda_link8') for _ in range(6)];"

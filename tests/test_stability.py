@@ -6,42 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin  # type: ignore[import-untyped]
 import pytest
-from conftest import read_urdf_facts, urdf_path
+from conftest import hull, read_urdf_facts, signed_distance, urdf_path
 from pin_fk import pin_configuration
 
 import mikp
 
 FOOT = np.array([[x, y, 0.0] for x in (-0.1, 0.1) for y in (-0.05, 0.05)])  # Talos sole rectangle [m]
-
-
-def hull(points: np.ndarray) -> np.ndarray:
-    """Andrew's monotone chain: counter-clockwise hull vertices of 2-D points."""
-    pts = sorted({(round(p[0], 12), round(p[1], 12)) for p in points})
-
-    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        out: list[tuple[float, float]] = []
-        for p in seq:
-            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0]) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def signed_distance(h: np.ndarray, p: np.ndarray) -> float:
-    """Distance to the boundary of the convex polygon ``h`` (CCW), positive inside."""
-    d = []
-    inside = True
-    for a, b in zip(h, np.roll(h, -1, axis=0)):
-        e = b - a
-        n = np.array([-e[1], e[0]]) / np.linalg.norm(e)
-        s = float(n @ (p - a))
-        inside &= s >= 0
-        t = np.clip((p - a) @ e / (e @ e), 0.0, 1.0)
-        d.append((s, float(np.linalg.norm(p - (a + t * e)))))
-    return min(s for s, _ in d) if inside else -min(x for _, x in d)
 
 
 class PinCom:
