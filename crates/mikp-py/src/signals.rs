@@ -1,41 +1,53 @@
 //! Ctrl-C and callback errors while the core computes with the GIL released.
 //!
 //! Python runs its signal handlers only when the main thread executes bytecode, which it does
-//! not while a long solve holds it in Rust. The core polls an [`Interrupt`] instead: the hook
-//! takes the GIL briefly and runs `PyErr_CheckSignals` (which acts on the main thread only),
-//! so a `KeyboardInterrupt` raised by the handler stops the computation within one
-//! [`Interrupt::PERIOD`] and is re-raised to the caller.
+//! not while a long solve holds it in Rust. The core polls an [`Interrupt`] instead, on the
+//! calling thread: the hook takes the GIL briefly and runs `PyErr_CheckSignals` (which acts on
+//! the main thread only), so a `KeyboardInterrupt` raised by the handler stops the computation
+//! (within one [`Interrupt::PERIOD`] on the calling thread, or at the end of a wave of
+//! parallel starts) and is re-raised to the caller. Work that runs on the pool alone (a batch)
+//! is watched from the calling thread by [`Stop::watch`].
 
 use mikp_core::solve::Interrupt;
 use pyo3::prelude::*;
 use std::sync::{Arc, Mutex};
 
-/// The Python error that stopped (or should stop) one computation.
-#[derive(Clone, Default)]
-pub(crate) struct Stop(Arc<Mutex<Option<PyErr>>>);
+/// The Python error that stopped (or should stop) one computation, and the core's stop flag.
+#[derive(Clone)]
+pub(crate) struct Stop {
+    error: Arc<Mutex<Option<PyErr>>>,
+    interrupt: Interrupt,
+}
+
+fn record(slot: &Mutex<Option<PyErr>>, e: PyErr) {
+    slot.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+}
 
 impl Stop {
-    /// A hook for the core: true once a signal handler raised or [`Stop::fail`] was called.
+    /// A stop for a computation called from this thread: the core asks Python's signal
+    /// handlers on this thread (the main thread is where they act).
+    pub(crate) fn new() -> Self {
+        let error = Arc::new(Mutex::new(None));
+        let slot = error.clone();
+        let interrupt = Interrupt::new(move || match Python::attach(|py| py.check_signals()) {
+            Ok(()) => false,
+            Err(e) => {
+                record(&slot, e);
+                true
+            }
+        });
+        Stop { error, interrupt }
+    }
+
+    /// The core's view: stops once a signal handler raised or [`Stop::fail`] was called.
     pub(crate) fn interrupt(&self) -> Interrupt {
-        let stop = self.clone();
-        Interrupt::new(move || {
-            if stop.failed() {
-                return true;
-            }
-            match Python::attach(|py| py.check_signals()) {
-                Ok(()) => false,
-                Err(e) => {
-                    stop.fail(e);
-                    true
-                }
-            }
-        })
+        self.interrupt.clone()
     }
 
     /// Records `e` (the first error wins) so that the computation stops and `e` is raised.
     pub(crate) fn fail(&self, e: PyErr) {
-        let mut slot = self.0.lock().unwrap_or_else(|p| p.into_inner());
-        slot.get_or_insert(e);
+        record(&self.error, e);
+        self.interrupt.trigger();
     }
 
     /// Runs `work` on a helper thread with the GIL released while this thread watches for
@@ -67,13 +79,9 @@ impl Stop {
         })
     }
 
-    fn failed(&self) -> bool {
-        self.0.lock().unwrap_or_else(|p| p.into_inner()).is_some()
-    }
-
     /// `result`, unless an error was recorded: then that error.
     pub(crate) fn finish<T>(self, result: PyResult<T>) -> PyResult<T> {
-        match self.0.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        match self.error.lock().unwrap_or_else(|p| p.into_inner()).take() {
             Some(e) => Err(e),
             None => result,
         }

@@ -379,7 +379,7 @@ fn wrap(model: &Model, sol: Solution) -> PySolution {
 /// `opts` made to stop on Ctrl-C (a signal that arrived before the call is raised at once).
 pub(crate) fn interruptible(py: Python<'_>, opts: SolveOptions) -> PyResult<(Stop, SolveOptions)> {
     py.check_signals()?;
-    let stop = Stop::default();
+    let stop = Stop::new();
     let opts = SolveOptions { interrupt: Some(stop.interrupt()), ..opts };
     Ok((stop, opts))
 }

@@ -156,16 +156,19 @@ pub struct SolveOptions {
 /// A caller's stop request, polled during long computations (for example Python's Ctrl-C
 /// check).
 ///
-/// The hook is asked at most once per [`Interrupt::PERIOD`] over the life of the `Interrupt`
-/// and its clones (the first time one period after [`Interrupt::new`]), from whichever thread is
-/// solving; its first true answer sticks. One `Interrupt` shared by many solves (a plan, a
-/// batch) thus costs one call per period in all.
+/// The hook runs only on the thread that created the `Interrupt` (the caller's: a solve checks
+/// between iterations and between its parallel waves of starts), at most once per
+/// [`Interrupt::PERIOD`] over the life of the `Interrupt` and its clones, the first time one
+/// period after [`Interrupt::new`]. Its first true answer sticks and every thread sees it, so
+/// the starts running on the thread pool stop at their next iteration.
 ///
 /// ```
 /// use mikp_core::solve::{Interrupt, SolveOptions};
 /// let stop = Interrupt::new(|| true);
 /// assert!(!stop.requested()); // not asked before one period has passed
 /// std::thread::sleep(Interrupt::PERIOD);
+/// let elsewhere = stop.clone();
+/// assert!(!std::thread::spawn(move || elsewhere.requested()).join().unwrap()); // not asked there
 /// assert!(stop.requested());
 /// let opts = SolveOptions { interrupt: Some(stop), ..SolveOptions::default() };
 /// assert!(opts.interrupt.is_some());
@@ -175,6 +178,7 @@ pub struct Interrupt(Arc<Poll>);
 
 struct Poll {
     hook: Box<dyn Fn() -> bool + Send + Sync>,
+    owner: std::thread::ThreadId,
     t0: Instant,
     /// When the hook may next be asked, in microseconds since `t0`.
     due: AtomicU64,
@@ -190,25 +194,36 @@ impl Interrupt {
         let period = Self::PERIOD.as_micros() as u64;
         Interrupt(Arc::new(Poll {
             hook: Box::new(hook),
+            owner: std::thread::current().id(),
             t0: Instant::now(),
             due: AtomicU64::new(period),
             hit: AtomicBool::new(false),
         }))
     }
 
-    /// Whether to stop: true once the hook has said so; asks it when a period has passed.
+    /// Asks every computation polling this `Interrupt` (or a clone) to stop, from any thread.
+    pub fn trigger(&self) {
+        self.0.hit.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether to stop: true once the hook has said so or [`Interrupt::trigger`] was called; on
+    /// the creating thread, asks the hook when a
+    /// period has passed.
     pub fn requested(&self) -> bool {
         let p = &self.0;
         if p.hit.load(Ordering::Relaxed) {
             return true;
         }
+        if std::thread::current().id() != p.owner {
+            return false;
+        }
         let now = p.t0.elapsed().as_micros() as u64;
         let due = p.due.load(Ordering::Relaxed);
         let next = now + Self::PERIOD.as_micros() as u64;
-        // Not due yet, or another thread is asking right now.
-        if now < due || p.due.compare_exchange(due, next, Ordering::Relaxed, Ordering::Relaxed).is_err() {
+        if now < due {
             return false;
         }
+        p.due.store(next, Ordering::Relaxed);
         let stop = (p.hook)();
         if stop {
             p.hit.store(true, Ordering::Relaxed);

@@ -166,9 +166,10 @@ pub struct Evaluation {
     pub base: Pose,
 }
 
-/// The shortest fraction of a step the ratio test keeps: a row that would cut the step
-/// shorter is activated instead, so that no iteration is spent on a sliver of a step.
-pub(crate) const MIN_CUT: f64 = 0.5;
+/// Pending rows within this many hold distances of their bound are activated when a step
+/// would cross them (farther ones cut the step instead): rows that second-order drift left
+/// just outside a narrow band would otherwise cut every other step to a sliver.
+pub(crate) const NEAR: f64 = 8.0;
 
 impl Evaluation {
     fn new(problem: &Problem<'_>) -> Self {
@@ -187,11 +188,10 @@ impl Evaluation {
     }
 
     /// The linearised active set for the step `dq`. Pending (inactive) inequality rows that
-    /// `dq` would take below their hold point: those already within a band of it (`value < 2
-    /// hold`), or that would cut the step to less than [`MIN_CUT`] of itself, are activated
-    /// (equations holding them at the hold point) and `Activate` asks for the step again;
-    /// otherwise the step is cut where the first of them reaches its hold point (`Cut(alpha)`,
-    /// a ratio test), so the next iteration finds it at the boundary.
+    /// `dq` would take below their hold point: those already near it (`value <` [`NEAR`]
+    /// `hold`) are activated (equations holding them at the hold point) and `Activate` asks for
+    /// the step again; otherwise the step is cut where the first of them reaches its hold point
+    /// (`Cut(alpha)`, a ratio test), so the next iteration finds it at the boundary.
     pub(crate) fn limit_step(&mut self, dq: &[f64]) -> StepLimit {
         let n = dq.len();
         let mut activated = false;
@@ -205,10 +205,8 @@ impl Evaluation {
                 k += 1;
                 continue;
             }
-            // How much of the step stays before the row reaches its hold point.
-            let reach = (p.value - p.hold) / (p.value - predicted);
-            if p.value >= 2.0 * p.hold && reach >= MIN_CUT {
-                alpha = alpha.min(reach);
+            if p.value >= NEAR * p.hold {
+                alpha = alpha.min((p.value - p.hold) / (p.value - predicted));
                 k += 1;
                 continue;
             }

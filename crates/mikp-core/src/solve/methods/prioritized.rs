@@ -38,6 +38,28 @@ fn right_singular(a: &DMatrix<f64>, cutoff: f64) -> Vec<(f64, DVector<f64>, DVec
     out
 }
 
+/// The minimum-norm solution of `a x = r` and an orthonormal basis of the row space of `a`
+/// (columns, `dof x rows`), from the Cholesky factor of the Gram matrix `a a^T = L L^T`: the
+/// basis is `Q = a^T L^-T` and `x = Q L^-1 r`. This is the truncated pseudo-inverse's answer
+/// whenever no singular value is near `cutoff`, at a fraction of an eigen-decomposition's cost;
+/// `None` when `a` is tall or could be that close to rank-deficient (`sigma_min^2 >= 1 /
+/// |L^-1|_F^2` proves it is not).
+fn full_rank(a: &DMatrix<f64>, r: &DVector<f64>, cutoff: f64) -> Option<(DVector<f64>, DMatrix<f64>)> {
+    let m = a.nrows();
+    if m == 0 || m > a.ncols() {
+        return None;
+    }
+    let l = (a * a.transpose()).cholesky()?.unpack();
+    let l_inv = l.solve_lower_triangular(&DMatrix::identity(m, m))?;
+    // A thousand times the cut-off keeps the Gram matrix's conditioning harmless.
+    if !(l_inv.norm_squared() * (1e3 * cutoff).powi(2) < 1.0) {
+        return None;
+    }
+    let basis = a.transpose() * l_inv.transpose();
+    let x = &basis * (&l_inv * r);
+    Some((x, basis))
+}
+
 /// Algorithm 3: the groups solved stage by stage. A stage that fails ends the solve (the seed's
 /// "no solution"), returning the previous stage's answer, which meets the higher priorities.
 pub(crate) fn staged(ctx: &Ctx<'_, '_>, q0: &[f64]) -> Attempt {
@@ -105,6 +127,15 @@ impl StepRule for Hierarchical {
             // level; the cut-off is relative to this group's own Jacobian, not to the projected one.
             let cutoff = 1e-7 * jk.amax();
             let objective = ctx.problem.group_is_objective(group);
+            if !objective {
+                if let Some((x, basis)) = full_rank(&a, &r, cutoff) {
+                    dq.iter_mut().zip(x.iter()).for_each(|(d, x)| *d += x);
+                    if Some(group) != last {
+                        used.extend(basis.column_iter().map(|c| c.into_owned()));
+                    }
+                    continue;
+                }
+            }
             for (sigma, u, v) in right_singular(&a, cutoff) {
                 // Objectives take a damped step (sigma / (sigma^2 + 1)), so that their weight sets
                 // how fast they pull instead of the full null-space jump.
