@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -184,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
         print(_info(_robot(args.urdf)))
         return 0
     except (mikp.MikpError, OSError, ValueError, KeyError, ImportError, RuntimeError) as e:
+        if isinstance(e, BrokenPipeError):  # the reader (`| head`) has gone: not an error
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
         print(f"mikp: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

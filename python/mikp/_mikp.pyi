@@ -53,7 +53,8 @@ class Target:
             (position only by default) [m].
         offset: The point (and frame) on the link, a (4, 4) pose in the link frame.
         mask: Which error components count, in world axes: ``"position"``, ``"orientation"``,
-            ``"full"``, or 6 booleans (x, y, z, rx, ry, rz). Default from ``goal``'s shape.
+            ``"full"`` (also ``"pose"``), or 6 booleans (x, y, z, rx, ry, rz). Default from
+            ``goal``'s shape.
         weight: Scale of the target's rows in the least squares (> 0).
         priority: Priority level, 0 the highest (used by ``method="prioritized"``,
             ``"hierarchical"`` and ``"auto"``).
@@ -118,8 +119,9 @@ class Stability:
 
     The seed's inside test (Eq. 6.32-6.33) is the verdict (``Solution.stable``); the solver
     uses the smooth form, one half-plane per hull edge. A degenerate polygon (one contact point,
-    or all collinear) has no inside: its margin is minus the distance to it, so a margin >= 0
-    cannot be met and the solve reports ``success=False``.
+    or all collinear) has no inside: its margin is minus the distance to it, so a margin above
+    the tolerance cannot be met and the solve reports ``success=False`` (inequalities hold to
+    ``tol``, so ``margin=0`` can succeed on the point or segment itself, with ``stable=False``).
 
     Args:
         margin: Required signed distance to the hull boundary [m] (negative tolerates the GCoM
@@ -139,7 +141,9 @@ class Stability:
 @final
 class JointChange:
     """Optimisation term ``argmin w |q - q0|^2 / 2`` (seed Eq. 6.3): the answer closest to the
-    start. Lowest priority by default, so it only uses the freedom the targets leave."""
+    start. Lowest priority by default: with ``"auto"``, ``"hierarchical"`` and
+    ``"prioritized"`` it only uses the freedom the targets leave; the other methods weigh its
+    rows against the targets' (least squares), which pulls them off by about ``weight``."""
 
     def __new__(cls, weight: float = 1e-3, *, priority: int = 1000000) -> JointChange: ...
     @property
@@ -230,7 +234,8 @@ class Plan:
 
     @property
     def waypoints(self) -> _FloatArray:
-        """(k, dof): the via points, the start and every step's goal included."""
+        """(k, dof): the start, then per step its via points (linear plans) or the knots of
+        its curve (spline and Bezier plans: the start and goal of each step), its goal last."""
     @property
     def base_poses(self) -> _FloatArray:
         """(k, 4, 4): the root's world pose at each via point (it moves with supports)."""
@@ -242,7 +247,7 @@ class Plan:
     @property
     def success(self) -> bool:
         """Every step's goal was reached (and made stable when asked); otherwise the plan holds
-        the motion up to the last reachable via point."""
+        the motion of the steps completed before the first one that failed."""
     @property
     def stable(self) -> bool:
         """Stability was asked for and holds at every instant: certified for linear plans (see
@@ -524,8 +529,10 @@ class Robot:
                 ``math.inf`` for the seed's unbounded steps.
             postures: Extra named start postures for ``"posture_library"`` and ``"mikp_star"``.
             constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
-                Every method honours them (as extra Jacobian rows, seed Eq. 6.2); with them
-                ``"auto"`` uses the strict hierarchy (stability, then targets, then objectives).
+                Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
+                ``"auto"`` uses the strict hierarchy (stability, then targets, then
+                objectives). Only the priority-aware methods (``"auto"``, ``"hierarchical"``,
+                ``"prioritized"``) keep objectives from trading off the targets.
 
         Returns:
             The solution; ``success`` is checked by fresh forward kinematics.

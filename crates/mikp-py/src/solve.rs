@@ -27,7 +27,7 @@ fn parse_mask(obj: Option<&Bound<'_, PyAny>>, default: Mask) -> PyResult<Mask> {
             "full" | "pose" => Ok(Mask::FULL),
             "orientation" => Ok(Mask([false, false, false, true, true, true])),
             other => Err(PyValueError::new_err(format!(
-                "mask must be 'position', 'orientation', 'full' or 6 booleans, got '{other}'"
+                "mask must be 'position', 'orientation', 'full' (or 'pose') or 6 booleans, got '{other}'"
             ))),
         };
     }
