@@ -226,3 +226,16 @@ def test_joint_change_objective_prefers_the_closest_answer(nao: mikp.Robot) -> N
     toward = nao.solve(target, supports=FEET, q0=q0, constraints=[mikp.Posture(posture, 1e-2)])
     assert toward.success
     assert np.linalg.norm(toward.q - posture) < np.linalg.norm(plain.q - posture)
+
+
+@pytest.mark.parametrize("method", mikp.METHODS)
+def test_a_failed_stable_solve_still_keeps_the_feet_and_the_margin(nao: mikp.Robot, method: str) -> None:
+    # Half a metre out to the side: out of reach, so every method fails; the answer must still
+    # leave both feet where they were and the GCoM inside by the margin (checked independently).
+    q0 = nao.postures["stand"]
+    sol = nao.solve([mikp.Target("r_gripper", [0.5, -0.3, 0.2])], supports=FEET, q0=q0, method=method, constraints=[mikp.Stability(0.01)])  # type: ignore[arg-type]
+    assert not sol.success and sol.residual > 0.1
+    before, after = nao.fk(q0), nao.fk(sol.q, base_pose=sol.base_pose)
+    for foot in ("l_sole", "r_sole"):
+        np.testing.assert_allclose(after[foot], before[foot], atol=1e-6)
+    assert nao_margin_independent(nao, sol.q, sol.base_pose) >= 0.01 - 1e-6

@@ -2,8 +2,9 @@
 //! own stream of `seed`), run in parallel with rayon until a success, all starts, or the
 //! timeout, whichever comes first.
 
-use super::descent::{Attempt, Cancel, Ctx};
+use super::descent::{Attempt, Cancel, Ctx, descend};
 use super::methods;
+use super::methods::prioritized::Hierarchical;
 use super::options::{Interrupt, Method, Select, SolveOptions};
 use super::problem::{Problem, Workspace};
 use super::rng::Stream;
@@ -12,6 +13,9 @@ use crate::error::Result;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+
+/// Iterations of the repair that restores a failed start's supports and constraints.
+const REPAIR_ITERATIONS: usize = 30;
 
 /// How long restarts run one after another on the calling thread before going parallel.
 const SERIAL_BUDGET: Duration = Duration::from_millis(1);
@@ -56,8 +60,24 @@ fn run_start(
         _ => Stream::new(opts.seed, index as u64).configuration(problem.model.lower(), problem.model.upper()),
     };
     let ctx = Ctx { problem, opts, cancel };
-    let attempt = methods::run(method, &ctx, &start, ws);
-    let check = problem.verify(&attempt.q).expect("a solver returns a configuration of the model's size");
+    let mut attempt = methods::run(method, &ctx, &start, ws);
+    let mut check = problem.verify(&attempt.q).expect("a solver returns a configuration of the model's size");
+    // A failed start may have traded the supports or the stability for the targets: restore
+    // them first (a short hierarchical descent on the hard part alone, from where it ended),
+    // so that a failure still leaves the feet where they were.
+    if !check.satisfied(opts.tolerance) && problem.hard_violation(&check, opts.tolerance) > 0.0 {
+        let hard = problem.hard_part();
+        let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
+        let ctx = Ctx { problem: &hard, opts: &repair, cancel };
+        let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
+        let fixed_check = problem.verify(&fixed.q).expect("same model");
+        if problem.hard_violation(&fixed_check, opts.tolerance) < problem.hard_violation(&check, opts.tolerance) {
+            attempt.iterations += fixed.iterations;
+            attempt.history.extend(fixed.history);
+            attempt.q = fixed.q;
+            check = fixed_check;
+        }
+    }
     Checked {
         index,
         success: check.satisfied(opts.tolerance),

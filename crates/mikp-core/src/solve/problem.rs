@@ -518,6 +518,16 @@ impl<'m> Problem<'m> {
         p
     }
 
+    /// The hard requirements alone: the support loop closures and the equality and inequality
+    /// constraints (stability), without the targets and objectives.
+    pub(crate) fn hard_part(&self) -> Problem<'m> {
+        let mut p = self.clone();
+        p.equations.retain(|e| e.priority == i64::MIN);
+        p.constraints.retain(|c| c.constraint.kind() != ConstraintKind::Objective);
+        p.layout();
+        p
+    }
+
     /// The first priority group with an equation or constraint outside `tol` at `ev` (the last
     /// group when all are met).
     pub(crate) fn first_unmet_group(&self, ev: &Evaluation, tol: f64) -> usize {

@@ -6,7 +6,7 @@ mod damped;
 pub(crate) mod init;
 mod mikp_star;
 mod per_chain;
-mod prioritized;
+pub(crate) mod prioritized;
 mod single_variable;
 mod top_k;
 
