@@ -211,7 +211,7 @@ class Solution:
     def margin(self) -> float | None:
         """With :class:`Stability`: the GCoM's signed distance at ``q`` [m] (positive inside) to
         the boundary of the support polygon of the solve, the supports' contacts where they were
-        at ``q0`` (where they must stay; a failed solve may have moved them); else None."""
+        at ``q0`` (where they must stay; a failed solve restores them when it can); else None."""
     @property
     def stable(self) -> bool | None:
         """With :class:`Stability`: the seed's inside test at ``q``; else None."""
