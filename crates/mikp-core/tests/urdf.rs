@@ -150,9 +150,9 @@ fn bad_limits_masses_and_inertias_are_errors() {
         assert!(reason.contains("inertia"), "{reason}");
     }
     // Real CAD exports break the triangle inequality; such files load (as in Pinocchio).
-    let lopsided = robot(&format!(
-        r#"<link name="cad"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>"#
-    ));
+    let lopsided = robot(
+        r#"<link name="cad"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>"#,
+    );
     assert!(Model::from_urdf_str(&lopsided).is_ok());
     let zero_axis = robot(&format!(
         r#"{}{}<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,

@@ -61,7 +61,7 @@ pub(crate) struct PyPlan {
 }
 
 fn poses_to_py<'py>(py: Python<'py>, poses: &[Pose]) -> Bound<'py, PyArrayDyn<f64>> {
-    let flat: Vec<f64> = poses.iter().flat_map(|p| pose_to_row_major(p)).collect();
+    let flat: Vec<f64> = poses.iter().flat_map(pose_to_row_major).collect();
     array_to_py(py, flat, &[poses.len(), 4, 4])
 }
 

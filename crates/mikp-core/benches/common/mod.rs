@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 /// example-robot-data's `robots` folder: `EXAMPLE_ROBOT_DATA`, or where the Python that
 /// `python3` runs has it installed (`pip install example-robot-data`); `None` without it.
-pub fn robots_dir() -> Option<PathBuf> {
+pub(crate) fn robots_dir() -> Option<PathBuf> {
     if let Some(dir) = std::env::var_os("EXAMPLE_ROBOT_DATA") {
         return Some(PathBuf::from(dir));
     }
