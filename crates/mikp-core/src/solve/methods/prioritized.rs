@@ -38,26 +38,71 @@ fn right_singular(a: &DMatrix<f64>, cutoff: f64) -> Vec<(f64, DVector<f64>, DVec
     out
 }
 
-/// The minimum-norm solution of `a x = r` and an orthonormal basis of the row space of `a`
-/// (columns, `dof x rows`), from the Cholesky factor of the Gram matrix `a a^T = L L^T`: the
-/// basis is `Q = a^T L^-T` and `x = Q L^-1 r`. This is the truncated pseudo-inverse's answer
-/// whenever no singular value is near `cutoff`, at a fraction of an eigen-decomposition's cost;
-/// `None` when `a` is tall or could be that close to rank-deficient (`sigma_min^2 >= 1 /
-/// |L^-1|_F^2` proves it is not).
-fn full_rank(a: &DMatrix<f64>, r: &DVector<f64>, cutoff: f64) -> Option<(DVector<f64>, DMatrix<f64>)> {
-    let m = a.nrows();
-    if m == 0 || m > a.ncols() {
-        return None;
+/// The minimum-norm solution of `A x = r` for the `m` rows of `a` (row-major, `m x n`), added to
+/// `dq`, and an orthonormal basis of their span appended to `basis` (rows of `n`), from the
+/// Cholesky factor of the Gram matrix `A A^T = L L^T`: the basis rows are those of `L^-1 A`,
+/// and `x = A^T L^-T L^-1 r`. This is the truncated pseudo-inverse's answer whenever no singular
+/// value is near `cutoff`, at a fraction of an eigen-decomposition's cost; false (nothing
+/// written) when the rows could be that close to dependent (`sigma_min^2 >= 1 / |L^-1|_F^2`
+/// proves they are not) or outnumber the columns.
+fn full_rank(a: &[f64], m: usize, r: &[f64], cutoff: f64, dq: &mut [f64], basis: Option<&mut Vec<f64>>) -> bool {
+    let n = dq.len();
+    if m == 0 || m > n {
+        return false;
     }
-    let l = (a * a.transpose()).cholesky()?.unpack();
-    let l_inv = l.solve_lower_triangular(&DMatrix::identity(m, m))?;
+    let row = |i: usize| &a[i * n..(i + 1) * n];
+    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+    // Cholesky of the Gram matrix, lower triangle, row-major m x m.
+    let mut l = vec![0.0; m * m];
+    for i in 0..m {
+        for k in 0..=i {
+            let mut v = dot(row(i), row(k));
+            for t in 0..k {
+                v -= l[i * m + t] * l[k * m + t];
+            }
+            if i == k {
+                if !(v > 0.0) {
+                    return false;
+                }
+                l[i * m + i] = v.sqrt();
+            } else {
+                l[i * m + k] = v / l[k * m + k];
+            }
+        }
+    }
+    // L^-1 by forward substitution, column by column.
+    let mut inv = vec![0.0; m * m];
+    for c in 0..m {
+        for i in c..m {
+            let mut v = if i == c { 1.0 } else { 0.0 };
+            for t in c..i {
+                v -= l[i * m + t] * inv[t * m + c];
+            }
+            inv[i * m + c] = v / l[i * m + i];
+        }
+    }
     // A thousand times the cut-off keeps the Gram matrix's conditioning harmless.
-    if !(l_inv.norm_squared() * (1e3 * cutoff).powi(2) < 1.0) {
-        return None;
+    let frobenius: f64 = inv.iter().map(|v| v * v).sum();
+    if !(frobenius * (1e3 * cutoff).powi(2) < 1.0) {
+        return false;
     }
-    let basis = a.transpose() * l_inv.transpose();
-    let x = &basis * (&l_inv * r);
-    Some((x, basis))
+    let mut basis = basis;
+    let mut q = vec![0.0; n];
+    for j in 0..m {
+        // Basis row j = sum_i (L^-1)_ji a_i; its coefficient in x is (L^-1 r)_j.
+        q.iter_mut().for_each(|v| *v = 0.0);
+        let mut y = 0.0;
+        for i in 0..=j {
+            let w = inv[j * m + i];
+            y += w * r[i];
+            q.iter_mut().zip(row(i)).for_each(|(v, a)| *v += w * a);
+        }
+        dq.iter_mut().zip(&q).for_each(|(d, v)| *d += y * v);
+        if let Some(out) = basis.as_deref_mut() {
+            out.extend_from_slice(&q);
+        }
+    }
+    true
 }
 
 /// Algorithm 3: the groups solved stage by stage. A stage that fails ends the solve (the seed's
@@ -92,11 +137,14 @@ impl StepRule for Hierarchical {
 
     fn propose(&mut self, ctx: &Ctx<'_, '_>, _: &[f64], ws: &mut Workspace, dq: &mut [f64]) -> bool {
         let n = dq.len();
+        if n == 0 {
+            return false; // nothing can move
+        }
         let (j, e) = (ws.current.jacobian.as_ref(), &ws.current.e);
         dq.iter_mut().for_each(|v| *v = 0.0);
-        // The null space of the groups done so far is N = I - V V^T, V the orthonormal right
-        // singular vectors they used: projecting costs rows x dof per vector, not dof^2.
-        let mut used: Vec<DVector<f64>> = Vec::new();
+        // The null space of the groups done so far is N = I - V^T V, the rows of V the
+        // orthonormal directions they used: projecting costs rows x dof per direction, not dof^2.
+        let mut used: Vec<f64> = Vec::new();
         // Rows that take part: inactive inequality rows (all zero) do not.
         let live = |row: usize| e[row] != 0.0 || (0..n).any(|c| j[(row, c)] != 0.0);
         let groups: Vec<Vec<usize>> = (0..ctx.problem.groups)
@@ -110,44 +158,51 @@ impl StepRule for Hierarchical {
             })
             .collect();
         let last = groups.iter().rposition(|rows| !rows.is_empty());
+        let mut a = Vec::new();
+        let mut r = Vec::new();
         for (group, rows) in groups.iter().enumerate() {
             if rows.is_empty() {
                 continue;
             }
-            // A = J_k N = J_k - (J_k V) V^T, r = L_k - J_k V_step.
-            let jk = DMatrix::from_fn(rows.len(), n, |i, c| j[(rows[i], c)]);
-            let mut a = jk.clone();
-            for v in &used {
-                let w = &jk * v;
-                a.ger(-1.0, &w, v, 1.0);
-            }
-            let r = DVector::from_iterator(rows.len(), rows.iter().map(|&row| e[row]))
-                - &jk * DVector::from_column_slice(dq);
-            // Directions the higher groups have used up leave singular values at rounding
-            // level; the cut-off is relative to this group's own Jacobian, not to the projected one.
-            let cutoff = 1e-7 * jk.amax();
-            let objective = ctx.problem.group_is_objective(group);
-            if !objective {
-                if let Some((x, basis)) = full_rank(&a, &r, cutoff) {
-                    dq.iter_mut().zip(x.iter()).for_each(|(d, x)| *d += x);
-                    if Some(group) != last {
-                        used.extend(basis.column_iter().map(|c| c.into_owned()));
-                    }
-                    continue;
+            let m = rows.len();
+            // A = J_k N (each row projected on the directions used above), r = L_k - J_k V_step.
+            a.clear();
+            r.clear();
+            let mut biggest = 0.0f64;
+            for &row in rows {
+                let start = a.len();
+                a.extend((0..n).map(|c| j[(row, c)]));
+                let jr = &a[start..];
+                biggest = jr.iter().fold(biggest, |b, v| b.max(v.abs()));
+                r.push(e[row] - jr.iter().zip(dq.iter()).map(|(x, y)| x * y).sum::<f64>());
+                for v in used.chunks_exact(n) {
+                    let jr = &mut a[start..];
+                    let w: f64 = jr.iter().zip(v).map(|(x, y)| x * y).sum();
+                    jr.iter_mut().zip(v).for_each(|(x, y)| *x -= w * y);
                 }
             }
-            for (sigma, u, v) in right_singular(&a, cutoff) {
+            // Directions the higher groups have used up leave singular values at rounding
+            // level; the cut-off is relative to this group's own Jacobian, not to the projected one.
+            let cutoff = 1e-7 * biggest;
+            let objective = ctx.problem.group_is_objective(group);
+            let keep = Some(group) != last;
+            if !objective && full_rank(&a, m, &r, cutoff, dq, if keep { Some(&mut used) } else { None }) {
+                continue;
+            }
+            let am = DMatrix::from_row_slice(m, n, &a);
+            let rv = DVector::from_column_slice(&r);
+            for (sigma, u, v) in right_singular(&am, cutoff) {
                 // Objectives take a damped step (sigma / (sigma^2 + 1)), so that their weight sets
                 // how fast they pull instead of the full null-space jump.
                 let gain = if objective { sigma / (sigma * sigma + 1.0) } else { 1.0 / sigma };
-                let c = u.dot(&r) * gain;
+                let c = u.dot(&rv) * gain;
                 // v lies in the range of N (a combination of A's rows).
                 for i in 0..n {
                     dq[i] += v[i] * c;
                 }
                 // The last group leaves no one to project for.
-                if Some(group) != last {
-                    used.push(v);
+                if keep {
+                    used.extend(v.iter());
                 }
             }
         }
