@@ -69,7 +69,7 @@ fn run_start(
         let hard = problem.hard_part();
         let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
         let ctx = Ctx { problem: &hard, opts: &repair, cancel };
-        let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical);
+        let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
         let fixed_check = problem.verify(&fixed.q).expect("same model");
         if problem.hard_violation(&fixed_check, opts.tolerance) < problem.hard_violation(&check, opts.tolerance) {
             attempt.iterations += fixed.iterations;

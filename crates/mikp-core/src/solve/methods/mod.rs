@@ -31,7 +31,7 @@ pub(crate) fn run(method: Method, ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Worksp
             descend(ctx, &start, ws, &mut Basic)
         }
         Method::Prioritized => prioritized::staged(ctx, q0),
-        Method::Hierarchical => descend(ctx, q0, ws, &mut prioritized::Hierarchical),
+        Method::Hierarchical => descend(ctx, q0, ws, &mut prioritized::Hierarchical::default()),
         Method::SingleVariable(rule) => descend(ctx, q0, ws, &mut SingleVariable { rule }),
         Method::TopK => descend(ctx, q0, ws, &mut TopK { k: ctx.opts.top_k }),
         Method::PerChain => descend(ctx, q0, ws, &mut PerChain::default()),

@@ -45,15 +45,29 @@ fn right_singular(a: &DMatrix<f64>, cutoff: f64) -> Vec<(f64, DVector<f64>, DVec
 /// value is near `cutoff`, at a fraction of an eigen-decomposition's cost; false (nothing
 /// written) when the rows could be that close to dependent (`sigma_min^2 >= 1 / |L^-1|_F^2`
 /// proves they are not) or outnumber the columns.
-fn full_rank(a: &[f64], m: usize, r: &[f64], cutoff: f64, dq: &mut [f64], basis: Option<&mut Vec<f64>>) -> bool {
+fn full_rank(
+    a: &[f64],
+    m: usize,
+    r: &[f64],
+    cutoff: f64,
+    dq: &mut [f64],
+    basis: Option<&mut Vec<f64>>,
+    scratch: &mut Scratch,
+) -> bool {
     let n = dq.len();
     if m == 0 || m > n {
         return false;
     }
     let row = |i: usize| &a[i * n..(i + 1) * n];
     let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
+    let Scratch { l, inv, q, .. } = scratch;
+    l.clear();
+    l.resize(m * m, 0.0);
+    inv.clear();
+    inv.resize(m * m, 0.0);
+    q.clear();
+    q.resize(n, 0.0);
     // Cholesky of the Gram matrix, lower triangle, row-major m x m.
-    let mut l = vec![0.0; m * m];
     for i in 0..m {
         for k in 0..=i {
             let mut v = dot(row(i), row(k));
@@ -71,7 +85,6 @@ fn full_rank(a: &[f64], m: usize, r: &[f64], cutoff: f64, dq: &mut [f64], basis:
         }
     }
     // L^-1 by forward substitution, column by column.
-    let mut inv = vec![0.0; m * m];
     for c in 0..m {
         for i in c..m {
             let mut v = if i == c { 1.0 } else { 0.0 };
@@ -87,7 +100,6 @@ fn full_rank(a: &[f64], m: usize, r: &[f64], cutoff: f64, dq: &mut [f64], basis:
         return false;
     }
     let mut basis = basis;
-    let mut q = vec![0.0; n];
     for j in 0..m {
         // Basis row j = sum_i (L^-1)_ji a_i; its coefficient in x is (L^-1 r)_j.
         q.iter_mut().for_each(|v| *v = 0.0);
@@ -97,9 +109,9 @@ fn full_rank(a: &[f64], m: usize, r: &[f64], cutoff: f64, dq: &mut [f64], basis:
             y += w * r[i];
             q.iter_mut().zip(row(i)).for_each(|(v, a)| *v += w * a);
         }
-        dq.iter_mut().zip(&q).for_each(|(d, v)| *d += y * v);
+        dq.iter_mut().zip(q.iter()).for_each(|(d, v)| *d += y * v);
         if let Some(out) = basis.as_deref_mut() {
-            out.extend_from_slice(&q);
+            out.extend_from_slice(q);
         }
     }
     true
@@ -126,9 +138,77 @@ pub(crate) fn staged(ctx: &Ctx<'_, '_>, q0: &[f64]) -> Attempt {
     Attempt { q, status: Status::Converged, iterations, history }
 }
 
+/// One group's part of the hierarchical step: `A = J_k N` (each row projected off the directions
+/// used above), `r = L_k - J_k dq`, the minimum-norm `A x = r` (damped for objectives) added to
+/// `dq`, and with `keep` its directions recorded for the groups below.
+fn group_step(
+    j: faer::MatRef<'_, f64>,
+    e: &[f64],
+    rows: &[usize],
+    objective: bool,
+    keep: bool,
+    dq: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    let n = dq.len();
+    let m = rows.len();
+    let (a, r) = (&mut scratch.a, &mut scratch.r);
+    a.clear();
+    r.clear();
+    let mut biggest = 0.0f64;
+    for &row in rows {
+        let start = a.len();
+        a.extend((0..n).map(|c| j[(row, c)]));
+        let jr = &a[start..];
+        biggest = jr.iter().fold(biggest, |b, v| b.max(v.abs()));
+        r.push(e[row] - jr.iter().zip(dq.iter()).map(|(x, y)| x * y).sum::<f64>());
+        for v in scratch.used.chunks_exact(n) {
+            let jr = &mut a[start..];
+            let w: f64 = jr.iter().zip(v).map(|(x, y)| x * y).sum();
+            jr.iter_mut().zip(v).for_each(|(x, y)| *x -= w * y);
+        }
+    }
+    // Directions the higher groups have used up leave singular values at rounding level; the
+    // cut-off is relative to this group's own Jacobian, not to the projected one.
+    let cutoff = 1e-7 * biggest;
+    let (a, r) = (std::mem::take(&mut scratch.a), std::mem::take(&mut scratch.r));
+    let mut used = std::mem::take(&mut scratch.used);
+    let solved = !objective && full_rank(&a, m, &r, cutoff, dq, keep.then_some(&mut used), scratch);
+    if !solved {
+        let am = DMatrix::from_row_slice(m, n, &a);
+        let rv = DVector::from_column_slice(&r);
+        for (sigma, u, v) in right_singular(&am, cutoff) {
+            // Objectives take a damped step (sigma / (sigma^2 + 1)), so that their weight sets how
+            // fast they pull instead of the full null-space jump.
+            let gain = if objective { sigma / (sigma * sigma + 1.0) } else { 1.0 / sigma };
+            let c = u.dot(&rv) * gain;
+            // v lies in the range of N (a combination of A's rows).
+            dq.iter_mut().zip(v.iter()).for_each(|(d, v)| *d += v * c);
+            if keep {
+                used.extend(v.iter());
+            }
+        }
+    }
+    (scratch.a, scratch.r, scratch.used) = (a, r, used);
+}
+
+/// Buffers a step reuses from one iteration to the next (no allocation once they have grown).
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    groups: Vec<Vec<usize>>,
+    used: Vec<f64>,
+    a: Vec<f64>,
+    r: Vec<f64>,
+    l: Vec<f64>,
+    inv: Vec<f64>,
+    q: Vec<f64>,
+}
+
 /// The strict hierarchy (null-space projection), one step per iteration.
 #[derive(Debug, Default)]
-pub(crate) struct Hierarchical;
+pub(crate) struct Hierarchical {
+    scratch: Scratch,
+}
 
 impl StepRule for Hierarchical {
     fn lexicographic(&self) -> bool {
@@ -144,68 +224,25 @@ impl StepRule for Hierarchical {
         dq.iter_mut().for_each(|v| *v = 0.0);
         // The null space of the groups done so far is N = I - V^T V, the rows of V the
         // orthonormal directions they used: projecting costs rows x dof per direction, not dof^2.
-        let mut used: Vec<f64> = Vec::new();
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.used.clear();
         // Rows that take part: inactive inequality rows (all zero) do not.
         let live = |row: usize| e[row] != 0.0 || (0..n).any(|c| j[(row, c)] != 0.0);
-        let groups: Vec<Vec<usize>> = (0..ctx.problem.groups)
-            .map(|group| {
-                ctx.problem
-                    .row_groups()
-                    .filter(|&(_, _, g)| g == group)
-                    .flat_map(|(r, k, _)| r..r + k)
-                    .filter(|&r| live(r))
-                    .collect()
-            })
-            .collect();
-        let last = groups.iter().rposition(|rows| !rows.is_empty());
-        let mut a = Vec::new();
-        let mut r = Vec::new();
-        for (group, rows) in groups.iter().enumerate() {
-            if rows.is_empty() {
-                continue;
-            }
-            let m = rows.len();
-            // A = J_k N (each row projected on the directions used above), r = L_k - J_k V_step.
-            a.clear();
-            r.clear();
-            let mut biggest = 0.0f64;
-            for &row in rows {
-                let start = a.len();
-                a.extend((0..n).map(|c| j[(row, c)]));
-                let jr = &a[start..];
-                biggest = jr.iter().fold(biggest, |b, v| b.max(v.abs()));
-                r.push(e[row] - jr.iter().zip(dq.iter()).map(|(x, y)| x * y).sum::<f64>());
-                for v in used.chunks_exact(n) {
-                    let jr = &mut a[start..];
-                    let w: f64 = jr.iter().zip(v).map(|(x, y)| x * y).sum();
-                    jr.iter_mut().zip(v).for_each(|(x, y)| *x -= w * y);
-                }
-            }
-            // Directions the higher groups have used up leave singular values at rounding
-            // level; the cut-off is relative to this group's own Jacobian, not to the projected one.
-            let cutoff = 1e-7 * biggest;
-            let objective = ctx.problem.group_is_objective(group);
-            let keep = Some(group) != last;
-            if !objective && full_rank(&a, m, &r, cutoff, dq, if keep { Some(&mut used) } else { None }) {
-                continue;
-            }
-            let am = DMatrix::from_row_slice(m, n, &a);
-            let rv = DVector::from_column_slice(&r);
-            for (sigma, u, v) in right_singular(&am, cutoff) {
-                // Objectives take a damped step (sigma / (sigma^2 + 1)), so that their weight sets
-                // how fast they pull instead of the full null-space jump.
-                let gain = if objective { sigma / (sigma * sigma + 1.0) } else { 1.0 / sigma };
-                let c = u.dot(&rv) * gain;
-                // v lies in the range of N (a combination of A's rows).
-                for i in 0..n {
-                    dq[i] += v[i] * c;
-                }
-                // The last group leaves no one to project for.
-                if keep {
-                    used.extend(v.iter());
-                }
-            }
+        scratch.groups.resize_with(ctx.problem.groups, Vec::new);
+        scratch.groups.iter_mut().for_each(Vec::clear);
+        for (first, count, group) in ctx.problem.row_groups() {
+            scratch.groups[group].extend((first..first + count).filter(|&r| live(r)));
         }
+        let last = scratch.groups.iter().rposition(|rows| !rows.is_empty());
+        for group in 0..scratch.groups.len() {
+            let rows = std::mem::take(&mut scratch.groups[group]);
+            if !rows.is_empty() {
+                let objective = ctx.problem.group_is_objective(group);
+                group_step(j, e, &rows, objective, Some(group) != last, dq, &mut scratch);
+            }
+            scratch.groups[group] = rows;
+        }
+        self.scratch = scratch;
         dq.iter().any(|v| *v != 0.0)
     }
 }
