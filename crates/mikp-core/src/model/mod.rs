@@ -145,9 +145,9 @@ impl Model {
     ///
     /// Checks: unique link and joint names, every joint's links exist, each link has at most one
     /// parent joint, exactly one root and no cycle, finite origins and non-zero axes, limits with
-    /// `lower <= upper`, non-negative masses and physical inertia tensors, and mimic joints that
-    /// follow an existing independent movable joint. Any failure is an [`Error::Model`] naming
-    /// the element.
+    /// `lower <= upper` that hold a finite position, non-negative masses and physical inertia
+    /// tensors, and mimic joints that follow an existing independent movable joint. Any failure
+    /// is an [`Error::Model`] naming the element.
     ///
     /// ```
     /// use mikp_core::model::{JointKind, JointSpec, Limits, Link, Inertial, Model};
@@ -219,11 +219,20 @@ impl Model {
             if limits.lower.is_nan() || limits.upper.is_nan() || limits.velocity.is_nan() || limits.effort.is_nan() {
                 return Err(Error::model(&element, "limits are NaN"));
             }
-            if matches!(s.kind, JointKind::Revolute | JointKind::Prismatic) && limits.lower > limits.upper {
-                return Err(Error::model(
-                    &element,
-                    format!("lower limit {} is above upper limit {}", limits.lower, limits.upper),
-                ));
+            if matches!(s.kind, JointKind::Revolute | JointKind::Prismatic) {
+                if limits.lower > limits.upper {
+                    return Err(Error::model(
+                        &element,
+                        format!("lower limit {} is above upper limit {}", limits.lower, limits.upper),
+                    ));
+                }
+                // [inf, inf] or [-inf, -inf]: no position at all (the neutral one would be infinite).
+                if limits.lower == f64::INFINITY || limits.upper == f64::NEG_INFINITY {
+                    return Err(Error::model(
+                        &element,
+                        format!("limits [{}, {}] hold no finite position", limits.lower, limits.upper),
+                    ));
+                }
             }
             if limits.velocity < 0.0 || limits.effort < 0.0 {
                 return Err(Error::model(&element, "velocity and effort limits must not be negative"));
