@@ -15,6 +15,7 @@ pub use joint::{Coordinate, Joint, JointKind, JointSpec, Limits, Mimic};
 pub use link::{Collision, Inertial, Link, Shape};
 
 use crate::error::{Error, Result, close_matches};
+use nalgebra::{Unit, Vector3};
 use std::collections::HashMap;
 
 /// A validated kinematic tree.
@@ -43,6 +44,18 @@ fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
         Some(v) => Err(Error::model(element, format!("{what} is not finite ({v})"))),
         None => Ok(()),
     }
+}
+
+/// The direction of a finite `axis`, `None` when its length is 1e-12 or less. The axis is scaled
+/// by its largest component first, so that a huge one (`1e300 1e300 0`) does not overflow the
+/// norm into a zero "unit" vector.
+fn unit_axis(axis: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let largest = axis.amax();
+    if largest == 0.0 {
+        return None;
+    }
+    let scaled = axis / largest;
+    (largest * scaled.norm() > 1e-12).then(|| Unit::new_normalize(scaled))
 }
 
 fn check_inertial(element: &str, inertial: &Inertial) -> Result<()> {
@@ -207,9 +220,9 @@ impl Model {
             check_finite(&element, "origin rotation", s.origin.rotation.coords.as_slice())?;
             check_finite(&element, "axis", s.axis.as_slice())?;
             let axis = if s.kind.is_movable() {
-                nalgebra::Unit::try_new(s.axis, 1e-12).ok_or_else(|| Error::model(&element, "axis is zero"))?
+                unit_axis(&s.axis).ok_or_else(|| Error::model(&element, "axis is zero"))?
             } else {
-                nalgebra::Unit::try_new(s.axis, 1e-12).unwrap_or(nalgebra::Vector3::x_axis())
+                unit_axis(&s.axis).unwrap_or(Vector3::x_axis())
             };
             let mut limits = s.limits;
             if s.kind == JointKind::Continuous {
