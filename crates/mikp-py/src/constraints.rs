@@ -187,7 +187,7 @@ pub(crate) fn apply<'m>(problem: Problem<'m>, specs: &[Spec]) -> mikp_core::Resu
             Spec::JointChange(j) => {
                 let mut c = JointChange::new(dof, j.weight);
                 c.priority = j.priority;
-                p.with_constraint(Arc::new(c))
+                p.with_constraint(Arc::new(c))?
             }
             Spec::Posture(s) => {
                 if s.posture.len() != dof {
@@ -199,7 +199,7 @@ pub(crate) fn apply<'m>(problem: Problem<'m>, specs: &[Spec]) -> mikp_core::Resu
                 }
                 let mut c = PostureRegularization::new(s.posture.clone(), s.weight);
                 c.priority = s.priority;
-                p.with_constraint(Arc::new(c))
+                p.with_constraint(Arc::new(c))?
             }
         };
     }

@@ -22,6 +22,7 @@ mod objectives;
 
 pub use objectives::{JointChange, PostureRegularization};
 
+use crate::error::Result;
 use crate::kinematics::KinematicsData;
 use crate::model::Model;
 use nalgebra::{Matrix3xX, Point3};
@@ -81,4 +82,10 @@ pub trait Constraint: fmt::Debug + Send + Sync {
     }
     /// Writes `C(q)` (`dim` values) and `dC/dq` (`dim x dof`, row-major).
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]);
+    /// Checks that the constraint fits `model` (sizes, weights), before
+    /// [`crate::solve::Problem::with_constraint`] takes it; nothing to check by default.
+    fn validate(&self, model: &Model) -> Result<()> {
+        let _ = model;
+        Ok(())
+    }
 }

@@ -2,6 +2,24 @@
 //! to a reference posture. Each is `F = w |q - q_ref|^2 / 2`, as rows `sqrt(w) (q - q_ref)`.
 
 use super::{Constraint, ConstraintInput, ConstraintKind, OBJECTIVE_PRIORITY};
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+/// The checks both terms share: `values` (the reference's length) matches the model's dof, and
+/// the weight is positive and finite.
+fn check(name: &str, weight: f64, values: usize, model: &Model) -> Result<()> {
+    if values != model.dof() {
+        return Err(Error::DimensionMismatch {
+            what: format!("{name} objective"),
+            expected: format!("{} values (dof)", model.dof()),
+            found: format!("{values} values"),
+        });
+    }
+    if !(weight.is_finite() && weight > 0.0) {
+        return Err(Error::InvalidArgument(format!("{name} weight must be positive and finite, got {weight}")));
+    }
+    Ok(())
+}
 
 fn rows(weight: f64, q: &[f64], reference: &[f64], value: &mut [f64], jacobian: &mut [f64]) {
     let n = q.len();
@@ -46,6 +64,9 @@ impl Constraint for JointChange {
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
         rows(self.weight, input.q, input.q0, value, jacobian);
     }
+    fn validate(&self, model: &Model) -> Result<()> {
+        check(self.name(), self.weight, self.dof, model)
+    }
 }
 
 /// `argmin |q - q_ref|`: posture regularisation towards a reference configuration.
@@ -81,5 +102,12 @@ impl Constraint for PostureRegularization {
     }
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
         rows(self.weight, input.q, &self.posture, value, jacobian);
+    }
+    fn validate(&self, model: &Model) -> Result<()> {
+        check(self.name(), self.weight, self.posture.len(), model)?;
+        match self.posture.iter().find(|v| !v.is_finite()) {
+            Some(&value) => Err(Error::NonFinite { what: "posture objective".into(), value }),
+            None => Ok(()),
+        }
     }
 }

@@ -383,11 +383,14 @@ impl<'m> Problem<'m> {
     }
 
     /// Adds a constraint or optimisation term (seed section 6.1).
-    #[must_use]
-    pub fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Self {
+    ///
+    /// Errors: whatever [`Constraint::validate`] finds wrong for this model (for the built-in
+    /// objectives, a length other than the dof or a weight that is not positive and finite).
+    pub fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Result<Self> {
+        constraint.validate(self.model)?;
         self.constraints.push(Placed { constraint, group: 0, row: 0 });
         self.layout();
-        self
+        Ok(self)
     }
 
     /// Adds whole-body static stability (seed section 6.4): the GCoM at least `margin` [m]
@@ -413,7 +416,7 @@ impl<'m> Problem<'m> {
         }
         let c = Arc::new(c);
         self.stability = Some(c.clone());
-        Ok(self.with_constraint(c))
+        self.with_constraint(c)
     }
 
     /// The support polygon of the problem's supports at `q0` under `gravity`.
