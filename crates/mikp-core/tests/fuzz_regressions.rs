@@ -1,0 +1,184 @@
+//! Replays every saved fuzz input (`tests/data/fuzz/<target>/`) through the fuzz targets' own
+//! code (`tests/fuzzing`, which asserts the targets' invariants), and checks each one's
+//! expected outcome. A file without an entry in [`EXPECTED`] fails the test: say what it must do.
+//!
+//! The binary inputs of the generator targets (`urdf_structured`, `dh`, `solve`) decode through
+//! the generators as they are now; if a generator changes, they replay as other inputs, so
+//! the behaviour each one found is also pinned by a direct test below.
+
+mod fuzzing;
+
+use mikp_core::constraints::{JointChange, PostureRegularization};
+use mikp_core::math::Pose;
+use mikp_core::model::dh::{Convention, DhChain, DhRobot, DhRow};
+use mikp_core::model::{Inertial, Limits, Link};
+use mikp_core::solve::Problem;
+use mikp_core::{Error, Model};
+use std::path::Path;
+use std::sync::Arc;
+
+/// What replaying an input must give.
+type Expectation = fn(&Outcome) -> bool;
+
+/// The result of replaying an input: the model or solution dropped, the error kept.
+type Outcome = Result<(), Error>;
+
+/// A model error whose reason contains `text`.
+fn model_error(outcome: &Outcome, text: &str) -> bool {
+    matches!(outcome, Err(Error::Model { reason, .. }) if reason.contains(text))
+}
+
+/// `(target, file, expectation)` for every saved input.
+const EXPECTED: &[(&str, &str, Expectation)] = &[
+    ("urdf", "cycle.urdf", |o| model_error(o, "cycle")),
+    ("urdf", "duplicate-link.urdf", |o| model_error(o, "duplicate link name")),
+    ("urdf", "floating-joint.urdf", |o| model_error(o, "not supported")),
+    // Found by the fuzzer: the norm of (1e300, 1e300, 0) overflowed and the axis became zero.
+    ("urdf", "huge-axis.urdf", |o| o.is_ok()),
+    ("urdf", "infinite-limits.urdf", |o| model_error(o, "limits [inf, inf] hold no finite position")),
+    ("urdf", "inverted-limits.urdf", |o| model_error(o, "lower limit 2 is above upper limit 1")),
+    ("urdf", "mimic-loop.urdf", |o| model_error(o, "itself a mimic")),
+    ("urdf", "missing-parent.urdf", |o| model_error(o, "parent link 'ghost' does not exist")),
+    ("urdf", "nan-limit.urdf", |o| model_error(o, "limits are NaN")),
+    ("urdf", "negative-infinite-limits.urdf", |o| model_error(o, "limits [-inf, -inf] hold no finite position")),
+    ("urdf", "negative-mass.urdf", |o| model_error(o, "negative mass")),
+    ("urdf", "no-link.urdf", |o| model_error(o, "no link")),
+    ("urdf", "not-utf8.urdf", |o| matches!(o, Err(Error::Urdf(_)))),
+    // Loads (each origin is finite); forward kinematics overflows to infinity without a panic.
+    ("urdf", "overflowing-origins.urdf", |o| o.is_ok()),
+    ("urdf", "tiny-axis.urdf", |o| model_error(o, "axis is zero")),
+    ("urdf", "truncated.urdf", |o| matches!(o, Err(Error::Urdf(_)))),
+    ("urdf", "zero-axis.urdf", |o| model_error(o, "axis is zero")),
+    // Found by the fuzzer: a revolute row limited to [-inf, -inf] loaded, with an infinite
+    // neutral configuration.
+    ("dh", "infinite-limits", |o| model_error(o, "limits [-inf, -inf] hold no finite position")),
+    // Found by the fuzzer: a posture objective shorter than the dof panicked in the solve; it
+    // is now refused by `Problem::with_constraint`, and the target gives up on the input.
+    ("solve", "posture-wrong-length", |o| o.is_ok()),
+];
+
+fn replay(target: &str, data: &[u8]) -> Outcome {
+    match target {
+        "urdf" => fuzzing::urdf::raw(data).map(drop),
+        "urdf_structured" => fuzzing::urdf::structured(data).map(drop),
+        "dh" => fuzzing::dh::load(data).map(drop),
+        "solve" => fuzzing::solve::run(data).map(drop),
+        other => panic!("no fuzz target '{other}'"),
+    }
+}
+
+#[test]
+fn every_saved_input_replays_with_its_expected_outcome() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz");
+    let mut seen = 0;
+    for target in ["urdf", "urdf_structured", "dh", "solve"] {
+        let Ok(dir) = std::fs::read_dir(root.join(target)) else { continue };
+        let mut files: Vec<_> = dir.map(|e| e.expect("a readable directory").path()).collect();
+        files.sort();
+        for path in files {
+            let name = path.file_name().and_then(|n| n.to_str()).expect("a UTF-8 file name").to_string();
+            let data = std::fs::read(&path).expect("a readable input");
+            let outcome = replay(target, &data);
+            let Some((_, _, expected)) = EXPECTED.iter().find(|(t, f, _)| *t == target && *f == name) else {
+                panic!("{target}/{name} has no expectation in EXPECTED; it gave {outcome:?}");
+            };
+            assert!(expected(&outcome), "{target}/{name}: unexpected outcome {outcome:?}");
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, EXPECTED.len(), "an entry of EXPECTED has no file");
+}
+
+#[test]
+fn a_huge_axis_keeps_its_direction() {
+    let urdf =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz/urdf/huge-axis.urdf"))
+            .expect("a saved input");
+    let model = Model::from_urdf_str(&urdf).expect("a huge finite axis has a direction");
+    let axis = model.joints()[model.joint_id("j").expect("joint j")].axis;
+    let expected = nalgebra::Vector3::new(1.0, 1.0, 0.0).normalize();
+    assert!((axis.into_inner() - expected).norm() < 1e-15, "axis {axis:?}");
+}
+
+fn planar_dh(rows: Vec<DhRow>) -> DhRobot {
+    DhRobot {
+        name: "hostile".into(),
+        root: Link::new("base", Inertial::massless()),
+        convention: Convention::Standard,
+        chains: vec![DhChain {
+            name: "arm".into(),
+            parent_link: "base".into(),
+            base: Pose::identity(),
+            rows,
+            rotation: Pose::identity(),
+            effector: None,
+        }],
+        align_link_frames: false,
+    }
+}
+
+fn row(i: usize) -> DhRow {
+    DhRow {
+        joint: format!("j{i}"),
+        link: format!("l{i}"),
+        a: 0.1,
+        alpha: 0.0,
+        d: 0.0,
+        theta_offset: 0.0,
+        sign: 1.0,
+        limits: Limits::position(-1.0, 1.0),
+        inertial: Inertial::massless(),
+        mimic: None,
+    }
+}
+
+#[test]
+fn hostile_dh_tables_are_typed_errors() {
+    let error = |rows| match Model::from_dh(&planar_dh(rows)) {
+        Err(Error::Model { reason, .. }) => reason,
+        other => panic!("expected a model error, got {other:?}"),
+    };
+    assert!(error(vec![DhRow { a: f64::NAN, ..row(0) }]).contains("a is not finite"));
+    assert!(error(vec![DhRow { d: f64::INFINITY, ..row(0) }]).contains("d is not finite"));
+    assert!(error(vec![DhRow { sign: 0.0, ..row(0) }]).contains("sign must be +1 or -1"));
+    assert!(error(vec![DhRow { sign: f64::NAN, ..row(0) }]).contains("sign must be +1 or -1"));
+    for (lower, upper) in [(f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY)] {
+        let limits = Limits::position(lower, upper);
+        assert!(error(vec![DhRow { limits, ..row(0) }]).contains("hold no finite position"));
+    }
+    let limits = Limits::position(f64::NAN, 1.0);
+    assert!(error(vec![DhRow { limits, ..row(0) }]).contains("NaN"));
+    assert!(error(vec![row(0), DhRow { joint: "j0".into(), ..row(1) }]).contains("duplicate joint"));
+    let mut ghost = planar_dh(vec![row(0)]);
+    ghost.chains[0].parent_link = "ghost".into();
+    assert!(
+        matches!(Model::from_dh(&ghost), Err(Error::Model { reason, .. }) if reason.contains("'ghost' does not exist"))
+    );
+    let mut nan_base = planar_dh(vec![row(0)]);
+    nan_base.chains[0].base = Pose::translation(f64::NAN, 0.0, 0.0);
+    assert!(matches!(Model::from_dh(&nan_base), Err(Error::Model { reason, .. }) if reason.contains("not finite")));
+    // An empty table is a model of the root alone; (-inf, inf) limits are a valid revolute range.
+    assert_eq!(Model::from_dh(&planar_dh(vec![])).expect("an empty table").dof(), 0);
+    let open = Limits::position(f64::NEG_INFINITY, f64::INFINITY);
+    let model = Model::from_dh(&planar_dh(vec![DhRow { limits: open, ..row(0) }])).expect("open limits");
+    assert_eq!(model.neutral(), [0.0]);
+}
+
+#[test]
+fn objectives_that_do_not_fit_the_model_are_refused() {
+    let nao = mikp_core::models::nao();
+    let q0 = nao.neutral();
+    let problem = || Problem::new(&nao, &[], &[], &q0, &Pose::identity()).expect("a problem");
+    let short = PostureRegularization::new(vec![0.0; nao.dof() - 1], 1.0);
+    assert!(matches!(problem().with_constraint(Arc::new(short)), Err(Error::DimensionMismatch { .. })));
+    let wide = JointChange::new(nao.dof() + 1, 1.0);
+    assert!(matches!(problem().with_constraint(Arc::new(wide)), Err(Error::DimensionMismatch { .. })));
+    let nan = PostureRegularization::new(vec![f64::NAN; nao.dof()], 1.0);
+    assert!(matches!(problem().with_constraint(Arc::new(nan)), Err(Error::NonFinite { .. })));
+    for weight in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let bad = JointChange::new(nao.dof(), weight);
+        assert!(matches!(problem().with_constraint(Arc::new(bad)), Err(Error::InvalidArgument(_))), "weight {weight}");
+    }
+    let fine = PostureRegularization::new(q0.clone(), 1e-3);
+    assert!(problem().with_constraint(Arc::new(fine)).is_ok());
+}

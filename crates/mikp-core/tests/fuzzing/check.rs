@@ -1,0 +1,109 @@
+//! The invariants every fuzz target asserts: a model that loads is usable, and a solution
+//! that claims success is one by an independent forward-kinematics check.
+
+use mikp_core::math::Pose;
+use mikp_core::solve::{Method, Problem, Solution, SolveOptions, Support, Target, solve};
+use mikp_core::{KinematicsData, Model};
+use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
+
+/// Links whose Jacobians are computed (all of them in small models).
+const JACOBIAN_LINKS: usize = 64;
+
+/// Uses every kinematic query on a model that loaded: its neutral configuration must be a
+/// valid one, and nothing may panic. Ends with a short solve towards a moved link.
+pub fn exercise(model: &Model) {
+    let dof = model.dof();
+    assert_eq!((model.lower().len(), model.upper().len(), model.joint_names().len()), (dof, dof, dof));
+    for (i, (&lo, &hi)) in model.lower().iter().zip(model.upper()).enumerate() {
+        assert!(lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY, "joint {i} has limits [{lo}, {hi}]");
+    }
+    let q = model.neutral();
+    model.check_configuration(&q).expect("the neutral configuration of a valid model is valid");
+    let mut data = KinematicsData::new(model);
+    data.update(model, &q, &Pose::identity()).expect("neutral FK");
+    let mut jac = Matrix6xX::zeros(dof);
+    let n = model.links().len();
+    let root = model.root();
+    for link in (0..n).step_by(n.div_ceil(JACOBIAN_LINKS).max(1)) {
+        data.jacobian_into(model, link, &Point3::new(0.1, 0.0, 0.0), &mut jac);
+        data.relative_jacobian_into(model, root, link, &Point3::origin(), &mut jac);
+        let other = model.common_ancestor(link, n - 1);
+        assert!(model.depth(other) <= model.depth(link));
+        assert_eq!(model.path_from_root(link).len(), model.depth(link));
+    }
+    let _ = data.com(model);
+    let mut jcom = Matrix3xX::zeros(dof);
+    data.com_jacobian_into(model, &mut jcom);
+    for chain in model.chains() {
+        assert!(chain.coordinates.iter().all(|&c| c < dof), "chain {} has a bad coordinate", chain.name);
+    }
+    let tip = model.links()[n - 1].name.clone();
+    let sub = model.chain(&model.root_link().name, &tip).expect("the path from the root to any link is a chain");
+    assert_eq!(sub.links().len(), model.depth(n - 1) + 1);
+    // A short solve on the loaded model: the last link moved by a few centimetres (when its
+    // position is finite: huge origins may add up beyond f64).
+    let goal = data.link_poses[n - 1].translation.vector + Vector3::new(0.02, -0.01, 0.03);
+    if !goal.iter().all(|v| v.is_finite()) {
+        return;
+    }
+    let targets = [Target::position(tip, goal)];
+    let problem = Problem::new(model, &targets, &[], &q, &Pose::identity()).expect("a valid problem");
+    let opts = SolveOptions { method: Method::Basic, max_iterations: 8, ..SolveOptions::default() };
+    let sol = solve(&problem, &q, &opts).expect("valid options");
+    assert_solution(model, &targets, &[], &q, &Pose::identity(), &opts, &sol);
+}
+
+/// The configuration is in the limits; when `sol.success`, a fresh FK from `sol.base_pose`
+/// puts every target within tolerance and every support where it was at `q0` (root at `base`).
+pub fn assert_solution(
+    model: &Model,
+    targets: &[Target],
+    supports: &[Support],
+    q0: &[f64],
+    base: &Pose,
+    opts: &SolveOptions,
+    sol: &Solution,
+) {
+    assert_eq!(sol.q.len(), model.dof());
+    for (i, (&v, (&lo, &hi))) in sol.q.iter().zip(model.lower().iter().zip(model.upper())).enumerate() {
+        assert!(v.is_finite() && lo <= v && v <= hi, "joint {i} = {v} outside [{lo}, {hi}]");
+    }
+    assert_eq!(sol.errors.len(), supports.len().saturating_sub(1) + targets.len());
+    if !sol.success {
+        return;
+    }
+    assert_eq!(sol.status, mikp_core::solve::Status::Converged);
+    let tol = opts.tolerance;
+    let data = fk(model, &sol.q, &sol.base_pose);
+    let start = fk(model, q0, base);
+    // Rounding of long compositions with large coordinates, relative to their size.
+    let size = data.link_poses.iter().chain(&start.link_poses).map(|p| p.translation.vector.norm()).fold(0.0, f64::max);
+    let size = targets.iter().map(|t| t.pose.translation.vector.norm()).fold(size, f64::max);
+    let slack = 1e-9 * (1.0 + size);
+    for t in targets {
+        let link = model.link_id(&t.link).expect("a target link of a built problem exists");
+        let pose = data.link_poses[link] * t.offset;
+        let dp = t.pose.translation.vector - pose.translation.vector;
+        let dr = (t.pose.rotation * pose.rotation.inverse()).scaled_axis();
+        let masked = |v: Vector3<f64>, from: usize| {
+            (0..3).filter(|&i| t.mask.0[from + i]).map(|i| v[i] * v[i]).sum::<f64>().sqrt()
+        };
+        let (ep, er) = (masked(dp, 0), masked(dr, 3));
+        assert!(ep <= tol + slack, "success, yet target '{}' is {ep} m off (tolerance {tol})", t.link);
+        assert!(er <= tol + 1e-9, "success, yet target '{}' is {er} rad off (tolerance {tol})", t.link);
+    }
+    for s in supports {
+        let link = model.link_id(&s.link).expect("a support link of a built problem exists");
+        let (now, then) = (data.link_poses[link] * s.offset, start.link_poses[link] * s.offset);
+        let dp = (now.translation.vector - then.translation.vector).norm();
+        let dr = (then.rotation * now.rotation.inverse()).angle();
+        assert!(dp <= tol + slack && dr <= tol + 1e-9, "success, yet support '{}' moved by {dp} m, {dr} rad", s.link);
+    }
+}
+
+/// Forward kinematics from scratch.
+pub fn fk(model: &Model, q: &[f64], base: &Pose) -> KinematicsData {
+    let mut data = KinematicsData::new(model);
+    data.update(model, q, base).expect("a checked configuration");
+    data
+}

@@ -1,0 +1,228 @@
+//! Solve inputs: random problems on the NAO or on a small tree built from the bytes: targets
+//! (reachable, random or hostile), supports, masks, every method, options (sane and hostile),
+//! stability and objectives. Each solve is bounded (few iterations and restarts, a timeout).
+
+use super::check::{assert_solution, fk};
+use super::input::Input;
+use mikp_core::constraints::{Constraint, JointChange, PostureRegularization};
+use mikp_core::math::Pose;
+use mikp_core::model::{Collision, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Shape};
+use mikp_core::solve::{Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target, solve};
+use mikp_core::{Model, models};
+use nalgebra::Vector3;
+use std::sync::{Arc, LazyLock};
+
+static NAO: LazyLock<Model> = LazyLock::new(models::nao);
+
+/// The target: `Ok(None)` when the bytes make no valid problem, the solution otherwise; an
+/// error from `solve` itself only for options or a start that are invalid.
+pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
+    let mut u = Input::new(data);
+    let built;
+    let model: &Model = if u.flag() {
+        &NAO
+    } else {
+        built = match tree(&mut u) {
+            Ok(m) => m,
+            Err(_) => return Ok(None),
+        };
+        &built
+    };
+    let names: Vec<String> = model.links().iter().map(|l| l.name.clone()).collect();
+    let link = |u: &mut Input<'_>| if u.below(32) == 0 { "nowhere".to_string() } else { u.pick(&names) };
+    let q0 = configuration(&mut u, model);
+    let base = match u.below(4) {
+        0 => u.pose(),
+        1 => u.sane_pose(),
+        _ => Pose::identity(),
+    };
+    let mut targets = Vec::new();
+    for _ in 0..u.below(4) {
+        let name = link(&mut u);
+        targets.push(target(&mut u, model, name, &base));
+    }
+    let mut supports = Vec::new();
+    for _ in 0..u.below(3) {
+        let name = link(&mut u);
+        let offset = if u.below(4) == 0 { u.pose() } else { Pose::identity() };
+        let contacts = u.flag().then(|| (0..u.below(5)).map(|_| u.point()).collect());
+        supports.push(Support { link: name, offset, contacts });
+    }
+    let Ok(mut problem) = Problem::new(model, &targets, &supports, &q0, &base) else { return Ok(None) };
+    if u.flag() {
+        let margin = if u.flag() { u.range(-0.05, 0.05) } else { u.float() };
+        let gravity = if u.flag() { -Vector3::z() } else { u.vector() };
+        let priority = u.flag().then(|| i64::from(u.byte()) - 128);
+        problem = match problem.with_stability(margin, gravity, priority) {
+            Ok(p) => p,
+            Err(_) => return Ok(None),
+        };
+    }
+    let mut objectives: Vec<Arc<dyn Constraint>> = Vec::new();
+    if u.below(4) == 0 {
+        let dof = if u.below(8) == 0 { u.below(model.dof() + 2) } else { model.dof() };
+        objectives.push(Arc::new(JointChange::new(dof, weight(&mut u))));
+    }
+    if u.below(4) == 0 {
+        let posture = configuration(&mut u, model);
+        objectives.push(Arc::new(PostureRegularization::new(posture, weight(&mut u))));
+    }
+    for c in objectives {
+        // Refused (a typed error) when its length or weight does not fit.
+        problem = match problem.with_constraint(c) {
+            Ok(p) => p,
+            Err(_) => return Ok(None),
+        };
+    }
+    let opts = options(&mut u, model);
+    let start = if u.below(8) == 0 { configuration(&mut u, model) } else { q0.clone() };
+    let sol = match solve(&problem, &start, &opts) {
+        Ok(sol) => sol,
+        Err(e) => {
+            assert!(opts.validate().is_err() || model.check_configuration(&start).is_err(), "solve failed: {e}");
+            return Err(e);
+        }
+    };
+    // Success is judged against the supports' poses at q0, which anchor the problem.
+    assert_solution(model, &targets, &supports, &q0, &base, &opts, &sol);
+    if let (true, Some(s)) = (sol.success, problem.stability()) {
+        let report = problem.stability_report(&sol.q, &sol.base_pose).expect("a stability problem has mass");
+        if s.margin - opts.tolerance > 0.0 {
+            assert!(
+                report.0 >= s.margin - opts.tolerance - 1e-9,
+                "success, yet the margin is {} < {}",
+                report.0,
+                s.margin
+            );
+        }
+    }
+    Ok(Some(sol))
+}
+
+/// A tree of up to six joints of every kind, with moderate origins, axes and limits, masses and
+/// box collisions (for supports).
+fn tree(u: &mut Input<'_>) -> mikp_core::Result<Model> {
+    let n = 1 + u.below(6);
+    let mut links = vec![Link::new("base", Inertial::point(1.0, Vector3::zeros()))];
+    let mut joints: Vec<JointSpec> = Vec::new();
+    for i in 1..=n {
+        let mut link = Link::new(format!("l{i}"), Inertial::point(u.range(0.0, 2.0), Vector3::new(0.0, 0.0, 0.05)));
+        if u.flag() {
+            let size = Vector3::new(u.range(0.01, 0.3), u.range(0.01, 0.3), u.range(0.01, 0.3));
+            link.collisions.push(Collision { origin: Pose::identity(), shape: Shape::Box { size } });
+        }
+        links.push(link);
+        let kind = u.pick(&[
+            JointKind::Revolute,
+            JointKind::Revolute,
+            JointKind::Continuous,
+            JointKind::Prismatic,
+            JointKind::Fixed,
+        ]);
+        let lower = u.range(-3.0, 0.0);
+        let upper = if u.below(8) == 0 { lower } else { lower + u.range(0.0, 3.5) };
+        let axis = Vector3::new(u.range(-1.0, 1.0), u.range(-1.0, 1.0), u.range(-1.0, 1.0));
+        let mimic = (u.below(6) == 0 && !joints.is_empty()).then(|| Mimic {
+            leader: u.pick(&joints).name,
+            multiplier: u.range(-2.0, 2.0),
+            offset: u.range(-0.5, 0.5),
+        });
+        let parent = links[u.below(i)].name.clone();
+        joints.push(JointSpec {
+            name: format!("j{i}"),
+            kind,
+            parent,
+            child: format!("l{i}"),
+            origin: Pose::new(
+                Vector3::new(u.range(-0.3, 0.3), u.range(-0.3, 0.3), u.range(-0.3, 0.3)),
+                Vector3::new(u.range(-3.2, 3.2), u.range(-3.2, 3.2), u.range(-3.2, 3.2)),
+            ),
+            axis,
+            limits: Limits::position(lower, upper),
+            mimic,
+        });
+    }
+    Model::new("tree", links, joints)
+}
+
+/// Within the limits mostly; sometimes neutral, hostile, or of the wrong length.
+fn configuration(u: &mut Input<'_>, model: &Model) -> Vec<f64> {
+    let (lower, upper) = (model.lower(), model.upper());
+    match u.below(16) {
+        0 => (0..model.dof()).map(|_| u.float()).collect(),
+        1 => vec![0.0; u.below(model.dof() + 2)],
+        2..6 => model.neutral(),
+        _ => lower
+            .iter()
+            .zip(upper)
+            .map(|(&lo, &hi)| {
+                let (lo, hi) = (lo.max(-3.2), hi.min(3.2));
+                u.range(lo, hi)
+            })
+            .collect(),
+    }
+}
+
+fn weight(u: &mut Input<'_>) -> f64 {
+    match u.below(4) {
+        0 => u.float(),
+        1 => u.range(0.01, 10.0),
+        _ => 1.0,
+    }
+}
+
+fn target(u: &mut Input<'_>, model: &Model, link: String, base: &Pose) -> Target {
+    let offset = if u.below(4) == 0 { u.pose() } else { Pose::identity() };
+    let pose = match (model.link_id(&link), u.below(4)) {
+        // Reachable: the link's pose at a random configuration.
+        (Ok(id), 0 | 1) => {
+            let q = configuration(u, model);
+            if model.check_configuration(&q).is_ok() { fk(model, &q, base).link_poses[id] * offset } else { u.pose() }
+        }
+        (_, 2) => u.sane_pose(),
+        _ => u.pose(),
+    };
+    let mask = match u.below(4) {
+        0 => Mask(std::array::from_fn(|_| u.flag())),
+        1 => Mask::FULL,
+        _ => Mask::POSITION,
+    };
+    Target { link, offset, pose, mask, weight: weight(u), priority: u32::from(u.byte() % 3) }
+}
+
+fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
+    let method = Method::ALL[u.below(Method::ALL.len())].1;
+    let tolerance = match u.below(8) {
+        0 => u.float(),
+        1 => 1e-3,
+        2 => 1e-9,
+        _ => 1e-6,
+    };
+    let timeout = match u.below(8) {
+        0 => Some(u.float()),
+        1 => None,
+        _ => Some(u.range(0.0, 0.05)),
+    };
+    let max_step = match u.below(8) {
+        0 => u.float(),
+        1 => f64::INFINITY,
+        2 => u.range(0.01, 2.0),
+        _ => 0.5,
+    };
+    let postures = if u.below(4) == 0 { vec![("p".to_string(), configuration(u, model))] } else { Vec::new() };
+    SolveOptions {
+        method,
+        tolerance,
+        max_iterations: u.below(40),
+        step_tolerance: if u.below(8) == 0 { u.float() } else { 1e-10 },
+        restarts: u.below(3),
+        seed: u64::from(u.byte()),
+        timeout,
+        select: u.pick(&[Select::First, Select::MinChange, Select::MinResidual]),
+        top_k: u.below(5),
+        line_search: u.flag(),
+        max_step,
+        postures,
+        history: u.flag(),
+    }
+}
