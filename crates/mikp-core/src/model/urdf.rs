@@ -14,7 +14,8 @@ use std::path::Path;
 impl Model {
     /// Reads a model from a URDF file.
     ///
-    /// Errors: [`Error::Urdf`] for an unreadable file or malformed XML, [`Error::Model`]
+    /// Errors: [`Error::Urdf`] for an unreadable file, malformed XML or elements nested more
+    /// than 64 deep, [`Error::Model`]
     /// naming the element for everything [`Model::new`] checks and for joint types mikp cannot
     /// represent (planar, floating, spherical).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model> {
@@ -45,8 +46,14 @@ impl Model {
     }
 }
 
+/// The deepest element nesting accepted. Real descriptions nest about six deep; the URDF
+/// parser walks the element tree recursively, so much deeper documents (a fuzzer's 100 000
+/// nested tags) would overflow the stack instead of failing.
+const MAX_DEPTH: usize = 64;
+
 /// The URDF text with every `<material>` element (top-level or inside a `<visual>`) removed;
-/// malformed XML is reported with its byte position.
+/// malformed XML is reported with its byte position, and nesting deeper than [`MAX_DEPTH`]
+/// refused.
 fn without_materials(text: &str) -> Result<String> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(text);
@@ -54,6 +61,7 @@ fn without_materials(text: &str) -> Result<String> {
     let malformed = |reader: &quick_xml::Reader<&[u8]>, e: &dyn std::fmt::Display| {
         Error::Urdf(format!("malformed XML near byte {}: {e}", reader.error_position()))
     };
+    let mut depth = 0usize;
     loop {
         let event = reader.read_event().map_err(|e| malformed(&reader, &e))?;
         match event {
@@ -62,7 +70,20 @@ fn without_materials(text: &str) -> Result<String> {
                 reader.read_to_end(e.name()).map_err(|e| malformed(&reader, &e))?;
             }
             Event::Empty(ref e) if e.local_name().as_ref() == b"material" => {}
-            other => writer.write_event(other).map_err(|e| Error::Urdf(e.to_string()))?,
+            other => {
+                match other {
+                    Event::Start(_) if depth == MAX_DEPTH => {
+                        return Err(Error::Urdf(format!(
+                            "elements nest deeper than {MAX_DEPTH} levels near byte {}",
+                            reader.buffer_position()
+                        )));
+                    }
+                    Event::Start(_) => depth += 1,
+                    Event::End(_) => depth = depth.saturating_sub(1),
+                    _ => {}
+                }
+                writer.write_event(other).map_err(|e| Error::Urdf(e.to_string()))?;
+            }
         }
     }
     String::from_utf8(writer.into_inner()).map_err(|e| Error::Urdf(e.to_string()))
