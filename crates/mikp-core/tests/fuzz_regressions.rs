@@ -20,8 +20,9 @@ use std::sync::Arc;
 /// What replaying an input must give.
 type Expectation = fn(&Outcome) -> bool;
 
-/// The result of replaying an input: the model or solution dropped, the error kept.
-type Outcome = Result<(), Error>;
+/// The result of replaying an input: whether it went all the way (a model loaded, a problem
+/// solved; `false` when the solve target found no valid problem in it), or the error.
+type Outcome = Result<bool, Error>;
 
 /// A model error whose reason contains `text`.
 fn model_error(outcome: &Outcome, text: &str) -> bool {
@@ -31,10 +32,12 @@ fn model_error(outcome: &Outcome, text: &str) -> bool {
 /// `(target, file, expectation)` for every saved input.
 const EXPECTED: &[(&str, &str, Expectation)] = &[
     ("urdf", "cycle.urdf", |o| model_error(o, "cycle")),
+    // urdf-rs walks the element tree recursively: deep nesting is refused up front.
+    ("urdf", "deep-nesting.urdf", |o| matches!(o, Err(Error::Urdf(m)) if m.contains("nest deeper than 64"))),
     ("urdf", "duplicate-link.urdf", |o| model_error(o, "duplicate link name")),
     ("urdf", "floating-joint.urdf", |o| model_error(o, "not supported")),
     // Found by the fuzzer: the norm of (1e300, 1e300, 0) overflowed and the axis became zero.
-    ("urdf", "huge-axis.urdf", |o| o.is_ok()),
+    ("urdf", "huge-axis.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "infinite-limits.urdf", |o| model_error(o, "limits [inf, inf] hold no finite position")),
     ("urdf", "inverted-limits.urdf", |o| model_error(o, "lower limit 2 is above upper limit 1")),
     ("urdf", "mimic-loop.urdf", |o| model_error(o, "itself a mimic")),
@@ -45,7 +48,7 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     ("urdf", "no-link.urdf", |o| model_error(o, "no link")),
     ("urdf", "not-utf8.urdf", |o| matches!(o, Err(Error::Urdf(_)))),
     // Loads (each origin is finite); forward kinematics overflows to infinity without a panic.
-    ("urdf", "overflowing-origins.urdf", |o| o.is_ok()),
+    ("urdf", "overflowing-origins.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "tiny-axis.urdf", |o| model_error(o, "axis is zero")),
     ("urdf", "truncated.urdf", |o| matches!(o, Err(Error::Urdf(_)))),
     ("urdf", "zero-axis.urdf", |o| model_error(o, "axis is zero")),
@@ -54,15 +57,15 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     ("dh", "infinite-limits", |o| model_error(o, "limits [-inf, -inf] hold no finite position")),
     // Found by the fuzzer: a posture objective shorter than the dof panicked in the solve; it
     // is now refused by `Problem::with_constraint`, and the target gives up on the input.
-    ("solve", "posture-wrong-length", |o| o.is_ok()),
+    ("solve", "posture-wrong-length", |o| matches!(o, Ok(false))),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {
     match target {
-        "urdf" => fuzzing::urdf::raw(data).map(drop),
-        "urdf_structured" => fuzzing::urdf::structured(data).map(drop),
-        "dh" => fuzzing::dh::load(data).map(drop),
-        "solve" => fuzzing::solve::run(data).map(drop),
+        "urdf" => fuzzing::urdf::raw(data).map(|_| true),
+        "urdf_structured" => fuzzing::urdf::structured(data).map(|_| true),
+        "dh" => fuzzing::dh::load(data).map(|_| true),
+        "solve" => fuzzing::solve::run(data).map(|s| s.is_some()),
         other => panic!("no fuzz target '{other}'"),
     }
 }

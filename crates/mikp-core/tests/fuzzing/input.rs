@@ -12,11 +12,13 @@ const SPECIAL: [f64; 12] =
 /// A cursor over fuzz bytes.
 pub struct Input<'a> {
     bytes: &'a [u8],
+    /// Whether [`Input::float`] draws hostile values (true unless a target turns it off).
+    pub hostile: bool,
 }
 
 impl<'a> Input<'a> {
     pub fn new(bytes: &'a [u8]) -> Self {
-        Input { bytes }
+        Input { bytes, hostile: true }
     }
 
     /// The next byte (0 when none is left).
@@ -54,8 +56,11 @@ impl<'a> Input<'a> {
     }
 
     /// A float that is hostile about a third of the time (NaN, infinities, huge, tiny, any
-    /// bit pattern), else in `[-2, 2]`.
+    /// bit pattern), else in `[-2, 2]`; always in `[-2, 2]` when not [`Input::hostile`].
     pub fn float(&mut self) -> f64 {
+        if !self.hostile {
+            return self.range(-2.0, 2.0);
+        }
         let tag = usize::from(self.byte() % 36);
         match tag {
             0..12 => SPECIAL[tag],

@@ -1,6 +1,8 @@
 //! Solve inputs: random problems on the NAO or on a small tree built from the bytes: targets
-//! (reachable, random or hostile), supports, masks, every method, options (sane and hostile),
-//! stability and objectives. Each solve is bounded (few iterations and restarts, a timeout).
+//! (reachable, random or hostile), supports, masks, every method, options, stability and
+//! objectives. A quarter of the inputs draw hostile values (NaN, infinities, bad lengths and
+//! weights, invalid options); the others only valid ones, so that most reach the solvers.
+//! Each solve is bounded (few iterations and restarts, a short timeout).
 
 use super::check::{assert_solution, fk};
 use super::input::Input;
@@ -18,6 +20,8 @@ static NAO: LazyLock<Model> = LazyLock::new(models::nao);
 /// error from `solve` itself only for options or a start that are invalid.
 pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
     let mut u = Input::new(data);
+    // Zero bytes (and an exhausted input) decode to the common case throughout.
+    u.hostile = u.below(4) == 3;
     let built;
     let model: &Model = if u.flag() {
         &NAO
@@ -29,7 +33,11 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         &built
     };
     let names: Vec<String> = model.links().iter().map(|l| l.name.clone()).collect();
-    let link = |u: &mut Input<'_>| if u.below(32) == 0 { "nowhere".to_string() } else { u.pick(&names) };
+    // From the last link (a leaf) backwards.
+    let link = |u: &mut Input<'_>| match u.below(32) {
+        31 => "nowhere".to_string(),
+        _ => names[names.len() - 1 - u.below(names.len())].clone(),
+    };
     let q0 = configuration(&mut u, model);
     let base = match u.below(4) {
         0 => u.pose(),
@@ -37,7 +45,8 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         _ => Pose::identity(),
     };
     let mut targets = Vec::new();
-    for _ in 0..u.below(4) {
+    let count = (1 + u.below(4)) % 4;
+    for _ in 0..count {
         let name = link(&mut u);
         targets.push(target(&mut u, model, name, &base));
     }
@@ -50,7 +59,7 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
     }
     let Ok(mut problem) = Problem::new(model, &targets, &supports, &q0, &base) else { return Ok(None) };
     if u.flag() {
-        let margin = if u.flag() { u.range(-0.05, 0.05) } else { u.float() };
+        let margin = if u.below(4) == 0 { u.float() } else { u.range(-0.05, 0.05) };
         let gravity = if u.flag() { -Vector3::z() } else { u.vector() };
         let priority = u.flag().then(|| i64::from(u.byte()) - 128);
         problem = match problem.with_stability(margin, gravity, priority) {
@@ -59,11 +68,11 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         };
     }
     let mut objectives: Vec<Arc<dyn Constraint>> = Vec::new();
-    if u.below(4) == 0 {
-        let dof = if u.below(8) == 0 { u.below(model.dof() + 2) } else { model.dof() };
+    if u.below(4) == 3 {
+        let dof = if u.hostile && u.flag() { u.below(model.dof() + 2) } else { model.dof() };
         objectives.push(Arc::new(JointChange::new(dof, weight(&mut u))));
     }
-    if u.below(4) == 0 {
+    if u.below(4) == 3 {
         let posture = configuration(&mut u, model);
         objectives.push(Arc::new(PostureRegularization::new(posture, weight(&mut u))));
     }
@@ -75,7 +84,7 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         };
     }
     let opts = options(&mut u, model);
-    let start = if u.below(8) == 0 { configuration(&mut u, model) } else { q0.clone() };
+    let start = if u.below(8) == 7 { configuration(&mut u, model) } else { q0.clone() };
     let sol = match solve(&problem, &start, &opts) {
         Ok(sol) => sol,
         Err(e) => {
@@ -120,9 +129,9 @@ fn tree(u: &mut Input<'_>) -> mikp_core::Result<Model> {
             JointKind::Fixed,
         ]);
         let lower = u.range(-3.0, 0.0);
-        let upper = if u.below(8) == 0 { lower } else { lower + u.range(0.0, 3.5) };
+        let upper = if u.below(8) == 7 { lower } else { lower + u.range(0.5, 3.5) };
         let axis = Vector3::new(u.range(-1.0, 1.0), u.range(-1.0, 1.0), u.range(-1.0, 1.0));
-        let mimic = (u.below(6) == 0 && !joints.is_empty()).then(|| Mimic {
+        let mimic = (u.below(6) == 5 && !joints.is_empty()).then(|| Mimic {
             leader: u.pick(&joints).name,
             multiplier: u.range(-2.0, 2.0),
             offset: u.range(-0.5, 0.5),
@@ -145,12 +154,13 @@ fn tree(u: &mut Input<'_>) -> mikp_core::Result<Model> {
     Model::new("tree", links, joints)
 }
 
-/// Within the limits mostly; sometimes neutral, hostile, or of the wrong length.
+/// Within the limits mostly, sometimes neutral; when hostile, sometimes hostile values or the
+/// wrong length.
 fn configuration(u: &mut Input<'_>, model: &Model) -> Vec<f64> {
     let (lower, upper) = (model.lower(), model.upper());
     match u.below(16) {
-        0 => (0..model.dof()).map(|_| u.float()).collect(),
-        1 => vec![0.0; u.below(model.dof() + 2)],
+        0 if u.hostile => (0..model.dof()).map(|_| u.float()).collect(),
+        1 if u.hostile => vec![0.0; u.below(model.dof() + 2)],
         2..6 => model.neutral(),
         _ => lower
             .iter()
@@ -165,7 +175,7 @@ fn configuration(u: &mut Input<'_>, model: &Model) -> Vec<f64> {
 
 fn weight(u: &mut Input<'_>) -> f64 {
     match u.below(4) {
-        0 => u.float(),
+        0 if u.hostile => u.float(),
         1 => u.range(0.01, 10.0),
         _ => 1.0,
     }
@@ -183,8 +193,8 @@ fn target(u: &mut Input<'_>, model: &Model, link: String, base: &Pose) -> Target
         _ => u.pose(),
     };
     let mask = match u.below(4) {
-        0 => Mask(std::array::from_fn(|_| u.flag())),
         1 => Mask::FULL,
+        2 => Mask(std::array::from_fn(|_| u.flag())),
         _ => Mask::POSITION,
     };
     Target { link, offset, pose, mask, weight: weight(u), priority: u32::from(u.byte() % 3) }
@@ -193,33 +203,33 @@ fn target(u: &mut Input<'_>, model: &Model, link: String, base: &Pose) -> Target
 fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
     let method = Method::ALL[u.below(Method::ALL.len())].1;
     let tolerance = match u.below(8) {
-        0 => u.float(),
+        0 if u.hostile => u.float(),
         1 => 1e-3,
         2 => 1e-9,
         _ => 1e-6,
     };
     let timeout = match u.below(8) {
-        0 => Some(u.float()),
+        0 if u.hostile => Some(u.float()),
         1 => None,
-        _ => Some(u.range(0.0, 0.05)),
+        _ => Some(u.range(0.005, 0.05)),
     };
     let max_step = match u.below(8) {
-        0 => u.float(),
+        0 if u.hostile => u.float(),
         1 => f64::INFINITY,
         2 => u.range(0.01, 2.0),
         _ => 0.5,
     };
-    let postures = if u.below(4) == 0 { vec![("p".to_string(), configuration(u, model))] } else { Vec::new() };
+    let postures = if u.below(4) == 3 { vec![("p".to_string(), configuration(u, model))] } else { Vec::new() };
     SolveOptions {
         method,
         tolerance,
-        max_iterations: u.below(40),
-        step_tolerance: if u.below(8) == 0 { u.float() } else { 1e-10 },
+        max_iterations: (u.below(40) + 20) % 40,
+        step_tolerance: if u.hostile && u.below(8) == 0 { u.float() } else { 1e-10 },
         restarts: u.below(3),
         seed: u64::from(u.byte()),
         timeout,
         select: u.pick(&[Select::First, Select::MinChange, Select::MinResidual]),
-        top_k: u.below(5),
+        top_k: if u.hostile { u.below(5) } else { 1 + u.below(4) },
         line_search: u.flag(),
         max_step,
         postures,
