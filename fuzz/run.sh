@@ -36,6 +36,10 @@ for target in "${targets[@]}"; do
     seeds=../crates/mikp-core/tests/data/fuzz/$target
     dirs=("$corpus")
     [ -d "$seeds" ] && dirs+=("$seeds")
+    # The raw URDF target also starts from the real files the tests load.
+    if [ "$target" = urdf ]; then
+        cp ../crates/mikp-core/tests/data/*.urdf "$corpus"/
+    fi
     echo "== $target: ${seconds}s"
     # Seed directories after the first are read, never written.
     if ! cargo fuzz run "$target" "${dirs[@]}" -- \
