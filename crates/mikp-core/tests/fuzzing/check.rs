@@ -2,7 +2,7 @@
 //! that claims success is one by an independent forward-kinematics check.
 
 use mikp_core::math::Pose;
-use mikp_core::solve::{Method, Problem, Solution, SolveOptions, Support, Target, solve};
+use mikp_core::solve::{Method, Problem, Solution, SolveOptions, Status, Support, Target, solve};
 use mikp_core::{KinematicsData, Model};
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 
@@ -53,8 +53,10 @@ pub fn exercise(model: &Model) {
     assert_solution(model, &targets, &[], &q, &Pose::identity(), &opts, &sol);
 }
 
-/// The configuration is in the limits; when `sol.success`, a fresh FK from `sol.base_pose`
-/// puts every target within tolerance and every support where it was at `q0` (root at `base`).
+/// The configuration is in the limits, the anchoring support (the first) is where it was at
+/// `q0` (root at `base`), and the reported errors are those of a fresh FK from
+/// `sol.base_pose`; when `sol.success`, every further support and every target is within
+/// tolerance by that FK.
 pub fn assert_solution(
     model: &Model,
     targets: &[Target],
@@ -69,17 +71,28 @@ pub fn assert_solution(
         assert!(v.is_finite() && lo <= v && v <= hi, "joint {i} = {v} outside [{lo}, {hi}]");
     }
     assert_eq!(sol.errors.len(), supports.len().saturating_sub(1) + targets.len());
-    if !sol.success {
-        return;
-    }
-    assert_eq!(sol.status, mikp_core::solve::Status::Converged);
-    let tol = opts.tolerance;
+    assert!(!sol.success || sol.status == Status::Converged, "success with status {:?}", sol.status);
     let data = fk(model, &sol.q, &sol.base_pose);
     let start = fk(model, q0, base);
     // Rounding of long compositions with large coordinates, relative to their size.
     let size = data.link_poses.iter().chain(&start.link_poses).map(|p| p.translation.vector.norm()).fold(0.0, f64::max);
     let size = targets.iter().map(|t| t.pose.translation.vector.norm()).fold(size, f64::max);
     let slack = 1e-9 * (1.0 + size);
+    // Fresh errors in the solution's order (the supports after the anchor, then the targets).
+    let mut fresh = Vec::new();
+    for (k, s) in supports.iter().enumerate() {
+        let link = model.link_id(&s.link).expect("a support link of a built problem exists");
+        let (now, then) = (data.link_poses[link] * s.offset, start.link_poses[link] * s.offset);
+        let (dp, dr) = (
+            (then.translation.vector - now.translation.vector).norm(),
+            (then.rotation * now.rotation.inverse()).angle(),
+        );
+        if k == 0 {
+            assert!(!(dp > slack || dr > 1e-9), "the anchoring support '{}' moved by {dp} m, {dr} rad", s.link);
+        } else {
+            fresh.push((format!("support '{}'", s.link), dp, dr));
+        }
+    }
     for t in targets {
         let link = model.link_id(&t.link).expect("a target link of a built problem exists");
         let pose = data.link_poses[link] * t.offset;
@@ -88,16 +101,23 @@ pub fn assert_solution(
         let masked = |v: Vector3<f64>, from: usize| {
             (0..3).filter(|&i| t.mask.0[from + i]).map(|i| v[i] * v[i]).sum::<f64>().sqrt()
         };
-        let (ep, er) = (masked(dp, 0), masked(dr, 3));
-        assert!(ep <= tol + slack, "success, yet target '{}' is {ep} m off (tolerance {tol})", t.link);
-        assert!(er <= tol + 1e-9, "success, yet target '{}' is {er} rad off (tolerance {tol})", t.link);
+        fresh.push((format!("target '{}'", t.link), masked(dp, 0), masked(dr, 3)));
     }
-    for s in supports {
-        let link = model.link_id(&s.link).expect("a support link of a built problem exists");
-        let (now, then) = (data.link_poses[link] * s.offset, start.link_poses[link] * s.offset);
-        let dp = (now.translation.vector - then.translation.vector).norm();
-        let dr = (then.rotation * now.rotation.inverse()).angle();
-        assert!(dp <= tol + slack && dr <= tol + 1e-9, "success, yet support '{}' moved by {dp} m, {dr} rad", s.link);
+    let tol = opts.tolerance;
+    for ((what, dp, dr), &(p, r)) in fresh.iter().zip(&sol.errors) {
+        if !(dp.is_finite() && dr.is_finite()) {
+            continue; // FK overflowed (huge origins or goals): nothing to compare
+        }
+        assert!(
+            (dp - p).abs() <= slack && (dr - r).abs() <= 1e-9,
+            "{what}: reported errors ({p}, {r}), fresh ({dp}, {dr})"
+        );
+        if sol.success {
+            assert!(
+                *dp <= tol + slack && *dr <= tol + 1e-9,
+                "success, yet {what} is off by {dp} m, {dr} rad (tolerance {tol})"
+            );
+        }
     }
 }
 
