@@ -22,6 +22,7 @@ mod objectives;
 
 pub use objectives::{JointChange, PostureRegularization};
 
+use crate::error::Result;
 use crate::kinematics::KinematicsData;
 use crate::model::Model;
 use nalgebra::{Matrix3xX, Point3};
@@ -92,5 +93,12 @@ pub trait Constraint: fmt::Debug + Send + Sync {
             ConstraintKind::Inequality => value.iter().fold(0.0, |m, v| m.max(-v)),
             ConstraintKind::Objective => 0.0,
         }
+    }
+
+    /// Checks that the constraint fits `model` (sizes, weights), before
+    /// [`crate::solve::Problem::with_constraint`] takes it; nothing to check by default.
+    fn validate(&self, model: &Model) -> Result<()> {
+        let _ = model;
+        Ok(())
     }
 }
