@@ -8,7 +8,7 @@ use super::check::{assert_solution, fk};
 use super::input::Input;
 use mikp_core::constraints::{Constraint, JointChange, PostureRegularization};
 use mikp_core::math::Pose;
-use mikp_core::model::{Collision, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Shape};
+use mikp_core::model::{Geometry, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Shape};
 use mikp_core::solve::{Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target, solve};
 use mikp_core::{Model, models};
 use nalgebra::Vector3;
@@ -118,7 +118,7 @@ fn tree(u: &mut Input<'_>) -> mikp_core::Result<Model> {
         let mut link = Link::new(format!("l{i}"), Inertial::point(u.range(0.0, 2.0), Vector3::new(0.0, 0.0, 0.05)));
         if u.flag() {
             let size = Vector3::new(u.range(0.01, 0.3), u.range(0.01, 0.3), u.range(0.01, 0.3));
-            link.collisions.push(Collision { origin: Pose::identity(), shape: Shape::Box { size } });
+            link.collisions.push(Geometry { origin: Pose::identity(), shape: Shape::Box { size } });
         }
         links.push(link);
         let kind = u.pick(&[
@@ -234,5 +234,6 @@ fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
         max_step,
         postures,
         history: u.flag(),
+        interrupt: None,
     }
 }
