@@ -39,50 +39,33 @@ class Demo:
     margin: float = 0.01
 
 
-def _feet() -> list[mikp.Support]:
-    return [mikp.Support("l_sole"), mikp.Support("r_sole")]
+def _moved(robot: mikp.Robot, name: str, title: str, q0: _FloatArray, link: str, shift: list[float]) -> Demo:
+    """Both feet planted, the origin of ``link`` moved by ``shift`` [m] from where it is at
+    ``q0`` (a position target)."""
+    start = robot.link_pose(q0, link)[:3, 3]
+    feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    return Demo(name, title, q0, [mikp.Target(link, start + np.array(shift))], feet)
 
 
 def raise_hand(robot: mikp.Robot) -> Demo:
     """Seed 8.1: both feet planted, the right hand raised 8 cm and drawn back 5 cm from the
     neutral posture (a position target on ``r_gripper``)."""
-    q0 = robot.neutral()
-    hand = robot.link_pose(q0, "r_gripper")[:3, 3]
-    return Demo(
-        "raise-hand",
-        "seed 8.1: both feet planted, right hand raised 8 cm and drawn back 5 cm",
-        q0,
-        [mikp.Target("r_gripper", hand + np.array([-0.05, 0.0, 0.08]))],
-        _feet(),
-    )
+    title = "seed 8.1: both feet planted, right hand raised 8 cm and drawn back 5 cm"
+    return _moved(robot, "raise-hand", title, robot.neutral(), "r_gripper", [-0.05, 0.0, 0.08])
 
 
 def stand_to_sit(robot: mikp.Robot) -> Demo:
     """Seed 8.2: from standing, the torso lowered 5 cm and moved back 9 cm towards a seat, feet
     planted (without stability the robot tips backwards)."""
-    q0 = robot.postures["stand"]
-    torso = robot.link_pose(q0, "torso")[:3, 3]
-    return Demo(
-        "stand-to-sit",
-        "seed 8.2: torso lowered 5 cm and moved back 9 cm, feet planted",
-        q0,
-        [mikp.Target("torso", torso + np.array([-0.09, 0.0, -0.05]))],
-        _feet(),
-    )
+    title = "seed 8.2: torso lowered 5 cm and moved back 9 cm, feet planted"
+    return _moved(robot, "stand-to-sit", title, robot.postures["stand"], "torso", [-0.09, 0.0, -0.05])
 
 
 def reach(robot: mikp.Robot) -> Demo:
     """A far reach: from standing, the right hand 20 cm forward and 10 cm down, feet planted
     (without stability the GCoM leaves the polygon)."""
-    q0 = robot.postures["stand"]
-    hand = robot.link_pose(q0, "r_gripper")[:3, 3]
-    return Demo(
-        "reach",
-        "far reach: right hand 20 cm forward and 10 cm down, feet planted",
-        q0,
-        [mikp.Target("r_gripper", hand + np.array([0.20, 0.0, -0.10]))],
-        _feet(),
-    )
+    title = "far reach: right hand 20 cm forward and 10 cm down, feet planted"
+    return _moved(robot, "reach", title, robot.postures["stand"], "r_gripper", [0.20, 0.0, -0.10])
 
 
 #: The demos by CLI name.

@@ -2,11 +2,12 @@
 //! D-H tables must load, do forward kinematics, Jacobians and a solve; deeply nested XML must
 //! be refused, not overflow the stack.
 
+mod common;
 mod fuzzing;
 
 use fuzzing::check::{assert_solution, exercise};
 use mikp_core::math::Pose;
-use mikp_core::model::dh::{Convention, DhChain, DhEffector, DhRobot, DhRow};
+use mikp_core::model::dh::{Convention, DhEffector, DhRow};
 use mikp_core::model::{Inertial, Limits, Link};
 use mikp_core::solve::{Method, Problem, SolveOptions, Target, solve};
 use mikp_core::{Error, KinematicsData, Model};
@@ -80,20 +81,8 @@ fn a_5000_row_dh_chain_loads_moves_and_solves() {
             mimic: None,
         })
         .collect::<Vec<_>>();
-    let robot = DhRobot {
-        name: "deep".into(),
-        root: Link::new("base", Inertial::massless()),
-        convention: Convention::Modified,
-        chains: vec![DhChain {
-            name: "arm".into(),
-            parent_link: "base".into(),
-            base: Pose::identity(),
-            rows,
-            rotation: Pose::identity(),
-            effector: None,
-        }],
-        align_link_frames: true,
-    };
+    let robot =
+        common::one_chain("deep", Link::new("base", Inertial::massless()), Convention::Modified, rows, None, true);
     let model = Model::from_dh(&robot).expect("a deep table");
     check_deep(&model, &format!("l{LINKS}"));
     // An effector after the rows is one link deeper.

@@ -6,11 +6,12 @@
 //! the generators as they are now; if a generator changes, they replay as other inputs, so
 //! the behaviour each one found is also pinned by a direct test below.
 
+mod common;
 mod fuzzing;
 
 use mikp_core::constraints::{JointChange, PostureRegularization};
 use mikp_core::math::Pose;
-use mikp_core::model::dh::{Convention, DhChain, DhRobot, DhRow};
+use mikp_core::model::dh::{Convention, DhRobot, DhRow};
 use mikp_core::model::{Inertial, Limits, Link};
 use mikp_core::solve::Problem;
 use mikp_core::{Error, Model};
@@ -104,20 +105,7 @@ fn a_huge_axis_keeps_its_direction() {
 }
 
 fn planar_dh(rows: Vec<DhRow>) -> DhRobot {
-    DhRobot {
-        name: "hostile".into(),
-        root: Link::new("base", Inertial::massless()),
-        convention: Convention::Standard,
-        chains: vec![DhChain {
-            name: "arm".into(),
-            parent_link: "base".into(),
-            base: Pose::identity(),
-            rows,
-            rotation: Pose::identity(),
-            effector: None,
-        }],
-        align_link_frames: false,
-    }
+    common::one_chain("hostile", Link::new("base", Inertial::massless()), Convention::Standard, rows, None, false)
 }
 
 fn row(i: usize) -> DhRow {

@@ -115,7 +115,7 @@ pub fn assert_com_jacobian_matches_fd(model: &Model, q: &[f64], base: &Pose) {
 /// The Franka Emika Panda arm from its published modified D-H parameters and joint limits
 /// (Franka Control Interface documentation), flange frame `panda_link8`.
 pub fn panda() -> Model {
-    use mikp_core::model::dh::{Convention, DhChain, DhEffector, DhRobot, DhRow};
+    use mikp_core::model::dh::{Convention, DhEffector, DhRow};
     use mikp_core::model::{Inertial, Limits, Link};
     use std::f64::consts::FRAC_PI_2;
     let rows = [
@@ -127,46 +127,32 @@ pub fn panda() -> Model {
         (0.0, FRAC_PI_2, 0.0, -0.0175, 3.7525),
         (0.088, FRAC_PI_2, 0.0, -2.8973, 2.8973),
     ];
-    let robot = DhRobot {
-        name: "panda".into(),
-        root: Link::new("panda_link0", Inertial::point(1.0, Vector3::zeros())),
-        convention: Convention::Modified,
-        chains: vec![DhChain {
-            name: "arm".into(),
-            parent_link: "panda_link0".into(),
-            base: Pose::identity(),
-            rows: rows
-                .iter()
-                .enumerate()
-                .map(|(i, &(a, alpha, d, lo, hi))| DhRow {
-                    joint: format!("panda_joint{}", i + 1),
-                    link: format!("panda_link{}", i + 1),
-                    a,
-                    alpha,
-                    d,
-                    theta_offset: 0.0,
-                    sign: 1.0,
-                    limits: Limits::position(lo, hi),
-                    inertial: Inertial::point(1.0, Vector3::new(0.0, 0.0, 0.05)),
-                    mimic: None,
-                })
-                .collect(),
-            rotation: Pose::identity(),
-            effector: Some(DhEffector {
-                link: "panda_link8".into(),
-                pose: Pose::translation(0.0, 0.0, 0.107),
-                contacts: vec![],
-            }),
-        }],
-        align_link_frames: false,
-    };
+    let rows = rows
+        .iter()
+        .enumerate()
+        .map(|(i, &(a, alpha, d, lo, hi))| DhRow {
+            joint: format!("panda_joint{}", i + 1),
+            link: format!("panda_link{}", i + 1),
+            a,
+            alpha,
+            d,
+            theta_offset: 0.0,
+            sign: 1.0,
+            limits: Limits::position(lo, hi),
+            inertial: Inertial::point(1.0, Vector3::new(0.0, 0.0, 0.05)),
+            mimic: None,
+        })
+        .collect();
+    let flange = DhEffector { link: "panda_link8".into(), pose: Pose::translation(0.0, 0.0, 0.107), contacts: vec![] };
+    let root = Link::new("panda_link0", Inertial::point(1.0, Vector3::zeros()));
+    let robot = one_chain("panda", root, Convention::Modified, rows, Some(flange), false);
     Model::from_dh(&robot).unwrap()
 }
 
 /// A planar arm of links `lengths` rotating about z (standard D-H, `a` = the lengths), limits
 /// `[-limit, limit]`, a unit point mass at each joint, effector frame `tip`.
 pub fn planar(lengths: &[f64], limit: f64) -> Model {
-    use mikp_core::model::dh::{Convention, DhChain, DhEffector, DhRobot, DhRow};
+    use mikp_core::model::dh::{Convention, DhEffector, DhRow};
     use mikp_core::model::{Inertial, Limits, Link};
     let rows = lengths
         .iter()
@@ -184,19 +170,35 @@ pub fn planar(lengths: &[f64], limit: f64) -> Model {
             mimic: None,
         })
         .collect();
-    Model::from_dh(&DhRobot {
-        name: "planar".into(),
-        root: Link::new("base", Inertial::massless()),
-        convention: Convention::Standard,
-        chains: vec![DhChain {
-            name: "arm".into(),
-            parent_link: "base".into(),
-            base: Pose::identity(),
-            rows,
-            rotation: Pose::identity(),
-            effector: Some(DhEffector { link: "tip".into(), pose: Pose::identity(), contacts: vec![] }),
-        }],
-        align_link_frames: false,
-    })
+    let tip = DhEffector { link: "tip".into(), pose: Pose::identity(), contacts: vec![] };
+    Model::from_dh(&one_chain(
+        "planar",
+        Link::new("base", Inertial::massless()),
+        Convention::Standard,
+        rows,
+        Some(tip),
+        false,
+    ))
     .unwrap()
+}
+
+/// A D-H robot of one chain `arm` hanging from a `root` link, in the given convention.
+pub fn one_chain(
+    name: &str,
+    root: mikp_core::model::Link,
+    convention: mikp_core::model::dh::Convention,
+    rows: Vec<mikp_core::model::dh::DhRow>,
+    effector: Option<mikp_core::model::dh::DhEffector>,
+    align_link_frames: bool,
+) -> mikp_core::model::dh::DhRobot {
+    use mikp_core::model::dh::{DhChain, DhRobot};
+    let chain = DhChain {
+        name: "arm".into(),
+        parent_link: root.name.clone(),
+        base: Pose::identity(),
+        rows,
+        rotation: Pose::identity(),
+        effector,
+    };
+    DhRobot { name: name.into(), root, convention, chains: vec![chain], align_link_frames }
 }
