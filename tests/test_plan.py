@@ -164,3 +164,16 @@ def test_path_metrics_from_python(nao: mikp.Robot) -> None:
         assert m["L"] >= m["D"] and m["E"] > 0 and m["feasible"] is True
     with pytest.raises(ValueError, match="waypoints"):
         nao.path_metrics(np.zeros((2, 3)), "r_gripper")
+
+
+def test_zmp_margin_is_reported_for_every_stable_plan(nao: mikp.Robot) -> None:
+    # The spline plan's time law is slowed for the ZMP until the retiming gives up; the metric
+    # then reports the margin at the final timing rather than nothing.
+    q0 = nao.postures["stand"]
+    torso = nao.link_pose(q0, "torso")[:3, 3]
+    step = mikp.Step([mikp.Target("torso", torso + np.array([-0.09, 0.0, -0.05]))], FEET)
+    for kind in ("linear", "spline"):
+        plan = nao.plan(q0, [step], constraints=[mikp.Stability(0.01)], interpolation=kind)  # type: ignore[arg-type]
+        assert plan.success
+        zmp = plan.metrics["min_zmp_margin"]
+        assert isinstance(zmp, float) and np.isfinite(zmp), f"{kind}: {plan.metrics}"

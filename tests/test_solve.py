@@ -286,3 +286,13 @@ def test_answer_does_not_depend_on_the_thread_count() -> None:
 
     starts = [index for index, _ in ast.literal_eval(next(iter(outputs)))]
     assert any(i > 0 for i in starts), "some answers come from a restart, so the pool size could matter"
+
+
+def test_an_empty_target_list_is_met_with_a_zero_residual(nao: mikp.Robot) -> None:
+    # Nothing to meet: exactly zero (not -0.0, the empty sum).
+    free = nao.solve([])
+    assert free.success and free.iterations == 0 and free.residual == 0.0 and not np.signbit(free.residual)
+    # Only the second foot's loop, closed at the start up to rounding.
+    feet = nao.solve([], supports=[mikp.Support("l_sole"), mikp.Support("r_sole")])
+    assert feet.success and feet.iterations == 0 and 0.0 <= feet.residual < 1e-12
+    np.testing.assert_array_equal(feet.q, nao.neutral())

@@ -414,15 +414,16 @@ pub fn plan(
         let frame = out.frames.last().expect("just pushed").clone();
         // ZMP: slow the step's time law until the ZMP keeps the margin (at most 15 times).
         if let (Some(poly), Some((margin, _))) = (&frame.polygon, opts.stability) {
+            let mut z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
             for _ in 0..15 {
-                let z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
-                out.metrics.min_zmp_margin = Some(out.metrics.min_zmp_margin.map_or(z, |m: f64| m.min(z)));
                 if z >= margin {
                     break;
                 }
                 retime(&mut out.segments[first_segment..], 1.3);
-                out.metrics.min_zmp_margin = None;
+                z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
             }
+            // The step's ZMP margin at its final timing (met or not) joins the plan's minimum.
+            out.metrics.min_zmp_margin = Some(out.metrics.min_zmp_margin.map_or(z, |m: f64| m.min(z)));
         }
         // Metrics and the final check of the interpolated motion.
         for seg in &out.segments[first_segment..] {

@@ -243,7 +243,8 @@ impl Evaluation {
 
     /// Euclidean norm of the unweighted errors of all equations.
     pub fn residual(&self) -> f64 {
-        self.errors.iter().map(|(p, r)| p * p + r * r).sum::<f64>().sqrt()
+        // From +0.0: an empty sum of floats is -0.0, which would print as a negative residual.
+        self.errors.iter().fold(0.0, |sum, (p, r)| sum + p * p + r * r).sqrt()
     }
 }
 
