@@ -8,7 +8,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mikp_core::math::Pose;
-use mikp_core::solve::{Problem, SolveOptions, Support, Target, solve};
+use mikp_core::problem::{SolveOptions, Spec, Support, Target};
+use mikp_core::solve::{Problem, solve};
 use mikp_core::{KinematicsData, Model, models};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
@@ -98,15 +99,15 @@ fn cases() -> Vec<Case> {
 fn solves(c: &mut Criterion) {
     let opts = SolveOptions { history: false, ..SolveOptions::default() };
     for case in cases() {
-        let mut problem =
-            Problem::new(&case.model, &case.targets, &case.supports, &case.q0, &Pose::identity()).unwrap();
+        let mut spec = Spec::from_parts(&case.targets, &case.supports, &case.q0, &Pose::identity());
         if let Some(m) = case.margin {
-            problem = problem.with_stability(m, GRAVITY, None).unwrap();
+            spec = spec.stability(m, GRAVITY);
         }
-        let sol = solve(&problem, &case.q0, &opts).unwrap();
+        let problem = spec.build(&case.model).unwrap();
+        let sol = solve(&problem, &opts).unwrap();
         assert!(sol.success, "{}: the benchmark problem must be solvable ({:?})", case.name, sol.status);
         eprintln!("{}: {} iterations", case.name, sol.iterations);
-        c.bench_function(&format!("solve/{}", case.name), |b| b.iter(|| solve(&problem, black_box(&case.q0), &opts)));
+        c.bench_function(&format!("solve/{}", case.name), |b| b.iter(|| solve(&problem, &opts)));
     }
 }
 

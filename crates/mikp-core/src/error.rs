@@ -68,6 +68,18 @@ pub enum Error {
     /// not below its base).
     #[error("{0}")]
     InvalidArgument(String),
+    /// An argument out of its domain: `argument` names it, `reason` says what is wrong (the
+    /// message reads "`argument` `reason`").
+    #[error("{argument} {reason}")]
+    BadArgument {
+        /// The argument, as the caller named it (`tolerance`, `weight of target 'hand'`).
+        argument: String,
+        /// What is wrong with it, with the value given.
+        reason: String,
+    },
+    /// Stability (or anything built on the centre of mass) asked of a robot without mass.
+    #[error("stability needs mass: the robot's total mass is zero")]
+    NoMass,
 }
 
 /// `Result` with [`Error`] as the default error type.
@@ -82,6 +94,11 @@ fn suggestion_text(suggestions: &[String]) -> String {
 }
 
 impl Error {
+    /// [`Error::BadArgument`] for `argument`.
+    pub fn bad_argument(argument: &str, reason: impl Into<String>) -> Self {
+        Error::BadArgument { argument: argument.into(), reason: reason.into() }
+    }
+
     pub(crate) fn model(element: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Model { element: element.into(), reason: reason.into() }
     }

@@ -32,6 +32,7 @@ pub mod math;
 pub mod model;
 pub mod models;
 pub mod planning;
+pub mod problem;
 pub mod solve;
 pub mod stability;
 

@@ -9,7 +9,8 @@ use fuzzing::check::{assert_solution, exercise};
 use mikp_core::math::Pose;
 use mikp_core::model::dh::{Convention, DhEffector, DhRow};
 use mikp_core::model::{Inertial, Limits, Link};
-use mikp_core::solve::{Method, Problem, SolveOptions, Target, solve};
+use mikp_core::problem::{SolveOptions, Spec, Target};
+use mikp_core::solve::{Method, solve};
 use mikp_core::{Error, KinematicsData, Model};
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 use std::fmt::Write;
@@ -40,9 +41,9 @@ fn check_deep(model: &Model, tip: &str) {
     let goal = moved.link_poses[tip_id].translation.vector;
     assert!((goal - data.link_poses[tip_id].translation.vector).norm() > 1e-3, "the goal is elsewhere");
     let targets = [Target::position(tip, goal)];
-    let problem = Problem::new(model, &targets, &[], &q0, &Pose::identity()).expect("a problem");
+    let problem = Spec::from_parts(&targets, &[], &q0, &Pose::identity()).build(model).expect("a problem");
     let opts = SolveOptions { method: Method::Basic, max_iterations: 20, ..SolveOptions::default() };
-    let sol = solve(&problem, &q0, &opts).expect("a solve");
+    let sol = solve(&problem, &opts).expect("a solve");
     assert!(sol.success, "{:?} residual {}", sol.status, sol.residual);
     assert_solution(model, &targets, &[], &q0, &Pose::identity(), &opts, &sol);
 }

@@ -9,11 +9,11 @@
 mod common;
 mod fuzzing;
 
-use mikp_core::constraints::{JointChange, PostureRegularization};
+use mikp_core::constraints::{Constraint, JointChange, PostureRegularization};
 use mikp_core::math::Pose;
 use mikp_core::model::dh::{Convention, DhRobot, DhRow};
 use mikp_core::model::{Inertial, Limits, Link};
-use mikp_core::solve::Problem;
+use mikp_core::problem::{ConstraintSpec, Spec};
 use mikp_core::{Error, Model};
 use std::path::Path;
 use std::sync::Arc;
@@ -159,17 +159,19 @@ fn hostile_dh_tables_are_typed_errors() {
 fn objectives_that_do_not_fit_the_model_are_refused() {
     let nao = mikp_core::models::nao();
     let q0 = nao.neutral();
-    let problem = || Problem::new(&nao, &[], &[], &q0, &Pose::identity()).expect("a problem");
+    let problem = |c: Arc<dyn Constraint>| {
+        Spec::from_parts(&[], &[], &q0, &Pose::identity()).constraint(ConstraintSpec::Custom(c)).build(&nao)
+    };
     let short = PostureRegularization::new(vec![0.0; nao.dof() - 1], 1.0);
-    assert!(matches!(problem().with_constraint(Arc::new(short)), Err(Error::DimensionMismatch { .. })));
+    assert!(matches!(problem(Arc::new(short)), Err(Error::DimensionMismatch { .. })));
     let wide = JointChange::new(nao.dof() + 1, 1.0);
-    assert!(matches!(problem().with_constraint(Arc::new(wide)), Err(Error::DimensionMismatch { .. })));
+    assert!(matches!(problem(Arc::new(wide)), Err(Error::DimensionMismatch { .. })));
     let nan = PostureRegularization::new(vec![f64::NAN; nao.dof()], 1.0);
-    assert!(matches!(problem().with_constraint(Arc::new(nan)), Err(Error::NonFinite { .. })));
+    assert!(matches!(problem(Arc::new(nan)), Err(Error::NonFinite { .. })));
     for weight in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let bad = JointChange::new(nao.dof(), weight);
-        assert!(matches!(problem().with_constraint(Arc::new(bad)), Err(Error::InvalidArgument(_))), "weight {weight}");
+        assert!(matches!(problem(Arc::new(bad)), Err(Error::BadArgument { .. })), "weight {weight}");
     }
     let fine = PostureRegularization::new(q0.clone(), 1e-3);
-    assert!(problem().with_constraint(Arc::new(fine)).is_ok());
+    assert!(problem(Arc::new(fine)).is_ok());
 }

@@ -55,7 +55,7 @@ fn elbow_motion_and_limits() {
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};
-    use mikp_core::solve::{Support, Target};
+    use mikp_core::problem::{ConstraintSpec, Stability, Support, Target};
     use mikp_core::{KinematicsData, models, stability};
     use nalgebra::Vector3;
 
@@ -78,8 +78,11 @@ mod nao_plans {
     fn stand_to_sit_is_stable_at_every_sampled_instant() {
         let nao = models::nao();
         let q0 = stand();
-        let opts =
-            PlanOptions { stability: Some((0.01, -Vector3::z())), max_deviation: 0.01, ..PlanOptions::default() };
+        let opts = PlanOptions {
+            constraints: vec![ConstraintSpec::Stability(Stability::new(0.01))],
+            max_deviation: 0.01,
+            ..PlanOptions::default()
+        };
         let p =
             plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.09, -0.05)], &opts, &mut |_, _| {}).unwrap();
         assert!(p.success && p.stable, "{:?}", p.metrics);
@@ -99,8 +102,11 @@ mod nao_plans {
     fn a_safe_transition_needs_no_via_point_and_a_tipping_one_does() {
         let nao = models::nao();
         let q0 = stand();
-        let opts =
-            PlanOptions { stability: Some((0.01, -Vector3::z())), max_deviation: 0.05, ..PlanOptions::default() };
+        let opts = PlanOptions {
+            constraints: vec![ConstraintSpec::Stability(Stability::new(0.01))],
+            max_deviation: 0.05,
+            ..PlanOptions::default()
+        };
         let safe =
             plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.01, -0.02)], &opts, &mut |_, _| {}).unwrap();
         assert!(safe.success);
@@ -131,7 +137,7 @@ mod nao_plans {
         for kind in [Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3] {
             let opts = PlanOptions {
                 interpolation: kind,
-                stability: Some((0.01, -Vector3::z())),
+                constraints: vec![ConstraintSpec::Stability(Stability::new(0.01))],
                 max_deviation: 0.01,
                 ..PlanOptions::default()
             };

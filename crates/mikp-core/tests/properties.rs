@@ -12,7 +12,8 @@ mod common;
 use common::{assert_com_jacobian_matches_fd, assert_link_jacobians_match_fd, fk};
 use mikp_core::math::Pose;
 use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link, Mimic};
-use mikp_core::solve::{Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target, solve};
+use mikp_core::problem::{Mask, Select, SolveOptions, Spec, Support, Target};
+use mikp_core::solve::{Method, Solution, solve};
 use mikp_core::stability::{PolygonShape, SupportPolygon};
 use mikp_core::{Model, models};
 use nalgebra::{Point3, Vector2, Vector3};
@@ -138,7 +139,7 @@ fn fractions(lo: f64, hi: f64) -> impl Strategy<Value = Vec<f64>> {
 }
 
 fn method() -> impl Strategy<Value = Method> {
-    prop::sample::select(Method::ALL.iter().map(|(_, m)| *m).collect::<Vec<_>>())
+    prop::sample::select(Method::all().collect::<Vec<_>>())
 }
 
 fn select() -> impl Strategy<Value = Select> {
@@ -363,14 +364,15 @@ proptest! {
         let anchor = worlds.first().map(|(l, w)| (*l, w));
         let q_goal = configuration(&model, &goal_fractions);
         let targets = place_targets(&model, &target_draws, &q_goal, &base, anchor, random_goals.as_deref());
-        let mut problem = Problem::new(&model, &targets, &supports, &q0, &base).unwrap();
+        let mut spec = Spec::from_parts(&targets, &supports, &q0, &base);
         let margin = stability.as_ref().filter(|_| support.is_some()).map(|(_, m)| *m);
         if let Some(m) = margin {
-            problem = problem.with_stability(m, -Vector3::z(), None).unwrap();
+            spec = spec.stability(m, -Vector3::z());
         }
+        let problem = spec.build(&model).unwrap();
         let tol = 10f64.powf(log_tol);
         let opts = SolveOptions { method, select, restarts, seed, tolerance: tol, ..SolveOptions::default() };
-        let sol = solve(&problem, &q0, &opts).unwrap();
+        let sol = solve(&problem, &opts).unwrap();
         let violation = match (margin, &supports[..]) {
             (Some(m), [s]) => {
                 let world = &start.link_poses[model.link_id(&s.link).unwrap()];
@@ -482,10 +484,9 @@ proptest! {
         let supports = [Support::new("l_sole"), Support::new("r_sole")];
         let worlds: Vec<(usize, Pose)> =
             supports.iter().map(|s| nao.link_id(&s.link).unwrap()).map(|l| (l, start.link_poses[l])).collect();
-        let problem = Problem::new(&nao, &targets, &supports, &q0, &base).unwrap()
-            .with_stability(margin, -Vector3::z(), None).unwrap();
+        let problem = Spec::from_parts(&targets, &supports, &q0, &base).stability(margin, -Vector3::z()).build(&nao).unwrap();
         let opts = SolveOptions { method, restarts, seed, ..SolveOptions::default() };
-        let sol = solve(&problem, &q0, &opts).unwrap();
+        let sol = solve(&problem, &opts).unwrap();
         let independent = independent_margin(&nao, &sole_contacts(&nao, &q0, &base), &sol)?;
         let expectation = Expectation { model: &nao, targets: &targets, supports: &worlds, base, tol: opts.tolerance };
         expectation.check(&sol, margin - independent)?;
@@ -536,12 +537,12 @@ proptest! {
         let q0 = configuration(&model, &start_fractions);
         let base = Pose::identity();
         let targets = place_targets(&model, &target_draws, &configuration(&model, &goal_fractions), &base, None, None);
-        let problem = Problem::new(&model, &targets, &[], &q0, &base).unwrap();
+        let problem = Spec::from_parts(&targets, &[], &q0, &base).build(&model).unwrap();
         let opts = SolveOptions { method, select, restarts, seed, max_iterations, ..SolveOptions::default() };
-        let reference = fingerprint(&solve(&problem, &q0, &opts).unwrap());
-        prop_assert_eq!(&fingerprint(&solve(&problem, &q0, &opts).unwrap()), &reference, "a second run differs");
+        let reference = fingerprint(&solve(&problem, &opts).unwrap());
+        prop_assert_eq!(&fingerprint(&solve(&problem, &opts).unwrap()), &reference, "a second run differs");
         for pool in pools() {
-            let sol = pool.install(|| solve(&problem, &q0, &opts)).unwrap();
+            let sol = pool.install(|| solve(&problem, &opts)).unwrap();
             prop_assert_eq!(&fingerprint(&sol), &reference, "{} threads differ", pool.current_num_threads());
         }
     }

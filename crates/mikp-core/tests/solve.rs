@@ -4,12 +4,13 @@ mod common;
 
 use common::{Rng, fk};
 use mikp_core::math::Pose;
-use mikp_core::solve::{Method, Problem, SolveOptions, Status, Support, Target, VariableRule, solve};
+use mikp_core::problem::{SolveOptions, Spec, Support, Target};
+use mikp_core::solve::{Method, Status, VariableRule, solve};
 use mikp_core::{Model, models};
 use nalgebra::Vector3;
 
 fn all_methods() -> Vec<Method> {
-    Method::ALL.iter().map(|(_, m)| *m).collect()
+    Method::all().collect()
 }
 
 /// Independent check: FK from scratch, every target and support within tolerance.
@@ -25,7 +26,7 @@ fn assert_sound(
         let pose = data.link_poses[model.link_id(&t.link).unwrap()] * t.offset;
         let dp = (pose.translation.vector - t.pose.translation.vector).norm();
         assert!(dp <= tol * 1.0001, "target {} off by {dp}", t.link);
-        if t.mask == mikp_core::solve::Mask::FULL {
+        if t.mask == mikp_core::problem::Mask::FULL {
             let dr = (t.pose.rotation * pose.rotation.inverse()).angle();
             assert!(dr <= tol * 1.0001, "target {} rotated by {dr}", t.link);
         }
@@ -49,10 +50,10 @@ fn every_method_raises_the_nao_right_hand_with_both_feet_planted() {
     let hand = start.link_poses[nao.link_id("r_gripper").unwrap()].translation.vector;
     let targets = [Target::position("r_gripper", hand + Vector3::new(-0.05, 0.0, 0.08))];
     let supports = [Support::new("l_sole"), Support::new("r_sole")];
-    let problem = Problem::new(&nao, &targets, &supports, &q0, &Pose::identity()).unwrap();
+    let problem = Spec::from_parts(&targets, &supports, &q0, &Pose::identity()).build(&nao).unwrap();
     for method in all_methods() {
         let opts = SolveOptions { method, max_iterations: budget(method), ..SolveOptions::default() };
-        let sol = solve(&problem, &q0, &opts).unwrap();
+        let sol = solve(&problem, &opts).unwrap();
         eprintln!(
             "{method}: success {} status {:?} iterations {} residual {:.2e} time {:.2e}",
             sol.success, sol.status, sol.iterations, sol.residual, sol.time
@@ -92,7 +93,7 @@ fn every_method_reaches_random_reachable_arm_poses() {
         for goal in &goals {
             let targets = [Target::pose("panda_link8", *goal)];
             let q0 = arm.neutral();
-            let problem = Problem::new(&arm, &targets, &[], &q0, &Pose::identity()).unwrap();
+            let problem = Spec::from_parts(&targets, &[], &q0, &Pose::identity()).build(&arm).unwrap();
             let opts = SolveOptions {
                 method,
                 restarts: 20,
@@ -100,7 +101,7 @@ fn every_method_reaches_random_reachable_arm_poses() {
                 max_iterations: budget(method),
                 ..SolveOptions::default()
             };
-            let sol = solve(&problem, &q0, &opts).unwrap();
+            let sol = solve(&problem, &opts).unwrap();
             if sol.success {
                 assert_sound(&arm, &sol, &targets, &[], 1e-6);
                 ok += 1;
@@ -122,19 +123,19 @@ fn every_method_reaches_random_reachable_arm_poses() {
 #[test]
 fn an_interrupt_ends_a_solve_with_no_time_limit_and_a_plan_with_an_error() {
     use mikp_core::planning::{PlanOptions, Step, plan};
-    use mikp_core::solve::Interrupt;
+    use mikp_core::problem::Interrupt;
     use std::sync::Arc;
     use std::sync::atomic::{AtomicUsize, Ordering};
     let arm = common::panda();
     let far = [Target::position("panda_link8", Vector3::new(5.0, 0.0, 0.0))];
     let q0 = arm.neutral();
-    let problem = Problem::new(&arm, &far, &[], &q0, &Pose::identity()).unwrap();
+    let problem = Spec::from_parts(&far, &[], &q0, &Pose::identity()).build(&arm).unwrap();
     // The hook says stop on its third call; without it the solve would never end.
     let calls = Arc::new(AtomicUsize::new(0));
     let counter = calls.clone();
     let stop = Interrupt::new(move || counter.fetch_add(1, Ordering::Relaxed) >= 2);
     let opts = SolveOptions { restarts: usize::MAX, interrupt: Some(stop), ..SolveOptions::default() };
-    let sol = solve(&problem, &q0, &opts).unwrap();
+    let sol = solve(&problem, &opts).unwrap();
     assert!(!sol.success);
     assert_eq!(sol.status, Status::Interrupted);
     assert_eq!(calls.load(Ordering::Relaxed), 3, "asked once per period until it said stop");
@@ -168,8 +169,8 @@ fn every_method_answers_on_a_robot_without_movable_joints() {
     for method in all_methods() {
         for z in [0.1, 0.12] {
             let targets = [Target::position("tool", Vector3::new(0.0, 0.0, z))];
-            let problem = Problem::new(&model, &targets, &[], &[], &Pose::identity()).unwrap();
-            let sol = solve(&problem, &[], &SolveOptions { method, ..SolveOptions::default() }).unwrap();
+            let problem = Spec::from_parts(&targets, &[], &[], &Pose::identity()).build(&model).unwrap();
+            let sol = solve(&problem, &SolveOptions { method, ..SolveOptions::default() }).unwrap();
             assert!(sol.q.is_empty());
             assert_eq!(sol.success, z == 0.1, "{method}, goal z = {z}: {sol:?}");
             assert!((sol.residual - (z - 0.1)).abs() < 1e-12, "{method}: residual {}", sol.residual);

@@ -5,7 +5,8 @@ mod common;
 
 use common::{Rng, fk};
 use mikp_core::math::Pose;
-use mikp_core::solve::{Problem, Support, Target};
+use mikp_core::problem::{Spec, Support, Target};
+use mikp_core::solve::Problem;
 use mikp_core::{models, stability};
 use nalgebra::Vector3;
 
@@ -19,9 +20,9 @@ fn stability_rows_match_finite_differences_on_a_floating_base() {
         // A margin larger than the polygon: every half-plane row is active, so its residual is
         // `hold - c(q)` and its Jacobian row `dc/dq`.
         let problem =
-            Problem::new(&nao, &[Target::position("r_gripper", Vector3::zeros())], &supports, &q0, &Pose::identity())
-                .unwrap()
-                .with_stability(1.0, -Vector3::z(), None)
+            Spec::from_parts(&[Target::position("r_gripper", Vector3::zeros())], &supports, &q0, &Pose::identity())
+                .stability(1.0, -Vector3::z())
+                .build(&nao)
                 .unwrap();
         let q = rng.configuration(&nao);
         let ev = problem.evaluate_at(&q).unwrap();
@@ -69,7 +70,8 @@ fn report_matches_the_direct_gcom() {
 #[test]
 fn a_negative_margin_is_measured_from_the_polygon_not_its_edge_lines() {
     use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
-    use mikp_core::solve::{SolveOptions, solve};
+    use mikp_core::problem::SolveOptions;
+    use mikp_core::solve::solve;
     let prismatic = |name: &str, parent: &str, child: &str, axis: Vector3<f64>| JointSpec {
         name: name.into(),
         kind: JointKind::Prismatic,
@@ -92,11 +94,11 @@ fn a_negative_margin_is_measured_from_the_polygon_not_its_edge_lines() {
     let q0 = [0.5, 0.5];
     for (beyond, stable_enough) in [(0.09, false), (0.05, true)] {
         let goal = Vector3::new(1.0 + beyond, 1.0 + beyond, 0.0);
-        let problem = Problem::new(&model, &[Target::position("mass", goal)], &supports, &q0, &Pose::identity())
-            .unwrap()
-            .with_stability(-0.1, -Vector3::z(), None)
+        let problem = Spec::from_parts(&[Target::position("mass", goal)], &supports, &q0, &Pose::identity())
+            .stability(-0.1, -Vector3::z())
+            .build(&model)
             .unwrap();
-        let sol = solve(&problem, &q0, &SolveOptions::default()).unwrap();
+        let sol = solve(&problem, &SolveOptions::default()).unwrap();
         assert_eq!(sol.success, stable_enough, "target {beyond} m beyond both edges: {sol:?}");
         // The point mass is the CoM; beyond the corner (1, 1) its distance to the square is the
         // distance to the corner.

@@ -1,75 +1,90 @@
-//! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`: constraint specifications passed as
-//! `constraints=[...]`, bound to a problem when it is built.
+//! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`: the core's constraint specifications
+//! ([`ConstraintSpec`]) as Python values, passed as `constraints=[...]`.
 
-use crate::convert::{array_to_py, matrix_rows, vector};
-use mikp_core::constraints::{JointChange, PostureRegularization};
-use mikp_core::solve::Problem;
+use crate::convert::{array_to_py, integer, matrix_rows, vector};
+use crate::errors::PyMikpError;
+use mikp_core::problem::{ConstraintSpec, Objective, Stability};
 use nalgebra::Vector3;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use std::sync::Arc;
 
 /// Whole-body static stability: the GCoM at least `margin` inside the support polygon.
 #[pyclass(frozen, module = "mikp._mikp", name = "Stability")]
 #[derive(Clone)]
 pub(crate) struct PyStability {
-    margin: f64,
-    gravity: Vector3<f64>,
-    priority: Option<i64>,
+    pub(crate) inner: Stability,
 }
 
+/// `gravity=`: a finite non-zero (3,) vector, default the core's.
 pub(crate) fn gravity_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
     match obj.filter(|o| !o.is_none()) {
-        None => Ok(-Vector3::z()),
+        None => Ok(Stability::default().gravity),
         Some(g) => {
             let v = vector(g, 3, "gravity")?;
             let g = Vector3::new(v[0], v[1], v[2]);
-            if g.norm() == 0.0 {
-                return Err(PyValueError::new_err("gravity has zero length"));
-            }
+            mikp_core::stability::gravity_direction(g).map_err(PyMikpError::from)?;
             Ok(g)
         }
     }
 }
 
-impl PyStability {
-    pub(crate) fn gravity_vector(&self) -> Vector3<f64> {
-        self.gravity
+/// `priority=`: an int in the i64 range, or the default.
+fn priority_of(obj: Option<&Bound<'_, PyAny>>, default: i64) -> PyResult<i64> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(default),
+        Some(p) => Ok(integer(p, "priority", i64::MIN.into(), i64::MAX.into())? as i64),
     }
+}
 
-    pub(crate) fn required_margin(&self) -> f64 {
-        self.margin
-    }
+/// An objective's weight and priority, the core's defaults where not given.
+fn objective_of(weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Objective> {
+    let d = Objective::default();
+    let o = Objective { weight: weight.unwrap_or(d.weight), priority: priority_of(priority, d.priority)? };
+    o.validate().map_err(PyMikpError::from)?;
+    Ok(o)
 }
 
 #[pymethods]
 impl PyStability {
     #[new]
-    #[pyo3(signature = (margin=0.01, *, gravity=None, priority=None))]
-    fn new(margin: f64, gravity: Option<&Bound<'_, PyAny>>, priority: Option<i64>) -> PyResult<Self> {
-        if !margin.is_finite() {
-            return Err(PyValueError::new_err(format!("margin must be finite, got {margin}")));
-        }
-        Ok(PyStability { margin, gravity: gravity_of(gravity)?, priority })
+    #[pyo3(signature = (margin=None, *, gravity=None, priority=None))]
+    fn new(
+        margin: Option<f64>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        priority: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let d = Stability::default();
+        let inner = Stability {
+            margin: margin.unwrap_or(d.margin),
+            gravity: gravity_of(gravity)?,
+            priority: priority_of(priority, d.priority)?,
+        };
+        inner.validate().map_err(PyMikpError::from)?;
+        Ok(PyStability { inner })
     }
 
     #[getter]
     fn margin(&self) -> f64 {
-        self.margin
+        self.inner.margin
     }
 
     #[getter]
     fn gravity(&self) -> [f64; 3] {
-        [self.gravity.x, self.gravity.y, self.gravity.z]
+        [self.inner.gravity.x, self.inner.gravity.y, self.inner.gravity.z]
     }
 
     #[getter]
     fn priority(&self) -> i64 {
-        self.priority.unwrap_or(mikp_core::constraints::STABILITY_PRIORITY)
+        self.inner.priority
     }
 
     fn __repr__(&self) -> String {
-        format!("Stability(margin={}, gravity={:?}, priority={})", self.margin, self.gravity(), self.priority())
+        format!(
+            "Stability(margin={}, gravity={:?}, priority={})",
+            self.inner.margin,
+            self.gravity(),
+            self.inner.priority
+        )
     }
 }
 
@@ -77,34 +92,25 @@ impl PyStability {
 #[pyclass(frozen, module = "mikp._mikp", name = "JointChange")]
 #[derive(Clone)]
 pub(crate) struct PyJointChange {
-    weight: f64,
-    priority: i64,
-}
-
-fn check_weight(weight: f64) -> PyResult<f64> {
-    if weight.is_finite() && weight > 0.0 {
-        Ok(weight)
-    } else {
-        Err(PyValueError::new_err(format!("weight must be positive and finite, got {weight}")))
-    }
+    inner: Objective,
 }
 
 #[pymethods]
 impl PyJointChange {
     #[new]
-    #[pyo3(signature = (weight=1e-3, *, priority=1_000_000))]
-    fn new(weight: f64, priority: i64) -> PyResult<Self> {
-        Ok(PyJointChange { weight: check_weight(weight)?, priority })
+    #[pyo3(signature = (weight=None, *, priority=None))]
+    fn new(weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(PyJointChange { inner: objective_of(weight, priority)? })
     }
 
     #[getter]
     fn weight(&self) -> f64 {
-        self.weight
+        self.inner.weight
     }
 
     #[getter]
     fn priority(&self) -> i64 {
-        self.priority
+        self.inner.priority
     }
 }
 
@@ -113,17 +119,16 @@ impl PyJointChange {
 #[derive(Clone)]
 pub(crate) struct PyPosture {
     posture: Vec<f64>,
-    weight: f64,
-    priority: i64,
+    inner: Objective,
 }
 
 #[pymethods]
 impl PyPosture {
     #[new]
-    #[pyo3(signature = (q, weight=1e-3, *, priority=1_000_000))]
-    fn new(q: &Bound<'_, PyAny>, weight: f64, priority: i64) -> PyResult<Self> {
+    #[pyo3(signature = (q, weight=None, *, priority=None))]
+    fn new(q: &Bound<'_, PyAny>, weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let n = crate::convert::shape_of(q, "q")?.first().copied().unwrap_or(0);
-        Ok(PyPosture { posture: vector(q, n, "q")?, weight: check_weight(weight)?, priority })
+        Ok(PyPosture { posture: vector(q, n, "q")?, inner: objective_of(weight, priority)? })
     }
 
     #[getter]
@@ -133,37 +138,25 @@ impl PyPosture {
 
     #[getter]
     fn weight(&self) -> f64 {
-        self.weight
+        self.inner.weight
     }
 
     #[getter]
     fn priority(&self) -> i64 {
-        self.priority
+        self.inner.priority
     }
 }
 
-// The Python default priority of objectives is written out in the signatures (1_000_000);
-// keep it equal to the core's.
-const _: () = assert!(mikp_core::constraints::OBJECTIVE_PRIORITY == 1_000_000);
-
-/// A constraint specification extracted from Python.
-#[derive(Clone)]
-pub(crate) enum Spec {
-    Stability(PyStability),
-    JointChange(PyJointChange),
-    Posture(PyPosture),
-}
-
-/// The `constraints=` argument.
-pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Spec>> {
+/// The `constraints=` argument: one constraint object or a sequence of them.
+pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ConstraintSpec>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Vec::new()) };
-    let one = |item: &Bound<'_, PyAny>| -> PyResult<Spec> {
+    let one = |item: &Bound<'_, PyAny>| -> PyResult<ConstraintSpec> {
         if let Ok(s) = item.cast::<PyStability>() {
-            Ok(Spec::Stability(s.get().clone()))
+            Ok(ConstraintSpec::Stability(s.get().inner))
         } else if let Ok(s) = item.cast::<PyJointChange>() {
-            Ok(Spec::JointChange(s.get().clone()))
+            Ok(ConstraintSpec::JointChange(s.get().inner))
         } else if let Ok(s) = item.cast::<PyPosture>() {
-            Ok(Spec::Posture(s.get().clone()))
+            Ok(ConstraintSpec::Posture { q: s.get().posture.clone(), objective: s.get().inner })
         } else {
             Err(PyTypeError::new_err("constraints must hold mikp.Stability, mikp.JointChange or mikp.Posture objects"))
         }
@@ -175,35 +168,6 @@ pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Spec>> {
         .map_err(|_| PyTypeError::new_err("constraints must be a sequence of constraint objects"))?
         .map(|i| one(&i?))
         .collect()
-}
-
-/// Binds the specifications to `problem`.
-pub(crate) fn apply<'m>(problem: Problem<'m>, specs: &[Spec]) -> mikp_core::Result<Problem<'m>> {
-    let dof = problem.model().dof();
-    let mut p = problem;
-    for spec in specs {
-        p = match spec {
-            Spec::Stability(s) => p.with_stability(s.margin, s.gravity, s.priority)?,
-            Spec::JointChange(j) => {
-                let mut c = JointChange::new(dof, j.weight);
-                c.priority = j.priority;
-                p.with_constraint(Arc::new(c))?
-            }
-            Spec::Posture(s) => {
-                if s.posture.len() != dof {
-                    return Err(mikp_core::Error::DimensionMismatch {
-                        what: "Posture q".into(),
-                        expected: format!("{dof} values (dof)"),
-                        found: format!("{} values", s.posture.len()),
-                    });
-                }
-                let mut c = PostureRegularization::new(s.posture.clone(), s.weight);
-                c.priority = s.priority;
-                p.with_constraint(Arc::new(c))?
-            }
-        };
-    }
-    Ok(p)
 }
 
 /// `contacts=` of a support: a (k, 3) array in the link frame.

@@ -103,3 +103,23 @@ pub(crate) fn array_to_py<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize])
         numpy::ndarray::Array::from_shape_vec(numpy::ndarray::IxDyn(shape), data).expect("buffer matches its shape");
     numpy::IntoPyArray::into_pyarray(arr, py)
 }
+
+/// A Python `int` within `[lo, hi]`: a `TypeError` for anything else (floats included), a
+/// `ValueError` naming `what` outside the range, also beyond 128 bits (never `OverflowError`).
+pub(crate) fn integer(obj: &Bound<'_, PyAny>, what: &str, lo: i128, hi: i128) -> PyResult<i128> {
+    if !obj.is_instance_of::<pyo3::types::PyInt>() {
+        let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+        return Err(PyTypeError::new_err(format!("{what} must be an integer, got {kind}")));
+    }
+    let range = || {
+        let hi = if hi == i128::MAX { "any size".to_string() } else { hi.to_string() };
+        PyValueError::new_err(format!("{what} must be an integer in [{lo}, {hi}], got {obj}"))
+    };
+    match obj.extract::<i128>() {
+        Ok(v) if v < lo || v > hi => Err(range()),
+        Ok(v) => Ok(v),
+        // Beyond 128 bits: huge positive counts saturate when the range is open above.
+        Err(_) if hi == i128::MAX && obj.gt(0)? => Ok(i128::MAX),
+        Err(_) => Err(range()),
+    }
+}

@@ -5,6 +5,7 @@
 
 mod constraints;
 mod convert;
+mod defaults;
 mod errors;
 mod plan;
 mod robot;
@@ -82,10 +83,17 @@ mod _mikp {
         })
     }
 
+    /// The core's default of every keyword a call leaves out, by call (`solve`, `plan`,
+    /// `Target`, `Stability`, `JointChange`, `Posture`): keyword -> value.
+    #[pyfunction]
+    fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+        crate::defaults::defaults(py)
+    }
+
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        m.add("METHODS", crate::solve::method_names())?;
+        m.add("METHODS", mikp_core::solve::Method::names().collect::<Vec<_>>())?;
         m.add("UnknownLinkError", crate::errors::unknown_link_error(m.py())?)?;
         m.add("UnknownJointError", crate::errors::unknown_joint_error(m.py())?)?;
         Ok(())

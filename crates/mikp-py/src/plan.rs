@@ -1,12 +1,13 @@
 //! `mikp.Step`, `mikp.Plan` and `Robot.plan`.
 
-use crate::constraints::Spec;
 use crate::convert::{array_to_py, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::PyMikpError;
-use crate::solve::{Options, PySupport, PyTarget, supports_of};
+use crate::signals::{Runs, enter};
+use crate::solve::{PySupport, PyTarget, supports_of};
 use mikp_core::Model;
 use mikp_core::math::{Pose, pose_to_row_major};
 use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Step};
+use mikp_core::problem::SolveOptions;
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -169,6 +170,14 @@ pub(crate) fn interpolation_of(name: &str) -> PyResult<Interpolation> {
     }
 }
 
+/// The plan's own keywords (besides the solve options), each `None` for the core's default.
+pub(crate) struct PlanKeywords<'a> {
+    pub(crate) interpolation: Option<&'a str>,
+    pub(crate) max_deviation: Option<f64>,
+    pub(crate) joint_precision: Option<f64>,
+    pub(crate) support_tolerance: Option<f64>,
+}
+
 /// `Robot.plan`: converts, releases the GIL (calling back for progress), plans.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_steps(
@@ -177,9 +186,9 @@ pub(crate) fn plan_steps(
     q0: &Bound<'_, PyAny>,
     steps: &Bound<'_, PyAny>,
     base_pose: Option<&Bound<'_, PyAny>>,
-    interpolation: &str,
-    (max_deviation, joint_precision, support_tolerance): (f64, f64, f64),
-    options: Options,
+    constraints: Option<&Bound<'_, PyAny>>,
+    keywords: PlanKeywords<'_>,
+    solve: SolveOptions,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
     let q0 = vector(q0, model.dof(), "q0")?;
@@ -194,35 +203,20 @@ pub(crate) fn plan_steps(
                 .map_err(|_| PyTypeError::new_err("steps must hold mikp.Step objects"))
         })
         .collect::<PyResult<_>>()?;
-    let mut stability = None;
-    for spec in &options.constraints {
-        match spec {
-            Spec::Stability(s) => stability = Some((s.required_margin(), s.gravity_vector())),
-            _ => {
-                return Err(PyValueError::new_err(
-                    "plan takes Stability constraints only (objectives shape single solves)",
-                ));
-            }
-        }
-    }
-    let (stop, opts) = crate::solve::interruptible(py, options.opts)?;
-    let plan_opts = PlanOptions {
-        interpolation: interpolation_of(interpolation)?,
-        max_deviation,
-        joint_precision,
-        stability,
-        support_tolerance,
-        solve: opts,
-        ..PlanOptions::default()
+    let d = PlanOptions::default();
+    let mut opts = PlanOptions {
+        interpolation: keywords.interpolation.map(interpolation_of).transpose()?.unwrap_or(d.interpolation),
+        max_deviation: keywords.max_deviation.unwrap_or(d.max_deviation),
+        joint_precision: keywords.joint_precision.unwrap_or(d.joint_precision),
+        support_tolerance: keywords.support_tolerance.unwrap_or(d.support_tolerance),
+        constraints: crate::constraints::specs_of(constraints)?,
+        solve,
+        ..d
     };
-    if !(max_deviation > 0.0 && max_deviation.is_finite()) {
-        return Err(PyValueError::new_err(format!("max_deviation must be positive, got {max_deviation}")));
-    }
-    if !(support_tolerance > 0.0 && support_tolerance.is_finite()) {
-        return Err(PyValueError::new_err(format!("support_tolerance must be positive, got {support_tolerance}")));
-    }
+    opts.validate().map_err(PyMikpError::from)?;
     let callback = progress.filter(|p| !p.is_none()).map(|p| p.clone().unbind());
-    let result = py.detach(|| {
+    let inner = enter(py, Runs::Here, |stop| {
+        opts.solve.interrupt = Some(stop.interrupt());
         // An exception in the callback stops the plan (at its next solve) and is raised.
         let mut report = |done: usize, total: usize| {
             if let Some(cb) = &callback {
@@ -231,8 +225,7 @@ pub(crate) fn plan_steps(
                 }
             }
         };
-        planning::plan(model, &q0, &base, &steps, &plan_opts, &mut report)
-    });
-    let inner = stop.finish(result.map_err(|e| PyMikpError::from(e).into()))?;
+        planning::plan(model, &q0, &base, &steps, &opts, &mut report)
+    })?;
     Ok(PyPlan { model: model.clone(), inner })
 }

@@ -2,7 +2,7 @@
 
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::{PyMikpError, guard};
-use crate::solve::{Options, PySolution, solve_many, solve_one};
+use crate::solve::{PySolution, solve_many, solve_one, solve_options, spec_of};
 use mikp_core::kinematics::{com_batch, jacobian_batch, link_pose_batch};
 use mikp_core::math::Pose;
 use mikp_core::{KinematicsData, Model};
@@ -67,6 +67,22 @@ impl PyRobot {
         let supports = crate::solve::supports_of(Some(supports))?;
         let gravity = crate::constraints::gravity_of(gravity)?;
         Ok(mikp_core::stability::analyse(&self.model, &q, &base, &supports, gravity).map_err(PyMikpError::from)?)
+    }
+
+    /// The core's [`mikp_core::problem::Spec`] of a solving call (targets added by the caller).
+    #[allow(clippy::too_many_arguments)]
+    fn spec(
+        &self,
+        fn_name: &str,
+        supports: Option<&Bound<'_, PyAny>>,
+        q0: Option<&Bound<'_, PyAny>>,
+        base_pose: Option<&Bound<'_, PyAny>>,
+        constraints: Option<&Bound<'_, PyAny>>,
+        postures: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<mikp_core::problem::Spec> {
+        let opts = solve_options(&self.model, fn_name, postures, options)?;
+        spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, opts)
     }
 
     fn batch_input(
@@ -389,7 +405,7 @@ impl PyRobot {
     }
 
     /// Solves the Multiple IKP (see the stub for the documented API).
-    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, method="auto", tol=1e-6, max_iter=200, restarts=0, seed=0, timeout=None, select="first", top_k=3, line_search=true, max_step=0.5, postures=None, constraints=None))]
+    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, postures=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
@@ -398,39 +414,16 @@ impl PyRobot {
         supports: Option<&Bound<'_, PyAny>>,
         q0: Option<&Bound<'_, PyAny>>,
         base_pose: Option<&Bound<'_, PyAny>>,
-        method: &str,
-        tol: f64,
-        max_iter: i128,
-        restarts: i128,
-        seed: i128,
-        timeout: Option<f64>,
-        select: &str,
-        top_k: i128,
-        line_search: bool,
-        max_step: f64,
-        postures: Option<&Bound<'_, PyDict>>,
         constraints: Option<&Bound<'_, PyAny>>,
+        postures: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySolution> {
-        let options = Options::new(
-            &self.model,
-            method,
-            tol,
-            max_iter,
-            restarts,
-            seed,
-            timeout,
-            select,
-            top_k,
-            line_search,
-            max_step,
-            postures,
-            constraints,
-        )?;
-        guard(|| solve_one(py, &self.model, targets, supports, q0, base_pose, options))
+        let spec = self.spec("solve", supports, q0, base_pose, constraints, postures, options)?;
+        solve_one(py, &self.model, targets, spec)
     }
 
     /// Solves one problem per target list, in parallel (same supports, start and options).
-    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, method="auto", tol=1e-6, max_iter=200, restarts=0, seed=0, timeout=None, select="first", top_k=3, line_search=true, max_step=0.5, postures=None, constraints=None))]
+    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, postures=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -439,35 +432,12 @@ impl PyRobot {
         supports: Option<&Bound<'_, PyAny>>,
         q0: Option<&Bound<'_, PyAny>>,
         base_pose: Option<&Bound<'_, PyAny>>,
-        method: &str,
-        tol: f64,
-        max_iter: i128,
-        restarts: i128,
-        seed: i128,
-        timeout: Option<f64>,
-        select: &str,
-        top_k: i128,
-        line_search: bool,
-        max_step: f64,
-        postures: Option<&Bound<'_, PyDict>>,
         constraints: Option<&Bound<'_, PyAny>>,
+        postures: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Vec<PySolution>> {
-        let options = Options::new(
-            &self.model,
-            method,
-            tol,
-            max_iter,
-            restarts,
-            seed,
-            timeout,
-            select,
-            top_k,
-            line_search,
-            max_step,
-            postures,
-            constraints,
-        )?;
-        guard(|| solve_many(py, &self.model, target_lists, supports, q0, base_pose, options))
+        let spec = self.spec("solve_batch", supports, q0, base_pose, constraints, postures, options)?;
+        solve_many(py, &self.model, target_lists, spec)
     }
 
     /// The support polygon of `supports` at `q`: (h, 2) hull vertices, counter-clockwise.
@@ -522,7 +492,7 @@ impl PyRobot {
     }
 
     /// Plans through `steps` from `q0` (see the stub for the documented API).
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation="linear", max_deviation=0.005, joint_precision=0.001, support_tolerance=1e-4, method="auto", tol=1e-6, max_iter=200, restarts=0, seed=0, timeout=None, progress=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=None, max_deviation=None, joint_precision=None, support_tolerance=None, progress=None, postures=None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -531,46 +501,17 @@ impl PyRobot {
         steps: &Bound<'_, PyAny>,
         base_pose: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyAny>>,
-        interpolation: &str,
-        max_deviation: f64,
-        joint_precision: f64,
-        support_tolerance: f64,
-        method: &str,
-        tol: f64,
-        max_iter: i128,
-        restarts: i128,
-        seed: i128,
-        timeout: Option<f64>,
+        interpolation: Option<&str>,
+        max_deviation: Option<f64>,
+        joint_precision: Option<f64>,
+        support_tolerance: Option<f64>,
         progress: Option<&Bound<'_, PyAny>>,
+        postures: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<crate::plan::PyPlan> {
-        let options = Options::new(
-            &self.model,
-            method,
-            tol,
-            max_iter,
-            restarts,
-            seed,
-            timeout,
-            "first",
-            3,
-            true,
-            0.5,
-            None,
-            constraints,
-        )?;
-        guard(|| {
-            crate::plan::plan_steps(
-                py,
-                &self.model,
-                q0,
-                steps,
-                base_pose,
-                interpolation,
-                (max_deviation, joint_precision, support_tolerance),
-                options,
-                progress,
-            )
-        })
+        let solve = solve_options(&self.model, "plan", postures, options)?;
+        let keywords = crate::plan::PlanKeywords { interpolation, max_deviation, joint_precision, support_tolerance };
+        crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }
 
     /// Seed 7.1 metrics of the joint path through `waypoints` (k, dof) for a point on `link`.

@@ -8,7 +8,7 @@
 //! parallel starts) and is re-raised to the caller. Work that runs on the pool alone (a batch)
 //! is watched from the calling thread by [`Stop::watch`].
 
-use mikp_core::solve::Interrupt;
+use mikp_core::problem::Interrupt;
 use pyo3::prelude::*;
 use std::sync::{Arc, Mutex};
 
@@ -86,4 +86,35 @@ impl Stop {
             None => result,
         }
     }
+}
+
+/// Where a long computation runs while the GIL is released.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Runs {
+    /// On the calling thread, which also polls Ctrl-C through the core's [`Interrupt`].
+    Here,
+    /// On the thread pool alone (a batch): a helper thread runs it while the calling thread
+    /// watches for Ctrl-C ([`Stop::watch`]).
+    OnPool,
+}
+
+/// The one way a long call enters the core (as polars' `enter_polars`): raises a signal that
+/// arrived before the call, releases the GIL, lets `work` poll Ctrl-C (and callback errors)
+/// through the [`Interrupt`] it is given, turns a panic into a `MikpError` and a core error
+/// into its Python exception, and raises the recorded Python error (KeyboardInterrupt, a
+/// callback's exception) in place of the result when there is one.
+pub(crate) fn enter<T: Send>(
+    py: Python<'_>,
+    runs: Runs,
+    work: impl FnOnce(&Stop) -> mikp_core::Result<T> + Send,
+) -> PyResult<T> {
+    crate::errors::guard(|| {
+        py.check_signals()?;
+        let stop = Stop::new();
+        let result = match runs {
+            Runs::Here => py.detach(|| work(&stop)),
+            Runs::OnPool => stop.watch(py, || work(&stop)),
+        };
+        stop.finish(result.map_err(|e| crate::errors::PyMikpError::from(e).into()))
+    })
 }

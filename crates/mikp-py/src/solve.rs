@@ -1,12 +1,13 @@
 //! `mikp.Target`, `mikp.Support`, `mikp.Solution` and the solve entry points behind
 //! `Robot.solve` / `Robot.solve_batch`.
 
-use crate::convert::{matrix_to_py, pose, pose_to_py, shape_of, vector};
+use crate::convert::{integer, matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
-use crate::signals::Stop;
+use crate::signals::{Runs, enter};
 use mikp_core::Model;
 use mikp_core::math::Pose;
-use mikp_core::solve::{self, Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target};
+use mikp_core::problem::{Mask, Method, Select, SolveOptions, Spec, Support, Target};
+use mikp_core::solve::Solution;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -45,14 +46,14 @@ fn parse_mask(obj: Option<&Bound<'_, PyAny>>, default: Mask) -> PyResult<Mask> {
 #[pymethods]
 impl PyTarget {
     #[new]
-    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=1.0, priority=0))]
+    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=None, priority=None))]
     fn new(
         link: String,
         goal: &Bound<'_, PyAny>,
         offset: Option<&Bound<'_, PyAny>>,
         mask: Option<&Bound<'_, PyAny>>,
-        weight: f64,
-        priority: i64,
+        weight: Option<f64>,
+        priority: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (goal_pose, default_mask) = match shape_of(goal, "goal")?.as_slice() {
             [3] => {
@@ -66,21 +67,15 @@ impl PyTarget {
                 )));
             }
         };
-        if !(weight.is_finite() && weight > 0.0) {
-            return Err(PyValueError::new_err(format!("weight must be positive and finite, got {weight}")));
+        let mut inner = Target::pose(link, goal_pose);
+        inner.offset = pose(offset, "offset")?;
+        inner.mask = parse_mask(mask, default_mask)?;
+        inner.weight = weight.unwrap_or(inner.weight);
+        if let Some(p) = priority.filter(|p| !p.is_none()) {
+            inner.priority = u32::try_from(integer(p, "priority", 0, u32::MAX.into())?).expect("in range");
         }
-        let priority = u32::try_from(priority)
-            .map_err(|_| PyValueError::new_err(format!("priority must be a non-negative integer, got {priority}")))?;
-        Ok(PyTarget {
-            inner: Target {
-                link,
-                offset: pose(offset, "offset")?,
-                pose: goal_pose,
-                mask: parse_mask(mask, default_mask)?,
-                weight,
-                priority,
-            },
-        })
+        inner.validate().map_err(PyMikpError::from)?;
+        Ok(PyTarget { inner })
     }
 
     #[getter]
@@ -141,13 +136,10 @@ impl PySupport {
     #[new]
     #[pyo3(signature = (link, offset=None, contacts=None))]
     fn new(link: String, offset: Option<&Bound<'_, PyAny>>, contacts: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        Ok(PySupport {
-            inner: Support {
-                link,
-                offset: pose(offset, "offset")?,
-                contacts: crate::constraints::contacts_of(contacts)?,
-            },
-        })
+        let inner =
+            Support { link, offset: pose(offset, "offset")?, contacts: crate::constraints::contacts_of(contacts)? };
+        inner.validate().map_err(PyMikpError::from)?;
+        Ok(PySupport { inner })
     }
 
     #[getter]
@@ -205,6 +197,11 @@ impl PySolution {
     #[getter]
     fn iterations(&self) -> usize {
         self.inner.iterations
+    }
+
+    #[getter]
+    fn repair_iterations(&self) -> usize {
+        self.inner.repair_iterations
     }
 
     #[getter]
@@ -277,62 +274,64 @@ impl PySolution {
     }
 }
 
-/// Keyword options shared by `solve` and `solve_batch`, checked once.
-pub(crate) struct Options {
-    pub(crate) opts: SolveOptions,
-    pub(crate) constraints: Vec<crate::constraints::Spec>,
-}
+/// The solve options a call accepts as keywords (`**options`), each with its core default.
+pub(crate) const SOLVE_KEYWORDS: [&str; 10] =
+    ["method", "tol", "max_iter", "restarts", "seed", "timeout", "select", "top_k", "line_search", "max_step"];
 
-impl Options {
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn new(
-        model: &Model,
-        method: &str,
-        tol: f64,
-        max_iter: i128,
-        restarts: i128,
-        seed: i128,
-        timeout: Option<f64>,
-        select: &str,
-        top_k: i128,
-        line_search: bool,
-        max_step: f64,
-        postures: Option<&Bound<'_, PyDict>>,
-        constraints: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        // Counts beyond the address space mean "no limit": the timeout bounds them.
-        let count = |v: i128, what: &str| match v {
-            ..0 => Err(PyValueError::new_err(format!("{what} must be >= 0, got {v}"))),
-            _ => Ok(usize::try_from(v).unwrap_or(usize::MAX)),
-        };
-        let seed = u64::try_from(seed)
-            .map_err(|_| PyValueError::new_err(format!("seed must be in [0, 2**64), got {seed}")))?;
-        let method: Method = method.parse().map_err(PyMikpError::from)?;
-        let select: Select = select.parse().map_err(PyMikpError::from)?;
-        let mut library = Vec::new();
-        if let Some(d) = postures {
-            for (k, v) in d.iter() {
-                let name: String = k.extract().map_err(|_| PyTypeError::new_err("postures keys must be strings"))?;
-                library.push((name.clone(), vector(&v, model.dof(), &format!("posture '{name}'"))?));
+/// The core's [`SolveOptions`] from `postures=` and the keyword arguments `options` (unknown
+/// keywords are a `TypeError` naming them; a missing or `None` keyword keeps the core's
+/// default). `fn_name` names the call in errors.
+pub(crate) fn solve_options(
+    model: &Model,
+    fn_name: &str,
+    postures: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<SolveOptions> {
+    let mut opts = SolveOptions::default();
+    if let Some(v) = postures.filter(|p| !p.is_none()) {
+        let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err("postures must be a dict of name -> q"))?;
+        for (k, q) in d.iter() {
+            let name: String = k.extract().map_err(|_| PyTypeError::new_err("postures keys must be strings"))?;
+            opts.postures.push((name.clone(), vector(&q, model.dof(), &format!("posture '{name}'"))?));
+        }
+    }
+    let Some(options) = options else {
+        opts.validate().map_err(PyMikpError::from)?;
+        return Ok(opts);
+    };
+    for (key, value) in options.iter() {
+        let key: String = key.extract()?;
+        if value.is_none() {
+            continue;
+        }
+        let v = &value;
+        match key.as_str() {
+            "method" => opts.method = v.extract::<String>()?.parse::<Method>().map_err(PyMikpError::from)?,
+            "tol" => opts.tolerance = v.extract()?,
+            "max_iter" => opts.max_iterations = count(v, "max_iter")?,
+            "restarts" => opts.restarts = count(v, "restarts")?,
+            "seed" => opts.seed = u64::try_from(integer(v, "seed", 0, u64::MAX as i128)?).expect("in range"),
+            "timeout" => opts.timeout = v.extract()?,
+            "select" => opts.select = v.extract::<String>()?.parse::<Select>().map_err(PyMikpError::from)?,
+            "top_k" => opts.top_k = count(v, "top_k")?,
+            "line_search" => opts.line_search = v.extract()?,
+            "max_step" => opts.max_step = v.extract()?,
+            other => {
+                return Err(PyTypeError::new_err(format!(
+                    "{fn_name}() got an unexpected keyword argument '{other}'; the solve options are {}",
+                    SOLVE_KEYWORDS.join(", ")
+                )));
             }
         }
-        let opts = SolveOptions {
-            method,
-            tolerance: tol,
-            max_iterations: count(max_iter, "max_iter")?,
-            restarts: count(restarts, "restarts")?,
-            seed,
-            timeout,
-            select,
-            top_k: count(top_k, "top_k")?,
-            line_search,
-            max_step,
-            postures: library,
-            ..SolveOptions::default()
-        };
-        opts.validate().map_err(PyMikpError::from)?;
-        Ok(Options { opts, constraints: crate::constraints::specs_of(constraints)? })
     }
+    opts.validate().map_err(PyMikpError::from)?;
+    Ok(opts)
+}
+
+/// A count (`max_iter`, `restarts`, `top_k`): an int >= 0; counts beyond the address space mean
+/// "no limit" (the timeout bounds them).
+fn count(v: &Bound<'_, PyAny>, what: &str) -> PyResult<usize> {
+    Ok(usize::try_from(integer(v, what, 0, i128::MAX)?).unwrap_or(usize::MAX))
 }
 
 fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {
@@ -372,79 +371,55 @@ pub(crate) fn supports_of(supports: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<S
     Ok(out)
 }
 
+/// The parts of a problem every solving call takes, converted into the core's [`Spec`] (the
+/// core fills the defaults and checks everything when it builds the problem).
+pub(crate) fn spec_of(
+    model: &Model,
+    targets: Vec<Target>,
+    supports: Option<&Bound<'_, PyAny>>,
+    q0: Option<&Bound<'_, PyAny>>,
+    base_pose: Option<&Bound<'_, PyAny>>,
+    constraints: Option<&Bound<'_, PyAny>>,
+    options: SolveOptions,
+) -> PyResult<Spec> {
+    Ok(Spec {
+        targets,
+        supports: supports_of(supports)?,
+        constraints: crate::constraints::specs_of(constraints)?,
+        q0: q0.filter(|q| !q.is_none()).map(|q| vector(q, model.dof(), "q0")).transpose()?,
+        base_pose: pose(base_pose, "base_pose")?,
+        options,
+    })
+}
+
 fn wrap(model: &Model, sol: Solution) -> PySolution {
     PySolution { inner: sol, joint_names: model.joint_names().into_iter().map(String::from).collect() }
 }
 
-/// `opts` made to stop on Ctrl-C (a signal that arrived before the call is raised at once).
-pub(crate) fn interruptible(py: Python<'_>, opts: SolveOptions) -> PyResult<(Stop, SolveOptions)> {
-    py.check_signals()?;
-    let stop = Stop::new();
-    let opts = SolveOptions { interrupt: Some(stop.interrupt()), ..opts };
-    Ok((stop, opts))
+/// `Robot.solve`: converts, then solves through the core's [`Spec`].
+pub(crate) fn solve_one(py: Python<'_>, model: &Model, targets: &Bound<'_, PyAny>, spec: Spec) -> PyResult<PySolution> {
+    let spec = Spec { targets: targets_of(targets)?, ..spec };
+    let sol = enter(py, Runs::Here, |stop| {
+        spec.clone().options(SolveOptions { interrupt: Some(stop.interrupt()), ..spec.options.clone() }).solve(model)
+    })?;
+    Ok(wrap(model, sol))
 }
 
-/// `Robot.solve`: converts, releases the GIL, solves.
-pub(crate) fn solve_one(
-    py: Python<'_>,
-    model: &Model,
-    targets: &Bound<'_, PyAny>,
-    supports: Option<&Bound<'_, PyAny>>,
-    q0: Option<&Bound<'_, PyAny>>,
-    base_pose: Option<&Bound<'_, PyAny>>,
-    options: Options,
-) -> PyResult<PySolution> {
-    let targets = targets_of(targets)?;
-    let supports = supports_of(supports)?;
-    let q0 = match q0.filter(|q| !q.is_none()) {
-        Some(q) => vector(q, model.dof(), "q0")?,
-        None => model.neutral(),
-    };
-    let base = pose(base_pose, "base_pose")?;
-    let (stop, opts) = interruptible(py, options.opts)?;
-    let sol = py.detach(|| -> mikp_core::Result<Solution> {
-        let problem =
-            crate::constraints::apply(Problem::new(model, &targets, &supports, &q0, &base)?, &options.constraints)?;
-        solve::solve(&problem, &q0, &opts)
-    });
-    stop.finish(sol.map_err(|e| PyMikpError::from(e).into())).map(|s| wrap(model, s))
-}
-
-/// `Robot.solve_batch`: one problem per target list, solved in parallel.
+/// `Robot.solve_batch`: one problem per target list (the rest of `spec` shared), in parallel.
 pub(crate) fn solve_many(
     py: Python<'_>,
     model: &Model,
     target_lists: &Bound<'_, PyAny>,
-    supports: Option<&Bound<'_, PyAny>>,
-    q0: Option<&Bound<'_, PyAny>>,
-    base_pose: Option<&Bound<'_, PyAny>>,
-    options: Options,
+    spec: Spec,
 ) -> PyResult<Vec<PySolution>> {
     let lists: Vec<Vec<Target>> = target_lists
         .try_iter()
         .map_err(|_| PyTypeError::new_err("solve_batch takes a sequence of target lists"))?
         .map(|t| targets_of(&t?))
         .collect::<PyResult<_>>()?;
-    let supports = supports_of(supports)?;
-    let q0 = match q0.filter(|q| !q.is_none()) {
-        Some(q) => vector(q, model.dof(), "q0")?,
-        None => model.neutral(),
-    };
-    let base = pose(base_pose, "base_pose")?;
-    let (stop, opts) = interruptible(py, options.opts)?;
-    let sols = stop.watch(py, || -> mikp_core::Result<Vec<Solution>> {
-        let problems = lists
-            .iter()
-            .map(|t| Problem::new(model, t, &supports, &q0, &base))
-            .collect::<mikp_core::Result<Vec<_>>>()?;
-        let starts = vec![q0.clone(); problems.len()];
-        solve::solve_batch(&problems, &starts, &opts)
-    });
-    let sols = stop.finish(sols.map_err(|e| PyMikpError::from(e).into()))?;
+    let sols = enter(py, Runs::OnPool, |stop| {
+        let spec = spec.clone().options(SolveOptions { interrupt: Some(stop.interrupt()), ..spec.options.clone() });
+        spec.solve_batch(model, &lists)
+    })?;
     Ok(sols.into_iter().map(|s| wrap(model, s)).collect())
-}
-
-/// The names `method=` accepts.
-pub(crate) fn method_names() -> Vec<&'static str> {
-    Method::ALL.iter().map(|(n, _)| *n).collect()
 }

@@ -16,7 +16,10 @@ fn check(name: &str, weight: f64, values: usize, model: &Model) -> Result<()> {
         });
     }
     if !(weight.is_finite() && weight > 0.0) {
-        return Err(Error::InvalidArgument(format!("{name} weight must be positive and finite, got {weight}")));
+        return Err(Error::bad_argument(
+            &format!("{name} weight"),
+            format!("must be positive and finite, got {weight}"),
+        ));
     }
     Ok(())
 }

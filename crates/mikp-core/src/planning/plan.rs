@@ -24,7 +24,8 @@ use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
-use crate::solve::{Problem, SolveOptions, Support, Target, solve};
+use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
+use crate::solve::{Anchor, Problem, solve_from};
 use crate::stability::SupportPolygon;
 use nalgebra::{Point3, Vector3};
 
@@ -49,8 +50,9 @@ pub struct PlanOptions {
     pub max_deviation: f64,
     /// Joint precision for the accuracy metric \[rad\] (default 0.001).
     pub joint_precision: f64,
-    /// Stability margin \[m\] and gravity, when asked for.
-    pub stability: Option<(f64, Vector3<f64>)>,
+    /// The constraints of every step's solves (default none). A
+    /// [`ConstraintSpec::Stability`] is also kept, and certified, at every instant of the motion.
+    pub constraints: Vec<ConstraintSpec>,
     /// Options of the IK solves.
     pub solve: SolveOptions,
     /// Largest number of via points per step (default 64).
@@ -69,11 +71,58 @@ impl Default for PlanOptions {
             interpolation: Interpolation::Linear,
             max_deviation: 0.005,
             joint_precision: 0.001,
-            stability: None,
+            constraints: Vec::new(),
             solve: SolveOptions::default(),
             max_via_points: 64,
             min_segment_time: 0.05,
             support_tolerance: 1e-4,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// The stability asked for, as (margin \[m\], gravity): the first
+    /// [`ConstraintSpec::Stability`] of `constraints`.
+    pub fn stability(&self) -> Option<(f64, Vector3<f64>)> {
+        self.constraints.iter().find_map(|c| match c {
+            ConstraintSpec::Stability(s) => Some((s.margin, s.gravity)),
+            _ => None,
+        })
+    }
+
+    /// Checks the options: positive finite `max_deviation` and `support_tolerance`, a finite
+    /// `joint_precision >= 0`, positive `min_segment_time`, valid solve options and constraints.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |v: f64, what: &str| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::bad_argument(what, format!("must be positive and finite, got {v}")))
+            }
+        };
+        positive(self.max_deviation, "max_deviation")?;
+        positive(self.support_tolerance, "support_tolerance")?;
+        positive(self.min_segment_time, "min_segment_time")?;
+        if !(self.joint_precision.is_finite() && self.joint_precision >= 0.0) {
+            return Err(Error::bad_argument(
+                "joint_precision",
+                format!("must be finite and >= 0, got {}", self.joint_precision),
+            ));
+        }
+        self.solve.validate()?;
+        self.constraints.iter().try_for_each(ConstraintSpec::validate)
+    }
+
+    /// The problem of one step (or of a point on its way): `targets` with the step's supports
+    /// taken at `q` (root at `base`), the plan's constraints and solve options.
+    fn step_spec(&self, targets: Vec<Target>, supports: &[Support], q: &[f64], base: &Pose) -> Spec {
+        Spec {
+            targets,
+            supports: supports.to_vec(),
+            constraints: self.constraints.clone(),
+            q0: Some(q.to_vec()),
+            base_pose: *base,
+            options: self.solve.clone(),
         }
     }
 }
@@ -117,7 +166,7 @@ pub struct PlanMetrics {
 /// Per step: how the base is placed and what is checked.
 #[derive(Debug, Clone)]
 struct StepFrame {
-    anchor: Option<(usize, Pose, Pose)>,
+    anchor: Option<Anchor>,
     base: Pose,
     polygon: Option<SupportPolygon>,
     /// The first target's point (link, local point) and its straight line.
@@ -129,10 +178,7 @@ struct StepFrame {
 impl StepFrame {
     fn base_at(&self, model: &Model, q: &[f64], data: &mut KinematicsData) -> Pose {
         match &self.anchor {
-            Some((link, offset, world)) => {
-                data.update_path_unchecked(model, q, &Pose::identity(), *link);
-                world * (data.link_poses[*link] * offset).inverse()
-            }
+            Some(anchor) => anchor.base_at(model, q, data),
             None => self.base,
         }
     }
@@ -232,7 +278,7 @@ impl Checker<'_> {
             if let (Some(poly), Some(com)) = (&frame.polygon, self.data.com(self.model)) {
                 let m = poly.signed_distance(&poly.project(&com));
                 min_margin = min_margin.min(m);
-                ok &= m >= self.opts.stability.map_or(0.0, |s| s.0) + slack_margin;
+                ok &= m >= self.opts.stability().map_or(0.0, |s| s.0) + slack_margin;
             }
             if let Some((link, point, a, b)) = &frame.line {
                 let d = segment_distance(&(self.data.link_poses[*link] * point), a, b);
@@ -257,7 +303,7 @@ impl Checker<'_> {
         if !at_ends.ok {
             return at_ends;
         }
-        let required = self.opts.stability.map_or(0.0, |s| s.0);
+        let required = self.opts.stability().map_or(0.0, |s| s.0);
         let vg = if frame.polygon.is_some() { self.bounds.com_speed(&dq) } else { 0.0 };
         let vp = frame.line.as_ref().map_or(0.0, |(l, p, _, _)| self.bounds.point_speed(*l, p, &dq));
         let room_g = if frame.polygon.is_some() { 0.5 * (at_ends.min_margin - required) } else { f64::INFINITY };
@@ -291,9 +337,7 @@ pub fn plan(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Plan> {
     model.check_configuration(q0)?;
-    if !(opts.max_deviation > 0.0) || !opts.joint_precision.is_finite() || opts.joint_precision < 0.0 {
-        return Err(Error::InvalidArgument("max_deviation must be > 0 and joint_precision >= 0".into()));
-    }
+    opts.validate()?;
     let mut checker = Checker { model, bounds: SpeedBounds::new(model), opts, data: KinematicsData::new(model) };
     let mut out = Plan {
         waypoints: vec![q0.to_vec()],
@@ -302,16 +346,13 @@ pub fn plan(
         segments: Vec::new(),
         metrics: PlanMetrics { feasible: true, min_sigma: f64::INFINITY, ..PlanMetrics::default() },
         success: true,
-        stable: opts.stability.is_some(),
+        stable: opts.stability().is_some(),
         steps_reached: 0,
         frames: Vec::new(),
     };
     let (mut q, mut base) = (q0.to_vec(), *base_pose);
     for (k, step) in steps.iter().enumerate() {
-        let mut problem = Problem::new(model, &step.targets, &step.supports, &q, &base)?;
-        if let Some((margin, gravity)) = opts.stability {
-            problem = problem.with_stability(margin, gravity, None)?;
-        }
+        let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         let goal = solve_step(&problem, &q, opts)?;
         if !goal.success {
             out.success = false;
@@ -325,10 +366,7 @@ pub fn plan(
             (link, point, data.link_poses[link] * point, Point3::from(t.pose.translation.vector))
         });
         let frame = StepFrame {
-            anchor: problem.anchor_link().map(|l| {
-                let s = &step.supports[0];
-                (l, s.offset, data.link_poses[l] * s.offset)
-            }),
+            anchor: problem.anchor().copied(),
             base,
             polygon: problem.stability().map(|s| s.polygon.clone()),
             line,
@@ -364,11 +402,7 @@ pub fn plan(
                 let targets: Vec<Target> =
                     step.targets.iter().map(|t| toward(model, t, &frame, &current, lambda)).collect();
                 // Supports at the step's start, the solve warm-started at the last via point.
-                let p = Problem::new(model, &targets, &step.supports, &q, &base)?;
-                let p = match opts.stability {
-                    Some((margin, gravity)) => p.with_stability(margin, gravity, None)?,
-                    None => p,
-                };
+                let p = opts.step_spec(targets, &step.supports, &q, &base).build(model)?;
                 let sol = solve_step(&p, &current, opts)?;
                 if sol.success && checker.certify(&frame, &current, &sol.q).ok {
                     next = Some((lambda, sol.q));
@@ -413,7 +447,7 @@ pub fn plan(
         out.frames.push(frame);
         let frame = out.frames.last().expect("just pushed").clone();
         // ZMP: slow the step's time law until the ZMP keeps the margin (at most 15 times).
-        if let (Some(poly), Some((margin, _))) = (&frame.polygon, opts.stability) {
+        if let (Some(poly), Some((margin, _))) = (&frame.polygon, opts.stability()) {
             let mut z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
             for _ in 0..15 {
                 if z >= margin {
@@ -432,7 +466,7 @@ pub fn plan(
             if frame.polygon.is_some() {
                 out.metrics.min_margin =
                     Some(out.metrics.min_margin.map_or(check.min_margin, |m: f64| m.min(check.min_margin)));
-                out.stable &= check.min_margin >= opts.stability.map_or(0.0, |s| s.0) - 1e-9;
+                out.stable &= check.min_margin >= opts.stability().map_or(0.0, |s| s.0) - 1e-9;
             }
             out.metrics.max_deviation = out.metrics.max_deviation.max(check.max_deviation);
             if let Some((link, point, _, _)) = frame.line {
@@ -443,7 +477,7 @@ pub fn plan(
                     &point,
                     n,
                     opts.joint_precision,
-                    frame.anchor.map(|a| a.0),
+                    frame.anchor.map(|a| a.link),
                     &|q, d| frame.base_at(model, q, d),
                 )?;
                 out.metrics.length += m.length;
@@ -514,7 +548,7 @@ fn zmp_margin(
     data: &mut KinematicsData,
 ) -> f64 {
     let up = -poly.gravity.into_inner();
-    let ground = frame.anchor.map_or(0.0, |(_, _, w)| w.translation.vector.dot(&up));
+    let ground = frame.anchor.map_or(0.0, |a| a.world.translation.vector.dot(&up));
     let mut com_at = |seg: &Segment, t: f64| -> Point3<f64> {
         let q = seg.path.sample(min_jerk(((t - seg.start) / seg.duration).clamp(0.0, 1.0)));
         let base = frame.base_at(model, &q, data);
@@ -538,7 +572,7 @@ fn zmp_margin(
 
 /// One IK solve of the planner; an interrupted solve ends the plan.
 fn solve_step(problem: &Problem<'_>, q0: &[f64], opts: &PlanOptions) -> Result<crate::solve::Solution> {
-    let sol = solve(problem, q0, &opts.solve)?;
+    let sol = solve_from(problem, q0, &opts.solve, std::time::Instant::now())?;
     if sol.status == crate::solve::Status::Interrupted {
         return Err(Error::Interrupted);
     }

@@ -13,9 +13,12 @@
 //! column removed and the step is proposed again (an active set on the bounds), so the other
 //! joints take up the motion instead of the clamp silently eating it.
 
-use super::options::{Interrupt, SolveOptions};
-use super::problem::{Evaluation, Problem, StepLimit, Workspace};
+use super::active_set::StepLimit;
+use super::assembly::Evaluation;
+use super::problem::Problem;
 use super::solution::{IterationRecord, Status};
+use super::workspace::Workspace;
+use crate::problem::{Interrupt, SolveOptions};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 

@@ -1,32 +1,43 @@
 //! The Multiple IKP solver family (seed chapters 4 and 5).
 //!
-//! Build a [`Problem`] from targets and supports, then [`solve`] it with [`SolveOptions`]:
+//! Describe the question as a [`crate::problem::Spec`] and [`Spec::solve`](crate::problem::Spec::solve)
+//! it, or [`Spec::build`](crate::problem::Spec::build) the [`Problem`] and [`solve`] that:
 //!
 //! ```
-//! use mikp_core::solve::{Problem, SolveOptions, Support, Target, solve};
-//! use mikp_core::{math::Pose, models};
+//! use mikp_core::problem::{Spec, Support, Target};
 //! use nalgebra::Vector3;
 //!
-//! let nao = models::nao();
-//! let q0 = nao.neutral();
+//! let nao = mikp_core::models::nao();
 //! // Raise the right hand (seed 8.1) while both feet stay where they are.
-//! let targets = [Target::position("r_gripper", Vector3::new(0.10, -0.10, 0.15))];
-//! let supports = [Support::new("l_sole"), Support::new("r_sole")];
-//! let problem = Problem::new(&nao, &targets, &supports, &q0, &Pose::identity()).unwrap();
-//! let sol = solve(&problem, &q0, &SolveOptions::default()).unwrap();
+//! let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.10, -0.10, 0.15))])
+//!     .supports(vec![Support::new("l_sole"), Support::new("r_sole")]);
+//! let sol = spec.solve(&nao).unwrap();
 //! assert!(sol.success, "{sol:?}");
 //! ```
+//!
+//! - [`Problem`] ([`problem`](self::Problem)): a spec resolved against a model; the implied base
+//!   pose ([`Anchor`]).
+//! - `assembly`: the stacked residual and Jacobian at a configuration ([`Evaluation`]).
+//! - `workspace`: the reusable buffers of one thread ([`Workspace`]).
+//! - `active_set`: the linearised active set of the inequality constraints.
+//! - `descent`: the iteration every method shares; `methods`: the registry of methods.
+//! - `multi_start`: restarts in parallel, selection, the fresh check ([`solve`], [`solve_batch`]).
 
+mod active_set;
+mod assembly;
 mod descent;
 mod linalg;
 mod methods;
 mod multi_start;
-mod options;
 mod problem;
 mod rng;
 mod solution;
+mod workspace;
 
+pub use assembly::Evaluation;
+pub use methods::{Method, VariableRule};
+pub(crate) use multi_start::solve_from;
 pub use multi_start::{solve, solve_batch};
-pub use options::{Interrupt, Method, Select, SolveOptions, VariableRule};
-pub use problem::{Evaluation, Mask, Problem, Support, Target, Workspace};
+pub use problem::{Anchor, Problem};
 pub use solution::{IterationRecord, Solution, Status};
+pub use workspace::Workspace;

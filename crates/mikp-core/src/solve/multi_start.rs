@@ -4,12 +4,15 @@
 
 use super::descent::{Attempt, Cancel, Ctx, descend};
 use super::methods;
+use super::methods::Method;
 use super::methods::prioritized::Hierarchical;
-use super::options::{Interrupt, Method, Select, SolveOptions};
-use super::problem::{Problem, Workspace};
+use super::problem::Problem;
 use super::rng::Stream;
 use super::solution::{Solution, Status};
+use super::workspace::Workspace;
 use crate::error::Result;
+use crate::model::Model;
+use crate::problem::{Interrupt, Select, SolveOptions, Spec, Target};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -32,6 +35,8 @@ struct Checked {
     broken: f64,
     errors: Vec<(f64, f64)>,
     base_pose: crate::math::Pose,
+    /// Iterations of the repair pass (0 when it did not run or did not help).
+    repair_iterations: usize,
 }
 
 fn run_start(
@@ -62,6 +67,7 @@ fn run_start(
     let ctx = Ctx { problem, opts, cancel };
     let mut attempt = methods::run(method, &ctx, &start, ws);
     let mut check = problem.verify(&attempt.q).expect("a solver returns a configuration of the model's size");
+    let mut repair_iterations = 0;
     // A failed start may have traded the supports or the stability for the targets: restore
     // them first (a short hierarchical descent on the hard part alone, from where it ended),
     // so that a failure still leaves the feet where they were.
@@ -72,8 +78,7 @@ fn run_start(
         let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
         let fixed_check = problem.verify(&fixed.q).expect("same model");
         if problem.hard_violation(&fixed_check, opts.tolerance) < problem.hard_violation(&check, opts.tolerance) {
-            attempt.iterations += fixed.iterations;
-            attempt.history.extend(fixed.history);
+            repair_iterations = fixed.iterations;
             attempt.q = fixed.q;
             check = fixed_check;
         }
@@ -85,6 +90,7 @@ fn run_start(
         broken: problem.hard_violation(&check, opts.tolerance),
         errors: check.errors.clone(),
         base_pose: check.base,
+        repair_iterations,
         attempt,
     }
 }
@@ -99,15 +105,21 @@ fn resolve(method: Method, problem: &Problem<'_>) -> Method {
     }
 }
 
-/// Solves `problem` from `q0` with `opts` (seed Algorithms 1-10 and beyond, by
+/// Solves `problem` from its `q0` with `opts` (seed Algorithms 1-10 and beyond, by
 /// [`SolveOptions::method`]).
 ///
 /// Never an error for an unreachable goal: the [`Solution`] then has `success == false` and the
-/// best residual found. Errors only for bad input (`q0`, options).
-pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<Solution> {
+/// best residual found. Errors only for bad options.
+pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
+    solve_from(problem, problem.q0(), opts, Instant::now())
+}
+
+/// [`solve`] from `q0` instead of the problem's own start (the planner warm-starts a step's
+/// problem at its last via point), with the clock started at `t0` (before the problem was
+/// built, so that building counts against the timeout and in [`Solution::time`]).
+pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
     opts.validate()?;
     problem.model.check_configuration(q0)?;
-    let t0 = Instant::now();
     let deadline = opts.timeout.map(|s| t0 + Duration::from_secs_f64(s.min(1e9)));
     let interrupt = opts.interrupt.as_ref();
     let stopped = || deadline.is_some_and(|d| Instant::now() >= d) || interrupt.is_some_and(Interrupt::requested);
@@ -202,6 +214,7 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
         success: best.success,
         status,
         iterations: best.attempt.iterations,
+        repair_iterations: best.repair_iterations,
         residual: best.residual,
         errors: best.errors,
         history: best.attempt.history,
@@ -212,14 +225,34 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
     })
 }
 
-/// Solves several problems in parallel (one [`solve`] each, same options).
-pub fn solve_batch(problems: &[Problem<'_>], q0s: &[Vec<f64>], opts: &SolveOptions) -> Result<Vec<Solution>> {
-    if problems.len() != q0s.len() {
-        return Err(crate::Error::DimensionMismatch {
-            what: "q0s".into(),
-            expected: format!("{} start configurations (one per problem)", problems.len()),
-            found: format!("{}", q0s.len()),
-        });
+/// Solves several problems in parallel (one [`solve`] each, same options): the answer of
+/// problem `i` is the one [`solve`] gives it alone, bit for bit.
+pub fn solve_batch(problems: &[Problem<'_>], opts: &SolveOptions) -> Result<Vec<Solution>> {
+    opts.validate()?;
+    problems.par_iter().map(|p| solve(p, opts)).collect()
+}
+
+impl Spec {
+    /// Builds and solves the problem (see [`Spec::build`] and [`solve`]); the time spent building
+    /// counts against the timeout and in [`Solution::time`].
+    pub fn solve(&self, model: &Model) -> Result<Solution> {
+        let t0 = Instant::now();
+        let problem = self.build(model)?;
+        solve_from(&problem, problem.q0(), &self.options, t0)
     }
-    problems.par_iter().zip(q0s.par_iter()).map(|(p, q0)| solve(p, q0, opts)).collect()
+
+    /// Solves one problem per target list, each this spec with its targets replaced, in
+    /// parallel. Answer `i` equals `Spec { targets: target_lists[i], ..self }.solve(model)` bit
+    /// for bit; any bad input is an error before anything is solved.
+    pub fn solve_batch(&self, model: &Model, target_lists: &[Vec<Target>]) -> Result<Vec<Solution>> {
+        self.options.validate()?;
+        for t in target_lists.iter().flatten() {
+            t.validate()?;
+            model.link_id(&t.link)?;
+        }
+        let with = |targets: &Vec<Target>| Spec { targets: targets.clone(), ..self.clone() };
+        // Bad input common to every item (supports, constraints, q0) is reported once, up front.
+        self.build(model)?;
+        target_lists.par_iter().map(|t| with(t).solve(model)).collect()
+    }
 }

@@ -1,100 +1,27 @@
-//! The Multiple IKP (seed section 4.1.2): targets and supports, turned into a stacked residual
-//! and Jacobian (Eq. 4.4-4.6).
+//! A [`Problem`]: a [`Spec`] resolved against a model (seed section 4.1.2), ready to be
+//! evaluated at any configuration ([`super::assembly`]).
 //!
 //! # Formulation
 //! Without supports the root sits at `base_pose` and every target equation is the world pose
 //! of its point. With supports the reference frame is free: the first support is the anchor
 //! and stays at its world pose at `q0`, which fixes the implied base pose
-//! `B(q) = W_anchor * A(q)^-1` (`A` the anchor's pose in the root frame). Every target's pose
-//! relative to the anchor must equal the goal's (the seed's Eq. 4.3 for the pair (anchor,
-//! target)), and every further support's pose relative to the anchor must stay what it was at
-//! `q0` (the kinematic loops closed by several supports). The seed writes one equation per
-//! (support, target) pair; given the support-loop equations those are implied, so the
-//! anchored form has the same solutions with fewer, better conditioned rows. The Jacobian rows
-//! are relative Jacobians (Eq. 4.5) in world axes.
-//!
-//! Each equation's error is `[p_goal - p; log(R_goal R^T)]` in world axes (position \[m\], then
-//! rotation vector \[rad\]), masked per axis and scaled by the equation's weight.
+//! `B(q) = W_anchor * A(q)^-1` (`A` the anchor's pose in the root frame, [`Anchor::base`]).
+//! Every target's pose relative to the anchor must equal the goal's (the seed's Eq. 4.3 for the
+//! pair (anchor, target)), and every further support's pose relative to the anchor must stay
+//! what it was at `q0` (the kinematic loops closed by several supports). The seed writes one
+//! equation per (support, target) pair; given the support-loop equations those are implied, so
+//! the anchored form has the same solutions with fewer, better conditioned rows.
 
-use crate::constraints::{Constraint, ConstraintInput, ConstraintKind};
+use super::assembly::Evaluation;
+use crate::constraints::{Constraint, ConstraintKind, JointChange, PostureRegularization};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
-use crate::stability::contacts::world_contacts;
-use crate::stability::{StabilityConstraint, SupportPolygon};
-use faer::Mat;
-use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
+use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
+use crate::stability::{PlacedSupport, StabilityConstraint, SupportPolygon};
+use nalgebra::Vector3;
 use std::sync::Arc;
-
-/// Which of the six error components an equation constrains: world-axis position x, y, z,
-/// then rotation about world x, y, z.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Mask(pub [bool; 6]);
-
-impl Mask {
-    /// Position only.
-    pub const POSITION: Mask = Mask([true, true, true, false, false, false]);
-    /// Full pose.
-    pub const FULL: Mask = Mask([true; 6]);
-
-    /// Number of constrained components.
-    pub fn count(&self) -> usize {
-        self.0.iter().filter(|&&b| b).count()
-    }
-}
-
-/// A point on a link that must reach a world pose.
-#[derive(Debug, Clone)]
-pub struct Target {
-    /// Link name.
-    pub link: String,
-    /// The point (and frame) on the link, in the link frame.
-    pub offset: Pose,
-    /// The goal pose in the world (only its position counts with [`Mask::POSITION`]).
-    pub pose: Pose,
-    /// Constrained components.
-    pub mask: Mask,
-    /// Scale of the equation's rows (> 0) in the weighted least squares.
-    pub weight: f64,
-    /// Priority level, 0 the highest (seed Algorithm 3). Supports always come first.
-    pub priority: u32,
-}
-
-impl Target {
-    /// The full pose `pose` for the origin of `link`.
-    pub fn pose(link: impl Into<String>, pose: Pose) -> Self {
-        Target { link: link.into(), offset: Pose::identity(), pose, mask: Mask::FULL, weight: 1.0, priority: 0 }
-    }
-
-    /// The position `xyz` for the origin of `link`.
-    pub fn position(link: impl Into<String>, xyz: Vector3<f64>) -> Self {
-        Target {
-            pose: Pose::translation(xyz.x, xyz.y, xyz.z),
-            mask: Mask::POSITION,
-            ..Target::pose(link, Pose::identity())
-        }
-    }
-}
-
-/// A link that stays where it is at `q0` (a foot on the floor, a hand on a table).
-#[derive(Debug, Clone)]
-pub struct Support {
-    /// Link name.
-    pub link: String,
-    /// The support frame in the link frame.
-    pub offset: Pose,
-    /// Contact points in the link frame for the support polygon; `None` takes the model's own
-    /// or the link's collision primitives ([`crate::stability::contacts`]).
-    pub contacts: Option<Vec<Point3<f64>>>,
-}
-
-impl Support {
-    /// The origin frame of `link`.
-    pub fn new(link: impl Into<String>) -> Self {
-        Support { link: link.into(), offset: Pose::identity(), contacts: None }
-    }
-}
 
 /// One pose equation of the problem, resolved against the model.
 #[derive(Debug, Clone)]
@@ -121,180 +48,50 @@ pub(crate) struct Placed {
     pub(crate) row: usize,
 }
 
-/// A validated Multiple IKP, ready to be evaluated at any configuration.
+/// The support that anchors the base: its link, its frame on the link, and that frame's world
+/// pose (kept from `q0`).
+#[derive(Debug, Clone, Copy)]
+pub struct Anchor {
+    /// The support's link.
+    pub link: usize,
+    /// The support frame in the link frame.
+    pub offset: Pose,
+    /// The support frame's world pose.
+    pub world: Pose,
+}
+
+impl Anchor {
+    /// The implied base pose `B = W_anchor (A offset)^-1`, from `link_in_root`, the anchor
+    /// link's pose with the root at the identity. The one place the implied base is computed.
+    pub fn base(&self, link_in_root: &Pose) -> Pose {
+        self.world * (link_in_root * self.offset).inverse()
+    }
+
+    /// The implied base pose at `q`, computing the root-to-anchor path in `data`.
+    pub fn base_at(&self, model: &Model, q: &[f64], data: &mut KinematicsData) -> Pose {
+        data.update_path_unchecked(model, q, &Pose::identity(), self.link);
+        self.base(&data.link_poses[self.link])
+    }
+}
+
+/// A validated Multiple IKP, ready to be evaluated at any configuration. Built by
+/// [`Spec::build`].
 #[derive(Debug, Clone)]
 pub struct Problem<'m> {
     pub(crate) model: &'m Model,
     pub(crate) equations: Vec<Equation>,
     pub(crate) constraints: Vec<Placed>,
-    /// The first support: (link, offset, world pose).
-    anchor: Option<(usize, Pose, Pose)>,
-    /// Every support with its world pose at `q0` and its explicit contacts.
-    supports: Vec<(usize, Pose, Option<Vec<Point3<f64>>>)>,
-    base_pose: Pose,
-    q0: Vec<f64>,
-    rows: usize,
+    /// The first support.
+    pub(crate) anchor: Option<Anchor>,
+    /// Every support as placed at `q0`.
+    supports: Vec<PlacedSupport>,
+    pub(crate) base_pose: Pose,
+    pub(crate) q0: Vec<f64>,
+    pub(crate) rows: usize,
     /// Number of priority groups.
     pub(crate) groups: usize,
     /// The stability constraint, kept for the margin report.
     stability: Option<Arc<StabilityConstraint>>,
-}
-
-/// The residual and Jacobian of a problem at one configuration.
-#[derive(Debug, Clone)]
-pub struct Evaluation {
-    /// Stacked weighted residual `L` (Eq. 4.6), one row per constrained component, then the
-    /// constraint rows.
-    pub e: Vec<f64>,
-    /// Stacked weighted Jacobian (rows x dof), world axes (Eq. 4.5, with the constraints' rows
-    /// of Eq. 6.2).
-    pub jacobian: Mat<f64>,
-    /// `|e|^2 / 2`.
-    pub cost: f64,
-    /// `|e_k|^2 / 2` of each priority group `k`, in priority order.
-    pub group_costs: Vec<f64>,
-    /// Per equation (further supports, then targets), the norms of the unweighted position error
-    /// \[m\] and rotation error \[rad\] over the constrained components.
-    pub errors: Vec<(f64, f64)>,
-    /// Per constraint, how far it is from holding (0 when it holds; objectives are always 0).
-    pub violations: Vec<f64>,
-    /// Inactive inequality rows (value above their hold point), which a step may activate.
-    pub(crate) pending: Vec<Pending>,
-    /// Their Jacobian rows, `pending.len() x dof`, row-major.
-    pub(crate) pending_rows: Vec<f64>,
-    /// The base pose (implied by the anchor support, or the given one).
-    pub base: Pose,
-}
-
-/// Pending rows within this many hold distances of their bound are activated when a step
-/// would cross them (farther ones cut the step instead): rows that second-order drift left
-/// just outside a narrow band would otherwise cut every other step to a sliver.
-pub(crate) const NEAR: f64 = 8.0;
-
-impl Evaluation {
-    fn new(problem: &Problem<'_>) -> Self {
-        let (rows, dof) = (problem.rows, problem.model.dof());
-        Evaluation {
-            e: vec![0.0; rows],
-            jacobian: Mat::zeros(rows, dof),
-            cost: 0.0,
-            group_costs: vec![0.0; problem.groups],
-            errors: vec![(0.0, 0.0); problem.equations.len()],
-            violations: vec![0.0; problem.constraints.len()],
-            pending: Vec::new(),
-            pending_rows: Vec::new(),
-            base: Pose::identity(),
-        }
-    }
-
-    /// The linearised active set for the step `dq`. Pending (inactive) inequality rows that
-    /// `dq` would take below their hold point: those already near it (`value <` [`NEAR`]
-    /// `hold`) are activated (equations holding them at the hold point) and `Activate` asks for
-    /// the step again; otherwise the step is cut where the first of them reaches its hold point
-    /// (`Cut(alpha)`, a ratio test), so the next iteration finds it at the boundary.
-    pub(crate) fn limit_step(&mut self, dq: &[f64]) -> StepLimit {
-        let n = dq.len();
-        let mut activated = false;
-        let mut alpha = 1.0f64;
-        let mut k = 0;
-        while k < self.pending.len() {
-            let row = &self.pending_rows[k * n..(k + 1) * n];
-            let p = self.pending[k];
-            let predicted = p.value + row.iter().zip(dq).map(|(a, b)| a * b).sum::<f64>();
-            if predicted >= p.hold {
-                k += 1;
-                continue;
-            }
-            if p.value >= NEAR * p.hold {
-                alpha = alpha.min((p.value - p.hold) / (p.value - predicted));
-                k += 1;
-                continue;
-            }
-            let e = p.hold - p.value;
-            self.e[p.row] = e;
-            self.cost += 0.5 * e * e;
-            self.group_costs[p.group] += 0.5 * e * e;
-            for (c, v) in row.iter().enumerate() {
-                self.jacobian[(p.row, c)] = *v;
-            }
-            self.pending.swap_remove(k);
-            let last = self.pending.len();
-            if k != last {
-                let (head, tail) = self.pending_rows.split_at_mut(last * n);
-                head[k * n..(k + 1) * n].copy_from_slice(&tail[..n]);
-            }
-            self.pending_rows.truncate(last * n);
-            activated = true;
-        }
-        if activated {
-            StepLimit::Activate
-        } else if alpha < 1.0 {
-            StepLimit::Cut(alpha)
-        } else {
-            StepLimit::Free
-        }
-    }
-
-    /// Whether every equation is within `tol` (position \[m\] and rotation \[rad\]) and every
-    /// constraint holds to `tol`.
-    pub fn satisfied(&self, tol: f64) -> bool {
-        self.errors.iter().all(|&(p, r)| p <= tol && r <= tol) && self.violations.iter().all(|&v| v <= tol)
-    }
-
-    /// Euclidean norm of the unweighted errors of all equations.
-    pub fn residual(&self) -> f64 {
-        // From +0.0: an empty sum of floats is -0.0, which would print as a negative residual.
-        self.errors.iter().fold(0.0, |sum, (p, r)| sum + p * p + r * r).sqrt()
-    }
-}
-
-/// What the active set makes of a proposed step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum StepLimit {
-    /// No inequality is in the way.
-    Free,
-    /// Rows near their bound joined the active set: propose again.
-    Activate,
-    /// Scale the step by this factor (a far row would otherwise be crossed).
-    Cut(f64),
-}
-
-/// An inactive inequality row of an evaluation.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Pending {
-    row: usize,
-    value: f64,
-    hold: f64,
-    group: usize,
-}
-
-/// Reusable buffers for evaluating one problem (one per thread).
-#[derive(Debug, Clone)]
-pub struct Workspace {
-    pub(crate) data: KinematicsData,
-    j6: Matrix6xX<f64>,
-    jcom: Matrix3xX<f64>,
-    value: Vec<f64>,
-    rows: Vec<f64>,
-    pub(crate) current: Evaluation,
-    pub(crate) candidate: Evaluation,
-}
-
-impl Workspace {
-    /// Buffers sized for `problem`.
-    pub fn new(problem: &Problem<'_>) -> Self {
-        let dof = problem.model.dof();
-        let widest = problem.constraints.iter().map(|c| c.constraint.dim()).max().unwrap_or(0);
-        Workspace {
-            data: KinematicsData::new(problem.model),
-            j6: Matrix6xX::zeros(dof),
-            jcom: Matrix3xX::zeros(dof),
-            value: vec![0.0; widest],
-            rows: vec![0.0; widest * dof],
-            current: Evaluation::new(problem),
-            candidate: Evaluation::new(problem),
-        }
-    }
 }
 
 fn check_pose(pose: &Pose, what: &str) -> Result<()> {
@@ -305,19 +102,116 @@ fn check_pose(pose: &Pose, what: &str) -> Result<()> {
     }
 }
 
-impl<'m> Problem<'m> {
-    /// Builds the problem. Support world poses are taken at `q0` with the root at `base_pose`
-    /// (with supports, `base_pose` only places the robot at `q0`).
+/// Factor of the double-precision unit roundoff that the evaluation of a pose equation may
+/// accumulate (a few dozen rounded products and sums per link): a coordinate `x` resolves to
+/// about `x * ROUNDOFF_FACTOR * f64::EPSILON`.
+const ROUNDOFF_FACTOR: f64 = 1024.0;
+
+/// Refuses a coordinate too large for `tol` to mean anything in double precision: at `|x|`
+/// metres, rounding alone is about `|x| * 1024 * 2.2e-16`, so a success at `tol` could hide a
+/// support that moved millimetres.
+fn check_magnitude(value: f64, what: &str, tol: f64) -> Result<()> {
+    let limit = tol / (ROUNDOFF_FACTOR * f64::EPSILON);
+    if value.abs() > limit {
+        return Err(Error::bad_argument(
+            what,
+            format!(
+                "has a coordinate of {value:e} m, beyond the {limit:.1e} m that double precision resolves to the \
+                 tolerance {tol:e} (move the world origin closer, or raise tol)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn check_translation(pose: &Pose, what: &str, tol: f64) -> Result<()> {
+    pose.translation.vector.iter().try_for_each(|&v| check_magnitude(v, what, tol))
+}
+
+impl Target {
+    /// Checks what needs no model: a finite rigid goal and offset, a positive finite weight.
+    pub fn validate(&self) -> Result<()> {
+        check_pose(&self.pose, &format!("pose of target '{}'", self.link))?;
+        check_pose(&self.offset, &format!("offset of target '{}'", self.link))?;
+        if !(self.weight.is_finite() && self.weight > 0.0) {
+            return Err(Error::bad_argument(
+                &format!("weight of target '{}'", self.link),
+                format!("must be positive and finite, got {}", self.weight),
+            ));
+        }
+        if !self.mask.0.iter().any(|&b| b) {
+            return Err(Error::bad_argument(
+                &format!("mask of target '{}'", self.link),
+                "constrains nothing: at least one component must be on",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Support {
+    /// Checks what needs no model: a finite offset, finite contact points (at least one when
+    /// given).
+    pub fn validate(&self) -> Result<()> {
+        check_pose(&self.offset, &format!("offset of support '{}'", self.link))?;
+        if let Some(contacts) = &self.contacts {
+            if contacts.is_empty() {
+                return Err(Error::bad_argument(
+                    &format!("contacts of support '{}'", self.link),
+                    "must hold at least one point",
+                ));
+            }
+            if let Some(v) = contacts.iter().flat_map(|p| p.coords.iter()).find(|v| !v.is_finite()) {
+                return Err(Error::NonFinite { what: format!("contacts of support '{}'", self.link), value: *v });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Spec {
+    /// The start configuration: `q0`, or the model's neutral configuration.
+    pub fn start(&self, model: &Model) -> Vec<f64> {
+        self.q0.clone().unwrap_or_else(|| model.neutral())
+    }
+
+    /// Resolves the spec against `model`: checks every part (options, targets, supports,
+    /// constraints, `q0`, the base pose, magnitudes the tolerance can resolve), takes the
+    /// supports' world poses at `q0` and binds the constraints to them.
     ///
-    /// Errors: unknown links, a non-finite goal, a weight that is not positive and finite, or
-    /// a bad `q0`.
-    pub fn new(
-        model: &'m Model,
-        targets: &[Target],
-        supports: &[Support],
-        q0: &[f64],
-        base_pose: &Pose,
-    ) -> Result<Self> {
+    /// Errors: unknown links, non-finite or out-of-scale values, bad weights, masks, options or
+    /// constraint parameters, a `q0` of the wrong length, stability without supports, contact
+    /// points or mass.
+    pub fn build<'m>(&self, model: &'m Model) -> Result<Problem<'m>> {
+        self.options.validate()?;
+        let q0 = self.start(model);
+        let mut problem = Problem::new(model, &self.targets, &self.supports, &q0, &self.base_pose)?;
+        let tol = self.options.tolerance;
+        check_translation(&self.base_pose, "base_pose", tol)?;
+        for t in &self.targets {
+            check_translation(&t.pose, &format!("pose of target '{}'", t.link), tol)?;
+            check_translation(&t.offset, &format!("offset of target '{}'", t.link), tol)?;
+        }
+        for s in &self.supports {
+            check_translation(&s.offset, &format!("offset of support '{}'", s.link), tol)?;
+            for p in s.contacts.iter().flatten() {
+                p.coords
+                    .iter()
+                    .try_for_each(|&v| check_magnitude(v, &format!("contacts of support '{}'", s.link), tol))?;
+            }
+        }
+        for c in &self.constraints {
+            c.validate()?;
+            problem = problem.bind(c)?;
+        }
+        Ok(problem)
+    }
+}
+
+impl<'m> Problem<'m> {
+    /// The equations of `targets` and `supports`, with the supports' world poses taken at `q0`
+    /// with the root at `base_pose` (with supports, `base_pose` only places the robot at `q0`).
+    fn new(model: &'m Model, targets: &[Target], supports: &[Support], q0: &[f64], base_pose: &Pose) -> Result<Self> {
         model.check_configuration(q0)?;
         check_pose(base_pose, "base_pose")?;
         let mut data = KinematicsData::new(model);
@@ -325,18 +219,10 @@ impl<'m> Problem<'m> {
         let mut equations = Vec::new();
         let mut placed = Vec::new();
         for s in supports {
+            s.validate()?;
             let link = model.link_id(&s.link)?;
-            check_pose(&s.offset, &format!("offset of support '{}'", s.link))?;
-            if let Some(c) =
-                s.contacts.as_ref().and_then(|c| c.iter().find(|p| p.coords.iter().any(|v| !v.is_finite())))
-            {
-                return Err(Error::NonFinite {
-                    what: format!("contacts of support '{}'", s.link),
-                    value: c.x + c.y + c.z,
-                });
-            }
             let goal = data.link_poses[link] * s.offset;
-            placed.push((link, data.link_poses[link], s.contacts.clone()));
+            placed.push(PlacedSupport { link, pose: data.link_poses[link], contacts: s.contacts.clone() });
             equations.push(Equation {
                 link,
                 offset: s.offset,
@@ -349,25 +235,21 @@ impl<'m> Problem<'m> {
             });
         }
         // The anchor's own equation is an identity: drop it, keep the others as loop closures.
-        let anchor = (!equations.is_empty()).then(|| equations.remove(0)).map(|e| (e.link, e.offset, e.goal));
+        let anchor = (!equations.is_empty()).then(|| equations.remove(0)).map(|e| Anchor {
+            link: e.link,
+            offset: e.offset,
+            world: e.goal,
+        });
         for t in targets {
+            t.validate()?;
             let link = model.link_id(&t.link)?;
-            check_pose(&t.pose, &format!("pose of target '{}'", t.link))?;
-            check_pose(&t.offset, &format!("offset of target '{}'", t.link))?;
-            if !(t.weight.is_finite() && t.weight > 0.0) {
-                return Err(Error::InvalidArgument(format!(
-                    "weight of target '{}' must be positive and finite, got {}",
-                    t.link, t.weight
-                )));
-            }
-            let priority = i64::from(t.priority);
             equations.push(Equation {
                 link,
                 offset: t.offset,
                 goal: t.pose,
                 mask: t.mask,
                 weight: t.weight,
-                priority,
+                priority: i64::from(t.priority),
                 group: 0,
                 row: 0,
             });
@@ -388,38 +270,46 @@ impl<'m> Problem<'m> {
         Ok(problem)
     }
 
-    /// Adds a constraint or optimisation term (seed section 6.1).
-    ///
-    /// Errors: whatever [`Constraint::validate`] finds wrong for this model (for the built-in
-    /// objectives, a length other than the dof or a weight that is not positive and finite).
-    pub fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Result<Self> {
+    /// Binds one constraint specification to the problem's supports and start.
+    fn bind(self, spec: &ConstraintSpec) -> Result<Self> {
+        let dof = self.model.dof();
+        match spec {
+            ConstraintSpec::Stability(s) => self.with_stability(s),
+            ConstraintSpec::JointChange(o) => {
+                let mut c = JointChange::new(dof, o.weight);
+                c.priority = o.priority;
+                self.with_constraint(Arc::new(c))
+            }
+            ConstraintSpec::Posture { q, objective } => {
+                let mut c = PostureRegularization::new(q.clone(), objective.weight);
+                c.priority = objective.priority;
+                self.with_constraint(Arc::new(c))
+            }
+            ConstraintSpec::Custom(c) => self.with_constraint(c.clone()),
+        }
+    }
+
+    /// Adds a constraint or optimisation term (seed section 6.1), after
+    /// [`Constraint::validate`] accepts it for this model.
+    fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Result<Self> {
         constraint.validate(self.model)?;
         self.constraints.push(Placed { constraint, group: 0, row: 0 });
         self.layout();
         Ok(self)
     }
 
-    /// Adds whole-body static stability (seed section 6.4): the GCoM at least `margin` \[m\]
-    /// inside the support polygon of the problem's supports (their contacts at `q0`, projected
-    /// along `gravity`), at `priority` (default [`crate::constraints::STABILITY_PRIORITY`]).
-    ///
-    /// Errors: no support, a support without contact points, zero or non-finite gravity, a
-    /// massless robot, a non-finite margin.
-    pub fn with_stability(mut self, margin: f64, gravity: Vector3<f64>, priority: Option<i64>) -> Result<Self> {
-        if !margin.is_finite() {
-            return Err(Error::InvalidArgument(format!("stability margin must be finite, got {margin}")));
-        }
+    /// Adds whole-body static stability (seed section 6.4) over the polygon of the problem's
+    /// supports at `q0`.
+    fn with_stability(mut self, s: &Stability) -> Result<Self> {
         if self.model.total_mass() <= 0.0 {
-            return Err(Error::InvalidArgument("stability needs mass: the robot's total mass is zero".into()));
+            return Err(Error::NoMass);
         }
         if self.supports.is_empty() {
-            return Err(Error::InvalidArgument("stability needs at least one support".into()));
+            return Err(Error::bad_argument("supports", "are needed for stability: give at least one"));
         }
-        let polygon = self.support_polygon(gravity)?;
-        let mut c = StabilityConstraint::new(polygon, margin);
-        if let Some(p) = priority {
-            c.priority = p;
-        }
+        let polygon = self.support_polygon(s.gravity)?;
+        let mut c = StabilityConstraint::new(polygon, s.margin);
+        c.priority = s.priority;
         let c = Arc::new(c);
         self.stability = Some(c.clone());
         self.with_constraint(c)
@@ -427,12 +317,7 @@ impl<'m> Problem<'m> {
 
     /// The support polygon of the problem's supports at `q0` under `gravity`.
     pub fn support_polygon(&self, gravity: Vector3<f64>) -> Result<SupportPolygon> {
-        let g = crate::stability::gravity_direction(gravity)?;
-        let mut points = Vec::new();
-        for (link, pose, explicit) in &self.supports {
-            points.extend(world_contacts(self.model, *link, pose, explicit.as_deref(), &g)?);
-        }
-        SupportPolygon::new(&points, gravity)
+        crate::stability::polygon_of(self.model, &self.supports, gravity)
     }
 
     /// Assigns priority groups (ranks of the priority keys) and rows.
@@ -547,150 +432,18 @@ impl<'m> Problem<'m> {
         eqs.chain(self.constraints.iter().map(|c| (c.row, c.constraint.dim(), c.group)))
     }
 
-    /// Fills `ws.current` (or `ws.candidate` when `candidate`) with the residual, errors and
-    /// (when `jacobian`) the Jacobian at `q`.
-    pub(crate) fn evaluate(&self, q: &[f64], ws: &mut Workspace, candidate: bool, jacobian: bool) {
-        let model = self.model;
-        match &self.anchor {
-            // Root at the origin first, then moved so that the anchor sits at its world pose.
-            Some((link, offset, world)) => {
-                ws.data.update_unchecked(model, q, &Pose::identity());
-                let base = world * (ws.data.link_poses[*link] * offset).inverse();
-                ws.data.rebase(&base);
-            }
-            None => ws.data.update_unchecked(model, q, &self.base_pose),
-        }
-        let ev = if candidate { &mut ws.candidate } else { &mut ws.current };
-        ev.base = ws.data.link_poses[model.root()];
-        ev.pending.clear();
-        ev.pending_rows.clear();
-        ev.cost = 0.0;
-        ev.group_costs.iter_mut().for_each(|c| *c = 0.0);
-        for (k, eq) in self.equations.iter().enumerate() {
-            let pose = ws.data.link_poses[eq.link] * eq.offset;
-            let dp = eq.goal.translation.vector - pose.translation.vector;
-            let dr = (eq.goal.rotation * pose.rotation.inverse()).scaled_axis();
-            let err = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
-            let mut r = eq.row;
-            for (i, &on) in eq.mask.0.iter().enumerate() {
-                if on {
-                    let v = err[i] * eq.weight;
-                    ev.e[r] = v;
-                    ev.cost += 0.5 * v * v;
-                    ev.group_costs[eq.group] += 0.5 * v * v;
-                    r += 1;
-                }
-            }
-            // Norms over the constrained components of the position and of the rotation part.
-            let norm = |range: std::ops::Range<usize>| {
-                range.filter(|&i| eq.mask.0[i]).map(|i| err[i] * err[i]).fold(0.0, |a, b| a + b).sqrt()
-            };
-            ev.errors[k] = (norm(0..3), norm(3..6));
-            if jacobian {
-                let point = Point3::from(eq.offset.translation.vector);
-                match &self.anchor {
-                    Some((anchor, _, _)) => ws.data.relative_jacobian_into(model, *anchor, eq.link, &point, &mut ws.j6),
-                    None => ws.data.jacobian_into(model, eq.link, &point, &mut ws.j6),
-                }
-                let mut r = eq.row;
-                for (i, &on) in eq.mask.0.iter().enumerate() {
-                    if on {
-                        for c in 0..model.dof() {
-                            ev.jacobian[(r, c)] = ws.j6[(i, c)] * eq.weight;
-                        }
-                        r += 1;
-                    }
-                }
-            }
-        }
-        if self.constraints.is_empty() {
-            return;
-        }
-        let com = if self.constraints.iter().any(|c| c.constraint.needs_com()) {
-            let com = ws.data.com(model);
-            ws.data.com_jacobian_into(model, &mut ws.jcom);
-            if let (Some((anchor, _, _)), Some(c)) = (&self.anchor, com) {
-                // The base follows the anchor: subtract the anchor's motion at the CoM point.
-                let local = Point3::from(ws.data.link_poses[*anchor].inverse_transform_point(&c).coords);
-                ws.data.jacobian_into(model, *anchor, &local, &mut ws.j6);
-                for col in 0..model.dof() {
-                    for r in 0..3 {
-                        ws.jcom[(r, col)] -= ws.j6[(r, col)];
-                    }
-                }
-            }
-            com
-        } else {
-            None
-        };
-        let input = ConstraintInput { model, data: &ws.data, q, q0: &self.q0, com, com_jacobian: Some(&ws.jcom) };
-        let n = model.dof();
-        for (k, placed) in self.constraints.iter().enumerate() {
-            let c = &placed.constraint;
-            let dim = c.dim();
-            let (value, rows) = (&mut ws.value[..dim], &mut ws.rows[..dim * n]);
-            c.evaluate(&input, value, rows);
-            for i in 0..dim {
-                // Residual row and whether its Jacobian row counts (inactive inequality rows do not).
-                let (e, active) = match c.kind() {
-                    ConstraintKind::Equality | ConstraintKind::Objective => (-value[i], true),
-                    ConstraintKind::Inequality => {
-                        let band = c.activation();
-                        if value[i] < 0.5 * band { (0.5 * band - value[i], true) } else { (0.0, false) }
-                    }
-                };
-                let r = placed.row + i;
-                ev.e[r] = e;
-                ev.cost += 0.5 * e * e;
-                ev.group_costs[placed.group] += 0.5 * e * e;
-                if jacobian {
-                    for col in 0..n {
-                        ev.jacobian[(r, col)] = if active { rows[i * n + col] } else { 0.0 };
-                    }
-                    if !active {
-                        ev.pending.push(Pending {
-                            row: r,
-                            value: value[i],
-                            hold: 0.5 * c.activation(),
-                            group: placed.group,
-                        });
-                        ev.pending_rows.extend_from_slice(&rows[i * n..(i + 1) * n]);
-                    }
-                }
-            }
-            ev.violations[k] = c.violation(&input, value).max(0.0);
-        }
-    }
-
-    /// The residual, errors and Jacobian at `q` (new buffers), e.g. to check a constraint's
-    /// Jacobian against finite differences.
-    pub fn evaluate_at(&self, q: &[f64]) -> Result<Evaluation> {
-        self.model.check_configuration(q)?;
-        let mut ws = Workspace::new(self);
-        self.evaluate(q, &mut ws, false, true);
-        Ok(ws.current)
-    }
-
-    /// A fresh, independent check of `q` (new kinematics buffers): the seed's soundness test
-    /// (section 4.3.1). Returns the evaluation (errors, violations, residual, base pose).
-    pub fn verify(&self, q: &[f64]) -> Result<Evaluation> {
-        self.model.check_configuration(q)?;
-        let mut ws = Workspace::new(self);
-        self.evaluate(q, &mut ws, false, false);
-        Ok(ws.current)
-    }
-
     /// The root's world pose at `q`: implied by the anchoring support (which keeps its pose at
     /// `q0`), or the fixed base pose.
     pub fn base_pose_at(&self, q: &[f64]) -> Pose {
         match &self.anchor {
-            Some((link, offset, world)) => {
-                let mut data = KinematicsData::new(self.model);
-                data.update_path_unchecked(self.model, q, &Pose::identity(), *link);
-                world * (data.link_poses[*link] * offset).inverse()
-            }
+            Some(anchor) => anchor.base_at(self.model, q, &mut KinematicsData::new(self.model)),
             None => self.base_pose,
         }
+    }
+
+    /// The start configuration (where the supports' poses were taken).
+    pub fn q0(&self) -> &[f64] {
+        &self.q0
     }
 
     /// The stability constraint, when one was added.
@@ -698,9 +451,9 @@ impl<'m> Problem<'m> {
         self.stability.as_deref()
     }
 
-    /// The anchoring support's link, when the base is implied by the supports.
-    pub fn anchor_link(&self) -> Option<usize> {
-        self.anchor.map(|a| a.0)
+    /// The anchoring support, when the base is implied by the supports.
+    pub fn anchor(&self) -> Option<&Anchor> {
+        self.anchor.as_ref()
     }
 
     /// The stability report at `q` when the problem has a stability constraint: the signed

@@ -1,6 +1,6 @@
 //! The result of a solve.
 
-use super::options::Method;
+use super::methods::Method;
 use crate::math::Pose;
 
 /// Why a start ended.
@@ -56,8 +56,11 @@ pub struct Solution {
     /// Why the solve ended: the returned start's own reason, except that a failed solve cut short
     /// (starts left) by the caller's interrupt or the timeout says so.
     pub status: Status,
-    /// Iterations of the returned start.
+    /// Iterations of the returned start (at most the options' `max_iterations`).
     pub iterations: usize,
+    /// Iterations of the repair pass that restored a failed start's supports and constraints
+    /// (a short hierarchical descent on them alone; 0 when it did not run or did not help).
+    pub repair_iterations: usize,
     /// Norm of the unweighted errors of all equations at `q` (fresh check).
     pub residual: f64,
     /// Per equation (further supports first, then targets), position \[m\] and rotation \[rad\]
@@ -68,7 +71,7 @@ pub struct Solution {
     pub margin: Option<f64>,
     /// With stability asked for: the seed's inside test (Eq. 6.32-6.33) at `q`.
     pub stable: Option<bool>,
-    /// Residual and step per iteration of the returned start.
+    /// Residual and step per iteration of the returned start (the repair pass not included).
     pub history: Vec<IterationRecord>,
     /// The method that produced the answer (`auto` resolved).
     pub method: Method,

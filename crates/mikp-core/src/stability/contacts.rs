@@ -6,14 +6,14 @@ use crate::math::Pose;
 use crate::model::{Model, Shape};
 use nalgebra::{Point3, Unit, Vector3};
 
-/// Points sampled on each rim of a cylinder (and of a capsule's spheres' equators).
+/// Points sampled on each rim of a cylinder.
 const RIM: usize = 16;
 
 /// World contact points of `link` at its world pose `pose` under `gravity`.
 ///
 /// `explicit` points (link frame) win; then the link's model contacts; then its collision
 /// primitives: a box's 8 corners, a sphere's lowest point along gravity, a cylinder's two rims,
-/// a capsule's lowest points of its end spheres and their rims. Meshes are not read. No point
+/// a capsule's lowest points of its two end spheres. Meshes are not read. No point
 /// at all is an error naming the link.
 pub fn world_contacts(
     model: &Model,

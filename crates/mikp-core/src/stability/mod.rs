@@ -46,6 +46,35 @@ pub struct StabilityReport {
     pub stable: bool,
 }
 
+/// A support resolved against a model at one configuration: its link, the link's world pose
+/// and the caller's contact points (link frame), if any.
+#[derive(Debug, Clone)]
+pub struct PlacedSupport {
+    /// The support's link.
+    pub link: usize,
+    /// The link's world pose.
+    pub pose: crate::math::Pose,
+    /// Contact points in the link frame; `None` takes the model's or the link's primitives
+    /// ([`contacts::world_contacts`]).
+    pub contacts: Option<Vec<nalgebra::Point3<f64>>>,
+}
+
+/// The support polygon of placed supports under `gravity`: every support's world contact
+/// points, projected on the plane normal to gravity, and their convex hull.
+///
+/// Errors: no support, a support without contact points, zero or non-finite gravity.
+pub fn polygon_of(model: &crate::Model, supports: &[PlacedSupport], gravity: Vector3<f64>) -> Result<SupportPolygon> {
+    if supports.is_empty() {
+        return Err(Error::bad_argument("supports", "must hold at least one support for a support polygon"));
+    }
+    let g = gravity_direction(gravity)?;
+    let mut points = Vec::new();
+    for s in supports {
+        points.extend(contacts::world_contacts(model, s.link, &s.pose, s.contacts.as_deref(), &g)?);
+    }
+    SupportPolygon::new(&points, gravity)
+}
+
 /// The support polygon of `supports` at `q` (root at `base`) under `gravity`.
 ///
 /// Errors: a bad `q` or `base`, unknown links, supports without contact points, no support,
@@ -54,13 +83,20 @@ pub fn support_polygon(
     model: &crate::Model,
     q: &[f64],
     base: &crate::math::Pose,
-    supports: &[crate::solve::Support],
+    supports: &[crate::problem::Support],
     gravity: Vector3<f64>,
 ) -> Result<SupportPolygon> {
-    if supports.is_empty() {
-        return Err(Error::InvalidArgument("the support polygon needs at least one support".into()));
-    }
-    crate::solve::Problem::new(model, &[], supports, q, base)?.support_polygon(gravity)
+    let mut data = crate::KinematicsData::new(model);
+    data.update(model, q, base)?;
+    let placed = supports
+        .iter()
+        .map(|s| {
+            s.validate()?;
+            let link = model.link_id(&s.link)?;
+            Ok(PlacedSupport { link, pose: data.link_poses[link], contacts: s.contacts.clone() })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    polygon_of(model, &placed, gravity)
 }
 
 /// Analyses the stability of `q` on `supports` (see [`StabilityReport`]).
@@ -71,15 +107,13 @@ pub fn analyse(
     model: &crate::Model,
     q: &[f64],
     base: &crate::math::Pose,
-    supports: &[crate::solve::Support],
+    supports: &[crate::problem::Support],
     gravity: Vector3<f64>,
 ) -> Result<StabilityReport> {
     let polygon = support_polygon(model, q, base, supports, gravity)?;
     let mut data = crate::KinematicsData::new(model);
     data.update(model, q, base)?;
-    let com = data
-        .com(model)
-        .ok_or_else(|| Error::InvalidArgument("stability needs mass: the robot's total mass is zero".into()))?;
+    let com = data.com(model).ok_or(Error::NoMass)?;
     let gcom = polygon.project(&com);
     let margin = polygon.signed_distance(&gcom);
     let stable = polygon.contains_seed(&gcom);

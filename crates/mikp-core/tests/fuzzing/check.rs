@@ -2,7 +2,8 @@
 //! that claims success is one by an independent forward-kinematics check.
 
 use mikp_core::math::Pose;
-use mikp_core::solve::{Method, Problem, Solution, SolveOptions, Status, Support, Target, solve};
+use mikp_core::problem::{SolveOptions, Spec, Support, Target};
+use mikp_core::solve::{Method, Solution, Status, solve};
 use mikp_core::{KinematicsData, Model};
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 
@@ -47,9 +48,9 @@ pub fn exercise(model: &Model) {
         return;
     }
     let targets = [Target::position(tip, goal)];
-    let problem = Problem::new(model, &targets, &[], &q, &Pose::identity()).expect("a valid problem");
+    let problem = Spec::from_parts(&targets, &[], &q, &Pose::identity()).build(model).expect("a valid problem");
     let opts = SolveOptions { method: Method::Basic, max_iterations: 8, ..SolveOptions::default() };
-    let sol = solve(&problem, &q, &opts).expect("valid options");
+    let sol = solve(&problem, &opts).expect("valid options");
     assert_solution(model, &targets, &[], &q, &Pose::identity(), &opts, &sol);
 }
 

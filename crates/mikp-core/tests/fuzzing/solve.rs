@@ -6,10 +6,12 @@
 
 use super::check::{assert_solution, fk};
 use super::input::Input;
+use mikp_core::constraints::STABILITY_PRIORITY;
 use mikp_core::constraints::{Constraint, JointChange, PostureRegularization};
 use mikp_core::math::Pose;
 use mikp_core::model::{Geometry, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Shape};
-use mikp_core::solve::{Mask, Method, Problem, Select, Solution, SolveOptions, Support, Target, solve};
+use mikp_core::problem::{ConstraintSpec, Mask, Select, SolveOptions, Spec, Stability, Support, Target};
+use mikp_core::solve::{Method, Solution, solve};
 use mikp_core::{Model, models};
 use nalgebra::Vector3;
 use std::sync::{Arc, LazyLock};
@@ -57,15 +59,12 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         let contacts = u.flag().then(|| (0..u.below(5)).map(|_| u.point()).collect());
         supports.push(Support { link: name, offset, contacts });
     }
-    let Ok(mut problem) = Problem::new(model, &targets, &supports, &q0, &base) else { return Ok(None) };
+    let mut spec = Spec::from_parts(&targets, &supports, &q0, &base);
     if u.flag() {
         let margin = if u.below(4) == 0 { u.float() } else { u.range(-0.05, 0.05) };
         let gravity = if u.flag() { -Vector3::z() } else { u.vector() };
-        let priority = u.flag().then(|| i64::from(u.byte()) - 128);
-        problem = match problem.with_stability(margin, gravity, priority) {
-            Ok(p) => p,
-            Err(_) => return Ok(None),
-        };
+        let priority = u.flag().then(|| i64::from(u.byte()) - 128).unwrap_or(STABILITY_PRIORITY);
+        spec = spec.constraint(ConstraintSpec::Stability(Stability { margin, gravity, priority }));
     }
     let mut objectives: Vec<Arc<dyn Constraint>> = Vec::new();
     if u.below(4) == 3 {
@@ -77,15 +76,13 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         objectives.push(Arc::new(PostureRegularization::new(posture, weight(&mut u))));
     }
     for c in objectives {
-        // Refused (a typed error) when its length or weight does not fit.
-        problem = match problem.with_constraint(c) {
-            Ok(p) => p,
-            Err(_) => return Ok(None),
-        };
+        spec = spec.constraint(ConstraintSpec::Custom(c));
     }
+    // Refused (a typed error) when a value, a length or a weight does not fit.
+    let Ok(problem) = spec.build(model) else { return Ok(None) };
     let opts = options(&mut u, model);
     let start = if u.below(8) == 7 { configuration(&mut u, model) } else { q0.clone() };
-    let sol = match solve(&problem, &start, &opts) {
+    let sol = match solve(&problem, &opts) {
         Ok(sol) => sol,
         Err(e) => {
             assert!(opts.validate().is_err() || model.check_configuration(&start).is_err(), "solve failed: {e}");
@@ -201,7 +198,7 @@ fn target(u: &mut Input<'_>, model: &Model, link: String, base: &Pose) -> Target
 }
 
 fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
-    let method = Method::ALL[u.below(Method::ALL.len())].1;
+    let method = Method::all().nth(u.below(Method::all().count())).expect("in range");
     let tolerance = match u.below(8) {
         0 if u.hostile => u.float(),
         1 => 1e-3,

@@ -3,7 +3,7 @@
 
 use super::super::descent::{Ctx, StepRule};
 use super::super::linalg::pinv_solve;
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
 
 /// The full Gauss-Newton step on every joint.
 #[derive(Debug, Clone, Copy)]

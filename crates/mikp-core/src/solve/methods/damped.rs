@@ -8,7 +8,7 @@
 
 use super::super::descent::{Acceptance, Ctx, StepRule};
 use super::super::linalg::DampedSolver;
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
 
 /// Levenberg-Marquardt state.
 #[derive(Debug)]

@@ -7,7 +7,7 @@
 
 use super::super::descent::{Ctx, clamp};
 use super::super::linalg::pinv_solve;
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
 
 /// The cost at `q` (no Jacobian).
 fn cost(ctx: &Ctx<'_, '_>, q: &[f64], ws: &mut Workspace) -> f64 {

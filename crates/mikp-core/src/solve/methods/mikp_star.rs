@@ -6,8 +6,8 @@
 
 use super::super::descent::{Ctx, StepRule, clamp};
 use super::super::linalg::pinv_solve;
-use super::super::options::VariableRule;
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
+use super::VariableRule;
 use super::{Damped, PerChain, SingleVariable, TopK, init};
 
 /// The start of Algorithm 9.

@@ -2,7 +2,7 @@
 //! the residual most, found by trying every chain's step ([`crate::model::Chain`]).
 
 use super::super::descent::{Ctx, StepRule, clamp};
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
 use super::top_k::step_on_columns;
 
 /// One chain per iteration.

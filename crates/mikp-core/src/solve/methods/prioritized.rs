@@ -8,8 +8,8 @@
 //! `priority` value.
 
 use super::super::descent::{Attempt, Ctx, StepRule, descend};
-use super::super::problem::Workspace;
 use super::super::solution::Status;
+use super::super::workspace::Workspace;
 use super::basic::Basic;
 use nalgebra::{DMatrix, DVector};
 

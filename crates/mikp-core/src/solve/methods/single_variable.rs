@@ -9,8 +9,8 @@
 //! problem, which converges.
 
 use super::super::descent::{Ctx, StepRule};
-use super::super::options::VariableRule;
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
+use super::VariableRule;
 
 /// One joint per iteration.
 #[derive(Debug, Clone, Copy)]

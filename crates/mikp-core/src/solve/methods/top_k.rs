@@ -3,7 +3,7 @@
 
 use super::super::descent::{Ctx, StepRule};
 use super::super::linalg::{columns, pinv_solve};
-use super::super::problem::Workspace;
+use super::super::workspace::Workspace;
 use super::single_variable::column_stats;
 
 /// The `k` most effective joints per iteration.

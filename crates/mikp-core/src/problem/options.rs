@@ -1,90 +1,13 @@
-//! Solver selection and options.
+//! The options of a solve, with their defaults ([`SolveOptions::default`]), and the caller's
+//! stop request ([`Interrupt`]).
+
+pub use crate::solve::{Method, VariableRule};
 
 use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
-
-/// How a single-variable solver picks its joint each iteration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VariableRule {
-    /// The largest predicted reduction `(J_j^T L)^2 / |J_j|^2`: exact coordinate descent on the
-    /// linearised problem, which converges (the default).
-    PredictedReduction,
-    /// Seed Algorithm 4: the largest diagonal entry of `J^T J` (ignores the residual; may stall).
-    Diagonal,
-    /// Seed Algorithm 6: the largest column sum of `|J|` (ignores the residual; may stall).
-    ColumnSum,
-}
-
-/// The solver family (each its own module under `solve::methods`), selectable by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
-    /// `damped` without priority levels, `hierarchical` with them.
-    Auto,
-    /// Algorithm 1: Gauss-Newton with the SVD pseudo-inverse.
-    Basic,
-    /// Algorithm 2 start (posture library), then Algorithm 1.
-    PostureLibrary,
-    /// Algorithm 3: priority groups solved stage by stage.
-    Prioritized,
-    /// Strict hierarchy: each priority level moves only in the null space of the higher ones.
-    Hierarchical,
-    /// Algorithms 4 and 6 (and the default coordinate-descent rule): one joint per iteration.
-    SingleVariable(VariableRule),
-    /// Algorithm 5: the `top_k` most effective joints per iteration.
-    TopK,
-    /// Algorithm 7: the one chain that lowers the residual most per iteration.
-    PerChain,
-    /// Algorithms 8 and 10: interval search and range refinement for the start, then Algorithm 1.
-    IntervalInit,
-    /// Algorithm 9 (MIKP*): per-iteration choice among the variants, with Algorithm 2/8/10 starts.
-    MikpStar,
-    /// Damped least squares (Levenberg-Marquardt) with adaptive damping and limit handling.
-    Damped,
-}
-
-impl Method {
-    /// Every method, with the name it is selected by.
-    pub const ALL: [(&'static str, Method); 13] = [
-        ("auto", Method::Auto),
-        ("basic", Method::Basic),
-        ("posture_library", Method::PostureLibrary),
-        ("prioritized", Method::Prioritized),
-        ("hierarchical", Method::Hierarchical),
-        ("single_variable", Method::SingleVariable(VariableRule::PredictedReduction)),
-        ("single_variable_diagonal", Method::SingleVariable(VariableRule::Diagonal)),
-        ("single_variable_column_sum", Method::SingleVariable(VariableRule::ColumnSum)),
-        ("top_k", Method::TopK),
-        ("per_chain", Method::PerChain),
-        ("interval_init", Method::IntervalInit),
-        ("mikp_star", Method::MikpStar),
-        ("damped", Method::Damped),
-    ];
-
-    /// The name the method is selected by.
-    pub fn name(self) -> &'static str {
-        Method::ALL.iter().find(|(_, m)| *m == self).map(|(n, _)| *n).expect("every method is listed")
-    }
-}
-
-impl fmt::Display for Method {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Method {
-    type Err = crate::Error;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Method::ALL.iter().find(|(n, _)| *n == s).map(|(_, m)| *m).ok_or_else(|| {
-            let names: Vec<&str> = Method::ALL.iter().map(|(n, _)| *n).collect();
-            crate::Error::InvalidArgument(format!("unknown method '{s}'; choose one of {}", names.join(", ")))
-        })
-    }
-}
 
 /// Which successful start a multi-start solve returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,9 +29,10 @@ impl FromStr for Select {
             "first" => Ok(Select::First),
             "min_change" => Ok(Select::MinChange),
             "min_residual" => Ok(Select::MinResidual),
-            _ => Err(crate::Error::InvalidArgument(format!(
-                "unknown select '{s}'; choose first, min_change or min_residual"
-            ))),
+            _ => Err(crate::Error::bad_argument(
+                "select",
+                format!("'{s}' is unknown; choose first, min_change or min_residual"),
+            )),
         }
     }
 }
@@ -285,22 +209,22 @@ impl SolveOptions {
     /// Checks the options: a positive finite tolerance, a step tolerance >= 0, `top_k >= 1`,
     /// a positive `max_step`, a timeout >= 0.
     pub fn validate(&self) -> crate::Result<()> {
-        let bad = |m: String| Err(crate::Error::InvalidArgument(m));
+        let bad = |argument: &str, reason: String| Err(crate::Error::bad_argument(argument, reason));
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
-            return bad(format!("tolerance must be positive and finite, got {}", self.tolerance));
+            return bad("tolerance", format!("must be positive and finite, got {}", self.tolerance));
         }
         if !(self.step_tolerance >= 0.0) {
-            return bad(format!("step tolerance must be >= 0, got {}", self.step_tolerance));
+            return bad("step_tolerance", format!("must be >= 0, got {}", self.step_tolerance));
         }
         if self.top_k == 0 {
-            return bad("top_k must be at least 1".into());
+            return bad("top_k", "must be at least 1".into());
         }
         if !(self.max_step > 0.0) {
-            return bad(format!("max_step must be positive, got {}", self.max_step));
+            return bad("max_step", format!("must be positive, got {}", self.max_step));
         }
         if let Some(t) = self.timeout {
             if !(t >= 0.0) {
-                return bad(format!("timeout must be >= 0 seconds, got {t}"));
+                return bad("timeout", format!("must be >= 0 seconds, got {t}"));
             }
         }
         Ok(())

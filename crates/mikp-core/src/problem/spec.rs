@@ -1,0 +1,225 @@
+//! [`Spec`]: the whole question of a solve, owned by the core. Targets, supports, constraints,
+//! the start, the base pose and the solve options, with their defaults defined here once.
+//! Every entry point (Rust's [`Spec::solve`] and [`Spec::solve_batch`], the planner's steps,
+//! the Python bindings, the CLI) builds its problem through [`Spec::build`]
+//! (in [`crate::solve`]), so none can drop part of the question.
+
+use super::options::SolveOptions;
+use super::terms::{Support, Target};
+use crate::constraints::{Constraint, OBJECTIVE_PRIORITY, STABILITY_PRIORITY};
+use crate::error::{Error, Result};
+use crate::math::Pose;
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// Whole-body static stability (seed section 6.4): the GCoM at least `margin` inside the
+/// support polygon of the problem's supports, their contacts taken at `q0` and projected along
+/// `gravity`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stability {
+    /// Required signed distance of the GCoM to the polygon's boundary \[m\] (default 0.01;
+    /// negative values allow the GCoM that far outside).
+    pub margin: f64,
+    /// Gravity in the world; only its direction counts (default `-z`).
+    pub gravity: Vector3<f64>,
+    /// Priority level (default [`STABILITY_PRIORITY`], before the targets).
+    pub priority: i64,
+}
+
+impl Stability {
+    /// The default margin \[m\].
+    pub const DEFAULT_MARGIN: f64 = 0.01;
+
+    /// Stability with `margin` \[m\] and the other defaults.
+    pub fn new(margin: f64) -> Self {
+        Stability { margin, ..Stability::default() }
+    }
+
+    /// Checks the values: a finite margin, a finite non-zero gravity.
+    pub fn validate(&self) -> Result<()> {
+        if !self.margin.is_finite() {
+            return Err(Error::bad_argument("margin", format!("must be finite, got {}", self.margin)));
+        }
+        crate::stability::gravity_direction(self.gravity).map(|_| ())
+    }
+}
+
+impl Default for Stability {
+    fn default() -> Self {
+        Stability { margin: Self::DEFAULT_MARGIN, gravity: Vector3::new(0.0, 0.0, -1.0), priority: STABILITY_PRIORITY }
+    }
+}
+
+/// The weight and priority of an optimisation term (seed Eq. 6.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Objective {
+    /// Weight `w > 0` of `F = w |r|^2 / 2` (default 1e-3).
+    pub weight: f64,
+    /// Priority level (default [`OBJECTIVE_PRIORITY`], after every target).
+    pub priority: i64,
+}
+
+impl Objective {
+    /// The default weight.
+    pub const DEFAULT_WEIGHT: f64 = 1e-3;
+
+    /// Checks the weight: positive and finite.
+    pub fn validate(&self) -> Result<()> {
+        if self.weight.is_finite() && self.weight > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::bad_argument("weight", format!("must be positive and finite, got {}", self.weight)))
+        }
+    }
+}
+
+impl Default for Objective {
+    fn default() -> Self {
+        Objective { weight: Self::DEFAULT_WEIGHT, priority: OBJECTIVE_PRIORITY }
+    }
+}
+
+/// A constraint or optimisation term of a problem (seed section 6.1), bound to the problem's
+/// supports and start when the problem is built. Adding a built-in kind is a variant here plus
+/// its arm in [`crate::solve::Problem`]'s builder.
+#[derive(Debug, Clone)]
+pub enum ConstraintSpec {
+    /// Whole-body static stability over the supports' polygon.
+    Stability(Stability),
+    /// `argmin |q - q0|`: the smallest joint change ([`crate::constraints::JointChange`]).
+    JointChange(Objective),
+    /// `argmin |q - posture|` ([`crate::constraints::PostureRegularization`]).
+    Posture {
+        /// The reference posture (dof values).
+        q: Vec<f64>,
+        /// Its weight and priority.
+        objective: Objective,
+    },
+    /// Any other [`Constraint`] (validated against the model when the problem is built).
+    Custom(Arc<dyn Constraint>),
+}
+
+impl ConstraintSpec {
+    /// A short name (`stability`, `joint_change`, `posture`, or the custom constraint's).
+    pub fn name(&self) -> &str {
+        match self {
+            ConstraintSpec::Stability(_) => "stability",
+            ConstraintSpec::JointChange(_) => "joint_change",
+            ConstraintSpec::Posture { .. } => "posture",
+            ConstraintSpec::Custom(c) => c.name(),
+        }
+    }
+
+    /// Checks what can be checked without a model (margins, gravity, weights, finite values).
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            ConstraintSpec::Stability(s) => s.validate(),
+            ConstraintSpec::JointChange(o) => o.validate(),
+            ConstraintSpec::Posture { q, objective } => {
+                if let Some(v) = q.iter().find(|v| !v.is_finite()) {
+                    return Err(Error::NonFinite { what: "posture q".into(), value: *v });
+                }
+                objective.validate()
+            }
+            ConstraintSpec::Custom(_) => Ok(()),
+        }
+    }
+}
+
+/// The whole question of a solve. Build it with [`Spec::new`] and the setters (or the public
+/// fields), then [`Spec::solve`] it, or [`Spec::build`] the [`crate::solve::Problem`] to
+/// evaluate it.
+///
+/// ```
+/// use mikp_core::problem::{ConstraintSpec, Spec, Stability, Support, Target};
+/// use nalgebra::Vector3;
+///
+/// let nao = mikp_core::models::nao();
+/// let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.10, -0.10, 0.15))])
+///     .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
+///     .constraint(ConstraintSpec::Stability(Stability::new(0.01)));
+/// let sol = spec.solve(&nao).unwrap();
+/// assert!(sol.success && sol.margin.unwrap() >= 0.01 - 1e-6);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Spec {
+    /// Points on links that must reach world poses.
+    pub targets: Vec<Target>,
+    /// Links that stay where they are at `q0`; the first one anchors the base.
+    pub supports: Vec<Support>,
+    /// Constraints and optimisation terms.
+    pub constraints: Vec<ConstraintSpec>,
+    /// The start configuration, where the supports' poses are taken (default: the model's
+    /// neutral configuration, [`crate::Model::neutral`]).
+    pub q0: Option<Vec<f64>>,
+    /// The root's world pose at `q0` (default identity; with supports it only places the robot
+    /// at `q0`).
+    pub base_pose: Pose,
+    /// The solver and its options.
+    pub options: SolveOptions,
+}
+
+impl Spec {
+    /// A problem with these targets and every other part at its default.
+    pub fn new(targets: Vec<Target>) -> Self {
+        Spec { targets, ..Spec::default() }
+    }
+
+    /// The problem of `targets` and `supports` from `q0` with the root at `base_pose`, no
+    /// constraints and the default options.
+    pub fn from_parts(targets: &[Target], supports: &[Support], q0: &[f64], base_pose: &Pose) -> Self {
+        Spec {
+            targets: targets.to_vec(),
+            supports: supports.to_vec(),
+            q0: Some(q0.to_vec()),
+            base_pose: *base_pose,
+            ..Spec::default()
+        }
+    }
+
+    /// Adds whole-body static stability with `margin` \[m\] under `gravity` (default priority).
+    #[must_use]
+    pub fn stability(self, margin: f64, gravity: Vector3<f64>) -> Self {
+        self.constraint(ConstraintSpec::Stability(Stability { margin, gravity, ..Stability::default() }))
+    }
+
+    /// Sets the supports.
+    #[must_use]
+    pub fn supports(mut self, supports: Vec<Support>) -> Self {
+        self.supports = supports;
+        self
+    }
+
+    /// Adds a constraint or optimisation term.
+    #[must_use]
+    pub fn constraint(mut self, constraint: ConstraintSpec) -> Self {
+        self.constraints.push(constraint);
+        self
+    }
+
+    /// Sets the start configuration.
+    #[must_use]
+    pub fn q0(mut self, q0: Vec<f64>) -> Self {
+        self.q0 = Some(q0);
+        self
+    }
+
+    /// Sets the root's world pose at `q0`.
+    #[must_use]
+    pub fn base_pose(mut self, base_pose: Pose) -> Self {
+        self.base_pose = base_pose;
+        self
+    }
+
+    /// Sets the solve options.
+    #[must_use]
+    pub fn options(mut self, options: SolveOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// Whether a stability constraint is asked for.
+    pub fn has_stability(&self) -> bool {
+        self.constraints.iter().any(|c| matches!(c, ConstraintSpec::Stability(_)))
+    }
+}

@@ -1,0 +1,76 @@
+//! The terms of a Multiple IKP (seed section 4.1.2): targets (points on links that must reach
+//! world poses) and supports (links that stay where they are), with the mask of the error
+//! components an equation constrains. Plain data: they name links, and are resolved against a
+//! model when a [`crate::solve::Problem`] is built.
+
+use crate::math::Pose;
+use nalgebra::{Point3, Vector3};
+
+/// Which of the six error components an equation constrains: world-axis position x, y, z,
+/// then rotation about world x, y, z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Mask(pub [bool; 6]);
+
+impl Mask {
+    /// Position only.
+    pub const POSITION: Mask = Mask([true, true, true, false, false, false]);
+    /// Full pose.
+    pub const FULL: Mask = Mask([true; 6]);
+
+    /// Number of constrained components.
+    pub fn count(&self) -> usize {
+        self.0.iter().filter(|&&b| b).count()
+    }
+}
+
+/// A point on a link that must reach a world pose.
+#[derive(Debug, Clone)]
+pub struct Target {
+    /// Link name.
+    pub link: String,
+    /// The point (and frame) on the link, in the link frame.
+    pub offset: Pose,
+    /// The goal pose in the world (only its position counts with [`Mask::POSITION`]).
+    pub pose: Pose,
+    /// Constrained components.
+    pub mask: Mask,
+    /// Scale of the equation's rows (> 0) in the weighted least squares.
+    pub weight: f64,
+    /// Priority level, 0 the highest (seed Algorithm 3). Supports always come first.
+    pub priority: u32,
+}
+
+impl Target {
+    /// The full pose `pose` for the origin of `link`.
+    pub fn pose(link: impl Into<String>, pose: Pose) -> Self {
+        Target { link: link.into(), offset: Pose::identity(), pose, mask: Mask::FULL, weight: 1.0, priority: 0 }
+    }
+
+    /// The position `xyz` for the origin of `link`.
+    pub fn position(link: impl Into<String>, xyz: Vector3<f64>) -> Self {
+        Target {
+            pose: Pose::translation(xyz.x, xyz.y, xyz.z),
+            mask: Mask::POSITION,
+            ..Target::pose(link, Pose::identity())
+        }
+    }
+}
+
+/// A link that stays where it is at `q0` (a foot on the floor, a hand on a table).
+#[derive(Debug, Clone)]
+pub struct Support {
+    /// Link name.
+    pub link: String,
+    /// The support frame in the link frame.
+    pub offset: Pose,
+    /// Contact points in the link frame for the support polygon; `None` takes the model's own
+    /// or the link's collision primitives ([`crate::stability::contacts`]).
+    pub contacts: Option<Vec<Point3<f64>>>,
+}
+
+impl Support {
+    /// The origin frame of `link`.
+    pub fn new(link: impl Into<String>) -> Self {
+        Support { link: link.into(), offset: Pose::identity(), contacts: None }
+    }
+}

@@ -1,0 +1,35 @@
+//! The reusable buffers of one thread's evaluations of a problem.
+
+use super::assembly::Evaluation;
+use super::problem::Problem;
+use crate::kinematics::KinematicsData;
+use nalgebra::{Matrix3xX, Matrix6xX};
+
+/// Reusable buffers for evaluating one problem (one per thread).
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    pub(crate) data: KinematicsData,
+    pub(crate) j6: Matrix6xX<f64>,
+    pub(crate) jcom: Matrix3xX<f64>,
+    pub(crate) value: Vec<f64>,
+    pub(crate) rows: Vec<f64>,
+    pub(crate) current: Evaluation,
+    pub(crate) candidate: Evaluation,
+}
+
+impl Workspace {
+    /// Buffers sized for `problem`.
+    pub fn new(problem: &Problem<'_>) -> Self {
+        let dof = problem.model.dof();
+        let widest = problem.constraints.iter().map(|c| c.constraint.dim()).max().unwrap_or(0);
+        Workspace {
+            data: KinematicsData::new(problem.model),
+            j6: Matrix6xX::zeros(dof),
+            jcom: Matrix3xX::zeros(dof),
+            value: vec![0.0; widest],
+            rows: vec![0.0; widest * dof],
+            current: Evaluation::new(problem),
+            candidate: Evaluation::new(problem),
+        }
+    }
+}

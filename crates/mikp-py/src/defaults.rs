@@ -1,0 +1,60 @@
+//! `mikp._mikp.defaults()`: the core's defaults of every keyword a call leaves out, so that the
+//! stub and the docs can be checked against them (they are defined once, in the core).
+
+use mikp_core::planning::{Interpolation, PlanOptions};
+use mikp_core::problem::{Objective, SolveOptions, Stability, Target};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn interpolation_name(i: Interpolation) -> &'static str {
+    match i {
+        Interpolation::Linear => "linear",
+        Interpolation::CubicSpline => "spline",
+        Interpolation::Bezier2 => "bezier",
+        Interpolation::Bezier3 => "bezier3",
+    }
+}
+
+/// `{"solve": {...}, "plan": {...}, "Target": {...}, "Stability": {...}, "JointChange": {...},
+/// "Posture": {...}}`, keyword -> default value.
+pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let s = SolveOptions::default();
+    let solve = PyDict::new(py);
+    solve.set_item("method", s.method.name())?;
+    solve.set_item("tol", s.tolerance)?;
+    solve.set_item("max_iter", s.max_iterations)?;
+    solve.set_item("restarts", s.restarts)?;
+    solve.set_item("seed", s.seed)?;
+    solve.set_item("timeout", s.timeout)?;
+    solve.set_item("select", "first")?;
+    solve.set_item("top_k", s.top_k)?;
+    solve.set_item("line_search", s.line_search)?;
+    solve.set_item("max_step", s.max_step)?;
+    let p = PlanOptions::default();
+    let plan = PyDict::new(py);
+    plan.set_item("interpolation", interpolation_name(p.interpolation))?;
+    plan.set_item("max_deviation", p.max_deviation)?;
+    plan.set_item("joint_precision", p.joint_precision)?;
+    plan.set_item("support_tolerance", p.support_tolerance)?;
+    let t = Target::pose("", mikp_core::math::Pose::identity());
+    let target = PyDict::new(py);
+    target.set_item("weight", t.weight)?;
+    target.set_item("priority", t.priority)?;
+    let st = Stability::default();
+    let stability = PyDict::new(py);
+    stability.set_item("margin", st.margin)?;
+    stability.set_item("gravity", [st.gravity.x, st.gravity.y, st.gravity.z])?;
+    stability.set_item("priority", st.priority)?;
+    let o = Objective::default();
+    let objective = PyDict::new(py);
+    objective.set_item("weight", o.weight)?;
+    objective.set_item("priority", o.priority)?;
+    let out = PyDict::new(py);
+    out.set_item("solve", solve)?;
+    out.set_item("plan", plan)?;
+    out.set_item("Target", target)?;
+    out.set_item("Stability", stability)?;
+    out.set_item("JointChange", objective.copy()?)?;
+    out.set_item("Posture", objective)?;
+    Ok(out)
+}
