@@ -36,8 +36,8 @@ fn for_each_configuration(
     Ok(out)
 }
 
-/// World poses of `point_frame` on `link` for each configuration: row-major 4x4 matrices, 16
-/// values per configuration.
+/// World poses of the frame `offset` on `link` (in the link frame) for each configuration:
+/// row-major 4x4 matrices, 16 values per configuration.
 pub fn link_pose_batch(model: &Model, qs: &[f64], base: &Pose, link: usize, offset: &Pose) -> Result<Vec<f64>> {
     for_each_configuration(model, qs, base, 16, |data, dst| {
         dst.copy_from_slice(&crate::math::pose_to_row_major(&(data.link_poses[link] * offset)));

@@ -87,7 +87,7 @@ pub struct SolveOptions {
 /// the starts running on the thread pool stop at their next iteration.
 ///
 /// ```
-/// use mikp_core::solve::{Interrupt, SolveOptions};
+/// use mikp_core::problem::{Interrupt, SolveOptions};
 /// let stop = Interrupt::new(|| true);
 /// assert!(!stop.requested()); // not asked before one period has passed
 /// std::thread::sleep(Interrupt::PERIOD);
