@@ -143,8 +143,12 @@ def test_plan_argument_errors(nao: mikp.Robot) -> None:
         nao.plan(q0, step, interpolation="cubic")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="max_deviation"):
         nao.plan(q0, step, max_deviation=0.0)
-    with pytest.raises(ValueError, match="Stability"):
-        nao.plan(q0, step, constraints=[mikp.JointChange()])
+    with pytest.raises(ValueError, match="support_tolerance"):
+        nao.plan(q0, step, support_tolerance=-1.0)
+    with pytest.raises(ValueError, match="weight"):
+        nao.plan(q0, step, constraints=[mikp.Posture(q0, weight=0.0)])
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        nao.plan(q0, step, tool=1)  # type: ignore[call-arg]
     with pytest.raises(TypeError, match="Step"):
         nao.plan(q0, [mikp.Target("torso", np.zeros(3))])  # type: ignore[list-item]
     with pytest.raises(ValueError, match="q0"):

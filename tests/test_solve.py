@@ -205,7 +205,7 @@ def test_max_iter_zero_and_timeout_zero_are_failures_not_errors(panda: tuple[mik
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
-        ({"method": "newton"}, ValueError, "unknown method 'newton'"),
+        ({"method": "newton"}, ValueError, "method 'newton' is unknown"),
         ({"tol": 0.0}, ValueError, "tolerance"),
         ({"tol": float("nan")}, ValueError, "tolerance"),
         ({"max_iter": -1}, ValueError, "max_iter"),

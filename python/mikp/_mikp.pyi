@@ -183,7 +183,12 @@ class Solution:
         """``converged``, ``max_iterations``, ``stalled``, ``timed_out``, ``interrupted`` (Ctrl-C:
         :meth:`Robot.solve` then raises ``KeyboardInterrupt`` instead) or ``skipped``."""
     @property
-    def iterations(self) -> int: ...
+    def iterations(self) -> int:
+        """Iterations of the returned start (at most ``max_iter``)."""
+    @property
+    def repair_iterations(self) -> int:
+        """Iterations of the repair pass that restored a failed start's supports and constraints
+        (a short hierarchical descent on them alone; 0 when it did not run or did not help)."""
     @property
     def residual(self) -> float:
         """Norm of the unweighted errors of all equations [m and rad] (fresh check)."""
@@ -425,13 +430,18 @@ class Robot:
         max_deviation: float = 0.005,
         joint_precision: float = 0.001,
         support_tolerance: float = 1e-4,
+        progress: Callable[[int, int], object] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
         restarts: int = 0,
         seed: int = 0,
         timeout: float | None = None,
-        progress: Callable[[int, int], object] | None = None,
+        select: _Select = "first",
+        top_k: int = 3,
+        line_search: bool = True,
+        max_step: float = 0.5,
+        postures: Mapping[str, npt.ArrayLike] | None = None,
     ) -> Plan:
         """Plans a motion through ``steps`` (seed chapter 7).
 
@@ -447,7 +457,9 @@ class Robot:
             q0: Start configuration.
             steps: The steps, in order.
             base_pose: The root's world pose at ``q0``.
-            constraints: :class:`Stability` (the only constraint a plan takes).
+            constraints: :class:`Stability` (kept, and certified, at every instant of the
+                motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
+                shape every IK solve of the plan).
             interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
                 is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
                 points), ``"spline"`` (natural cubic), ``"bezier"`` (quadratic, the seed's) or
@@ -456,7 +468,8 @@ class Robot:
             joint_precision: Joint precision for the accuracy metric [rad].
             support_tolerance: Largest drift [m] of a further support between via points
                 (linear joint motion between two postures that close a loop opens it slightly).
-            method, tol, max_iter, restarts, seed: Options of the IK solves.
+            method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
+                Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).
             progress: Called with ``(steps done, steps)`` after each step; an exception it
                 raises stops the plan and propagates.
@@ -491,6 +504,7 @@ class Robot:
         supports: Support | Sequence[Support] | None = None,
         q0: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
+        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
@@ -502,7 +516,6 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
-        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
     ) -> Solution:
         """Solves the Multiple IKP: every target reaches its goal while every support stays put.
 
@@ -557,6 +570,7 @@ class Robot:
         supports: Support | Sequence[Support] | None = None,
         q0: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
+        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
@@ -568,12 +582,17 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
-        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
     ) -> list[Solution]:
         """:meth:`solve` for each target list, in parallel (same supports, start and options)."""
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot)."""
+
+def defaults() -> dict[str, dict[str, object]]:
+    """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
+    options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
+    ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    defaults are defined once, in the Rust core; these stubs show the same values."""
 
 def _internal_error_for_tests(in_thread: bool = False) -> None:
     """Panics inside mikp's panic guard (a test hook): raises :class:`MikpError`."""

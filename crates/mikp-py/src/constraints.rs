@@ -1,8 +1,9 @@
 //! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`: the core's constraint specifications
 //! ([`ConstraintSpec`]) as Python values, passed as `constraints=[...]`.
 
-use crate::convert::{array_to_py, integer, matrix_rows, vector};
+use crate::convert::{IntArg, array_to_py, matrix_rows, vector};
 use crate::errors::PyMikpError;
+use mikp_core::constraints::OBJECTIVE_PRIORITY;
 use mikp_core::problem::{ConstraintSpec, Objective, Stability};
 use nalgebra::Vector3;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -28,18 +29,17 @@ pub(crate) fn gravity_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64
     }
 }
 
-/// `priority=`: an int in the i64 range, or the default.
-fn priority_of(obj: Option<&Bound<'_, PyAny>>, default: i64) -> PyResult<i64> {
-    match obj.filter(|o| !o.is_none()) {
-        None => Ok(default),
-        Some(p) => Ok(integer(p, "priority", i64::MIN.into(), i64::MAX.into())? as i64),
-    }
+/// `priority=`: an int in the i64 range.
+fn priority_of(p: IntArg) -> PyResult<i64> {
+    Ok(p.within("priority", i64::MIN.into(), i64::MAX.into(), false)? as i64)
 }
 
-/// An objective's weight and priority, the core's defaults where not given.
-fn objective_of(weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Objective> {
-    let d = Objective::default();
-    let o = Objective { weight: weight.unwrap_or(d.weight), priority: priority_of(priority, d.priority)? };
+/// The default priority of objectives, as the argument's default.
+const OBJECTIVE: IntArg = IntArg::Value(OBJECTIVE_PRIORITY as i128);
+
+/// An objective's weight and priority, checked by the core.
+fn objective_of(weight: f64, priority: IntArg) -> PyResult<Objective> {
+    let o = Objective { weight, priority: priority_of(priority)? };
     o.validate().map_err(PyMikpError::from)?;
     Ok(o)
 }
@@ -47,17 +47,13 @@ fn objective_of(weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyR
 #[pymethods]
 impl PyStability {
     #[new]
-    #[pyo3(signature = (margin=None, *, gravity=None, priority=None))]
-    fn new(
-        margin: Option<f64>,
-        gravity: Option<&Bound<'_, PyAny>>,
-        priority: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let d = Stability::default();
+    #[pyo3(text_signature = "(margin=0.01, *, gravity=None, priority=None)")]
+    #[pyo3(signature = (margin=Stability::DEFAULT_MARGIN, *, gravity=None, priority=None))]
+    fn new(margin: f64, gravity: Option<&Bound<'_, PyAny>>, priority: Option<IntArg>) -> PyResult<Self> {
         let inner = Stability {
-            margin: margin.unwrap_or(d.margin),
+            margin,
             gravity: gravity_of(gravity)?,
-            priority: priority_of(priority, d.priority)?,
+            priority: priority.map(priority_of).transpose()?.unwrap_or(Stability::default().priority),
         };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyStability { inner })
@@ -98,8 +94,9 @@ pub(crate) struct PyJointChange {
 #[pymethods]
 impl PyJointChange {
     #[new]
-    #[pyo3(signature = (weight=None, *, priority=None))]
-    fn new(weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    #[pyo3(text_signature = "(weight=0.001, *, priority=1000000)")]
+    #[pyo3(signature = (weight=Objective::DEFAULT_WEIGHT, *, priority=OBJECTIVE))]
+    fn new(weight: f64, priority: IntArg) -> PyResult<Self> {
         Ok(PyJointChange { inner: objective_of(weight, priority)? })
     }
 
@@ -125,8 +122,9 @@ pub(crate) struct PyPosture {
 #[pymethods]
 impl PyPosture {
     #[new]
-    #[pyo3(signature = (q, weight=None, *, priority=None))]
-    fn new(q: &Bound<'_, PyAny>, weight: Option<f64>, priority: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    #[pyo3(text_signature = "(q, weight=0.001, *, priority=1000000)")]
+    #[pyo3(signature = (q, weight=Objective::DEFAULT_WEIGHT, *, priority=OBJECTIVE))]
+    fn new(q: &Bound<'_, PyAny>, weight: f64, priority: IntArg) -> PyResult<Self> {
         let n = crate::convert::shape_of(q, "q")?.first().copied().unwrap_or(0);
         Ok(PyPosture { posture: vector(q, n, "q")?, inner: objective_of(weight, priority)? })
     }

@@ -104,22 +104,59 @@ pub(crate) fn array_to_py<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize])
     numpy::IntoPyArray::into_pyarray(arr, py)
 }
 
-/// A Python `int` within `[lo, hi]`: a `TypeError` for anything else (floats included), a
-/// `ValueError` naming `what` outside the range, also beyond 128 bits (never `OverflowError`).
-pub(crate) fn integer(obj: &Bound<'_, PyAny>, what: &str, lo: i128, hi: i128) -> PyResult<i128> {
-    if !obj.is_instance_of::<pyo3::types::PyInt>() {
-        let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
-        return Err(PyTypeError::new_err(format!("{what} must be an integer, got {kind}")));
+/// An integer argument as Python gave it: its value, or beyond 128 bits above or below. Only
+/// non-integers fail to extract (a `TypeError` PyO3 prefixes with the argument's name); the
+/// range is checked by [`IntArg::within`], which names the argument.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum IntArg {
+    Value(i128),
+    Above,
+    Below,
+}
+
+impl From<usize> for IntArg {
+    fn from(v: usize) -> Self {
+        IntArg::Value(v as i128)
     }
-    let range = || {
-        let hi = if hi == i128::MAX { "any size".to_string() } else { hi.to_string() };
-        PyValueError::new_err(format!("{what} must be an integer in [{lo}, {hi}], got {obj}"))
-    };
-    match obj.extract::<i128>() {
-        Ok(v) if v < lo || v > hi => Err(range()),
-        Ok(v) => Ok(v),
-        // Beyond 128 bits: huge positive counts saturate when the range is open above.
-        Err(_) if hi == i128::MAX && obj.gt(0)? => Ok(i128::MAX),
-        Err(_) => Err(range()),
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for IntArg {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if !obj.is_instance_of::<pyo3::types::PyInt>() {
+            let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+            return Err(PyTypeError::new_err(format!("must be an integer, got {kind}")));
+        }
+        match obj.extract::<i128>() {
+            Ok(v) => Ok(IntArg::Value(v)),
+            Err(_) if obj.gt(0)? => Ok(IntArg::Above),
+            Err(_) => Ok(IntArg::Below),
+        }
+    }
+}
+
+impl IntArg {
+    /// The value within `[lo, hi]`, else a `ValueError` naming `what` (never `OverflowError`);
+    /// with `saturate`, values above `hi` give `hi` (counts beyond the address space mean "no
+    /// limit").
+    pub(crate) fn within(self, what: &str, lo: i128, hi: i128, saturate: bool) -> PyResult<i128> {
+        let range = |shown: String| {
+            let top = if saturate { "any size".to_string() } else { hi.to_string() };
+            PyValueError::new_err(format!("{what} must be an integer in [{lo}, {top}], got {shown}"))
+        };
+        match self {
+            IntArg::Value(v) if v >= lo && v <= hi => Ok(v),
+            IntArg::Value(v) if v > hi && saturate => Ok(hi),
+            IntArg::Above if saturate => Ok(hi),
+            IntArg::Value(v) => Err(range(v.to_string())),
+            IntArg::Above => Err(range("an integer beyond 2**127".into())),
+            IntArg::Below => Err(range("an integer below -2**127".into())),
+        }
+    }
+
+    /// A count (`max_iter`, `restarts`, `top_k`, samples): >= 0, saturating at `usize::MAX`.
+    pub(crate) fn count(self, what: &str) -> PyResult<usize> {
+        Ok(self.within(what, 0, usize::MAX as i128, true)? as usize)
     }
 }

@@ -68,23 +68,62 @@ impl From<Error> for PyMikpError {
 impl From<PyMikpError> for PyErr {
     fn from(e: PyMikpError) -> PyErr {
         let msg = e.0.to_string();
-        Python::attach(|py| match &e.0 {
-            Error::Model { .. } | Error::Urdf(_) => ModelError::new_err(msg),
-            Error::UnknownLink { .. } => match unknown_link_error(py) {
-                Ok(cls) => PyErr::from_type(cls.clone(), msg),
-                Err(err) => err,
-            },
-            Error::UnknownJoint { .. } => match unknown_joint_error(py) {
-                Ok(cls) => PyErr::from_type(cls.clone(), msg),
-                Err(err) => err,
-            },
-            Error::DimensionMismatch { .. }
-            | Error::NonFinite { .. }
-            | Error::InvalidPose { .. }
-            | Error::InvalidArgument(_) => PyValueError::new_err(msg),
-            _ => MikpError::new_err(msg),
+        Python::attach(|py| {
+            let err = match &e.0 {
+                Error::Model { .. } | Error::Urdf(_) => ModelError::new_err(msg),
+                Error::UnknownLink { .. } => match unknown_link_error(py) {
+                    Ok(cls) => PyErr::from_type(cls.clone(), msg),
+                    Err(err) => return err,
+                },
+                Error::UnknownJoint { .. } => match unknown_joint_error(py) {
+                    Ok(cls) => PyErr::from_type(cls.clone(), msg),
+                    Err(err) => return err,
+                },
+                Error::DimensionMismatch { .. }
+                | Error::NonFinite { .. }
+                | Error::InvalidPose { .. }
+                | Error::InvalidArgument(_)
+                | Error::BadArgument { .. }
+                | Error::NoMass => PyValueError::new_err(msg),
+                _ => MikpError::new_err(msg),
+            };
+            match attach_fields(py, &err, &e.0) {
+                Ok(()) => err,
+                Err(failed) => failed,
+            }
         })
     }
+}
+
+/// The error's named fields as attributes of the exception (`err.argument`, `err.name`,
+/// `err.suggestions`, ...), so that callers need not parse the message.
+fn attach_fields(py: Python<'_>, err: &PyErr, e: &Error) -> PyResult<()> {
+    let v = err.value(py);
+    match e {
+        Error::Model { element, reason } => {
+            v.setattr("element", element)?;
+            v.setattr("reason", reason)?;
+        }
+        Error::UnknownLink { name, suggestions } | Error::UnknownJoint { name, suggestions } => {
+            v.setattr("name", name)?;
+            v.setattr("suggestions", suggestions.clone())?;
+        }
+        Error::DimensionMismatch { what, expected, found } => {
+            v.setattr("argument", what)?;
+            v.setattr("expected", expected)?;
+            v.setattr("found", found)?;
+        }
+        Error::NonFinite { what, value } => {
+            v.setattr("argument", what)?;
+            v.setattr("value", *value)?;
+        }
+        Error::InvalidPose { what, reason } | Error::BadArgument { argument: what, reason } => {
+            v.setattr("argument", what)?;
+            v.setattr("reason", reason)?;
+        }
+        _ => {}
+    }
+    Ok(())
 }
 
 /// Runs `f`, turning a Rust panic (a bug in mikp) into a `MikpError` instead of letting

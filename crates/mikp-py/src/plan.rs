@@ -170,12 +170,15 @@ pub(crate) fn interpolation_of(name: &str) -> PyResult<Interpolation> {
     }
 }
 
-/// The plan's own keywords (besides the solve options), each `None` for the core's default.
+/// The name of the core's default interpolation ([`PlanOptions::default`]), checked by a test.
+pub(crate) const DEFAULT_INTERPOLATION: &str = "linear";
+
+/// The plan's own keywords (besides the solve options).
 pub(crate) struct PlanKeywords<'a> {
-    pub(crate) interpolation: Option<&'a str>,
-    pub(crate) max_deviation: Option<f64>,
-    pub(crate) joint_precision: Option<f64>,
-    pub(crate) support_tolerance: Option<f64>,
+    pub(crate) interpolation: &'a str,
+    pub(crate) max_deviation: f64,
+    pub(crate) joint_precision: f64,
+    pub(crate) support_tolerance: f64,
 }
 
 /// `Robot.plan`: converts, releases the GIL (calling back for progress), plans.
@@ -203,15 +206,14 @@ pub(crate) fn plan_steps(
                 .map_err(|_| PyTypeError::new_err("steps must hold mikp.Step objects"))
         })
         .collect::<PyResult<_>>()?;
-    let d = PlanOptions::default();
     let mut opts = PlanOptions {
-        interpolation: keywords.interpolation.map(interpolation_of).transpose()?.unwrap_or(d.interpolation),
-        max_deviation: keywords.max_deviation.unwrap_or(d.max_deviation),
-        joint_precision: keywords.joint_precision.unwrap_or(d.joint_precision),
-        support_tolerance: keywords.support_tolerance.unwrap_or(d.support_tolerance),
+        interpolation: interpolation_of(keywords.interpolation)?,
+        max_deviation: keywords.max_deviation,
+        joint_precision: keywords.joint_precision,
+        support_tolerance: keywords.support_tolerance,
         constraints: crate::constraints::specs_of(constraints)?,
         solve,
-        ..d
+        ..PlanOptions::default()
     };
     opts.validate().map_err(PyMikpError::from)?;
     let callback = progress.filter(|p| !p.is_none()).map(|p| p.clone().unbind());

@@ -2,7 +2,15 @@
 
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::{PyMikpError, guard};
-use crate::solve::{PySolution, solve_many, solve_one, solve_options, spec_of};
+use crate::convert::IntArg;
+use crate::solve::{PySolution, SolveKeywords, solve_many, solve_one, spec_of};
+use mikp_core::planning::PlanOptions;
+use mikp_core::problem::SolveOptions;
+
+/// The core's solve options, whose fields are the keyword defaults of the solving calls.
+fn opt() -> SolveOptions {
+    SolveOptions::default()
+}
 use mikp_core::kinematics::{com_batch, jacobian_batch, link_pose_batch};
 use mikp_core::math::Pose;
 use mikp_core::{KinematicsData, Model};
@@ -67,22 +75,6 @@ impl PyRobot {
         let supports = crate::solve::supports_of(Some(supports))?;
         let gravity = crate::constraints::gravity_of(gravity)?;
         Ok(mikp_core::stability::analyse(&self.model, &q, &base, &supports, gravity).map_err(PyMikpError::from)?)
-    }
-
-    /// The core's [`mikp_core::problem::Spec`] of a solving call (targets added by the caller).
-    #[allow(clippy::too_many_arguments)]
-    fn spec(
-        &self,
-        fn_name: &str,
-        supports: Option<&Bound<'_, PyAny>>,
-        q0: Option<&Bound<'_, PyAny>>,
-        base_pose: Option<&Bound<'_, PyAny>>,
-        constraints: Option<&Bound<'_, PyAny>>,
-        postures: Option<&Bound<'_, PyAny>>,
-        options: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<mikp_core::problem::Spec> {
-        let opts = solve_options(&self.model, fn_name, postures, options)?;
-        spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, opts)
     }
 
     fn batch_input(
@@ -405,7 +397,8 @@ impl PyRobot {
     }
 
     /// Solves the Multiple IKP (see the stub for the documented API).
-    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, postures=None, **options))]
+    #[pyo3(text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
@@ -415,15 +408,26 @@ impl PyRobot {
         q0: Option<&Bound<'_, PyAny>>,
         base_pose: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        tol: f64,
+        max_iter: IntArg,
+        restarts: IntArg,
+        seed: IntArg,
+        timeout: Option<f64>,
+        select: &str,
+        top_k: IntArg,
+        line_search: bool,
+        max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
-        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySolution> {
-        let spec = self.spec("solve", supports, q0, base_pose, constraints, postures, options)?;
+        let options = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
+        let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
         solve_one(py, &self.model, targets, spec)
     }
 
     /// Solves one problem per target list, in parallel (same supports, start and options).
-    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, postures=None, **options))]
+    #[pyo3(text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -433,10 +437,20 @@ impl PyRobot {
         q0: Option<&Bound<'_, PyAny>>,
         base_pose: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        tol: f64,
+        max_iter: IntArg,
+        restarts: IntArg,
+        seed: IntArg,
+        timeout: Option<f64>,
+        select: &str,
+        top_k: IntArg,
+        line_search: bool,
+        max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
-        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Vec<PySolution>> {
-        let spec = self.spec("solve_batch", supports, q0, base_pose, constraints, postures, options)?;
+        let options = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
+        let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
         solve_many(py, &self.model, target_lists, spec)
     }
 
@@ -492,7 +506,8 @@ impl PyRobot {
     }
 
     /// Plans through `steps` from `q0` (see the stub for the documented API).
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=None, max_deviation=None, joint_precision=None, support_tolerance=None, progress=None, postures=None, **options))]
+    #[pyo3(text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=crate::plan::DEFAULT_INTERPOLATION, max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -501,15 +516,24 @@ impl PyRobot {
         steps: &Bound<'_, PyAny>,
         base_pose: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyAny>>,
-        interpolation: Option<&str>,
-        max_deviation: Option<f64>,
-        joint_precision: Option<f64>,
-        support_tolerance: Option<f64>,
+        interpolation: &str,
+        max_deviation: f64,
+        joint_precision: f64,
+        support_tolerance: f64,
         progress: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        tol: f64,
+        max_iter: IntArg,
+        restarts: IntArg,
+        seed: IntArg,
+        timeout: Option<f64>,
+        select: &str,
+        top_k: IntArg,
+        line_search: bool,
+        max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
-        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<crate::plan::PyPlan> {
-        let solve = solve_options(&self.model, "plan", postures, options)?;
+        let solve = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
         let keywords = crate::plan::PlanKeywords { interpolation, max_deviation, joint_precision, support_tolerance };
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }

@@ -1,7 +1,7 @@
 //! `mikp.Target`, `mikp.Support`, `mikp.Solution` and the solve entry points behind
 //! `Robot.solve` / `Robot.solve_batch`.
 
-use crate::convert::{integer, matrix_to_py, pose, pose_to_py, shape_of, vector};
+use crate::convert::{IntArg, matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
 use crate::signals::{Runs, enter};
 use mikp_core::Model;
@@ -46,14 +46,15 @@ fn parse_mask(obj: Option<&Bound<'_, PyAny>>, default: Mask) -> PyResult<Mask> {
 #[pymethods]
 impl PyTarget {
     #[new]
-    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=None, priority=None))]
+    #[pyo3(text_signature = "(link, goal, *, offset=None, mask=None, weight=1.0, priority=0)")]
+    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=Target::DEFAULT_WEIGHT, priority=IntArg::Value(Target::DEFAULT_PRIORITY.into())))]
     fn new(
         link: String,
         goal: &Bound<'_, PyAny>,
         offset: Option<&Bound<'_, PyAny>>,
         mask: Option<&Bound<'_, PyAny>>,
-        weight: Option<f64>,
-        priority: Option<&Bound<'_, PyAny>>,
+        weight: f64,
+        priority: IntArg,
     ) -> PyResult<Self> {
         let (goal_pose, default_mask) = match shape_of(goal, "goal")?.as_slice() {
             [3] => {
@@ -70,10 +71,8 @@ impl PyTarget {
         let mut inner = Target::pose(link, goal_pose);
         inner.offset = pose(offset, "offset")?;
         inner.mask = parse_mask(mask, default_mask)?;
-        inner.weight = weight.unwrap_or(inner.weight);
-        if let Some(p) = priority.filter(|p| !p.is_none()) {
-            inner.priority = u32::try_from(integer(p, "priority", 0, u32::MAX.into())?).expect("in range");
-        }
+        inner.weight = weight;
+        inner.priority = u32::try_from(priority.within("priority", 0, u32::MAX.into(), false)?).expect("in range");
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyTarget { inner })
     }
@@ -274,64 +273,48 @@ impl PySolution {
     }
 }
 
-/// The solve options a call accepts as keywords (`**options`), each with its core default.
-pub(crate) const SOLVE_KEYWORDS: [&str; 10] =
-    ["method", "tol", "max_iter", "restarts", "seed", "timeout", "select", "top_k", "line_search", "max_step"];
-
-/// The core's [`SolveOptions`] from `postures=` and the keyword arguments `options` (unknown
-/// keywords are a `TypeError` naming them; a missing or `None` keyword keeps the core's
-/// default). `fn_name` names the call in errors.
-pub(crate) fn solve_options(
-    model: &Model,
-    fn_name: &str,
-    postures: Option<&Bound<'_, PyAny>>,
-    options: Option<&Bound<'_, PyDict>>,
-) -> PyResult<SolveOptions> {
-    let mut opts = SolveOptions::default();
-    if let Some(v) = postures.filter(|p| !p.is_none()) {
-        let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err("postures must be a dict of name -> q"))?;
-        for (k, q) in d.iter() {
-            let name: String = k.extract().map_err(|_| PyTypeError::new_err("postures keys must be strings"))?;
-            opts.postures.push((name.clone(), vector(&q, model.dof(), &format!("posture '{name}'"))?));
-        }
-    }
-    let Some(options) = options else {
-        opts.validate().map_err(PyMikpError::from)?;
-        return Ok(opts);
-    };
-    for (key, value) in options.iter() {
-        let key: String = key.extract()?;
-        if value.is_none() {
-            continue;
-        }
-        let v = &value;
-        match key.as_str() {
-            "method" => opts.method = v.extract::<String>()?.parse::<Method>().map_err(PyMikpError::from)?,
-            "tol" => opts.tolerance = v.extract()?,
-            "max_iter" => opts.max_iterations = count(v, "max_iter")?,
-            "restarts" => opts.restarts = count(v, "restarts")?,
-            "seed" => opts.seed = u64::try_from(integer(v, "seed", 0, u64::MAX as i128)?).expect("in range"),
-            "timeout" => opts.timeout = v.extract()?,
-            "select" => opts.select = v.extract::<String>()?.parse::<Select>().map_err(PyMikpError::from)?,
-            "top_k" => opts.top_k = count(v, "top_k")?,
-            "line_search" => opts.line_search = v.extract()?,
-            "max_step" => opts.max_step = v.extract()?,
-            other => {
-                return Err(PyTypeError::new_err(format!(
-                    "{fn_name}() got an unexpected keyword argument '{other}'; the solve options are {}",
-                    SOLVE_KEYWORDS.join(", ")
-                )));
-            }
-        }
-    }
-    opts.validate().map_err(PyMikpError::from)?;
-    Ok(opts)
+/// The solve options of a call's keywords (`solve`, `solve_batch`, `plan`), as Python gave
+/// them; their defaults are the core's ([`SolveOptions::default`]).
+pub(crate) struct SolveKeywords<'a, 'py> {
+    pub(crate) method: &'a str,
+    pub(crate) tol: f64,
+    pub(crate) max_iter: IntArg,
+    pub(crate) restarts: IntArg,
+    pub(crate) seed: IntArg,
+    pub(crate) timeout: Option<f64>,
+    pub(crate) select: &'a str,
+    pub(crate) top_k: IntArg,
+    pub(crate) line_search: bool,
+    pub(crate) max_step: f64,
+    pub(crate) postures: Option<&'a Bound<'py, PyAny>>,
 }
 
-/// A count (`max_iter`, `restarts`, `top_k`): an int >= 0; counts beyond the address space mean
-/// "no limit" (the timeout bounds them).
-fn count(v: &Bound<'_, PyAny>, what: &str) -> PyResult<usize> {
-    Ok(usize::try_from(integer(v, what, 0, i128::MAX)?).unwrap_or(usize::MAX))
+impl SolveKeywords<'_, '_> {
+    /// The core's [`SolveOptions`], checked by the core.
+    pub(crate) fn options(&self, model: &Model) -> PyResult<SolveOptions> {
+        let mut opts = SolveOptions {
+            method: self.method.parse::<Method>().map_err(PyMikpError::from)?,
+            tolerance: self.tol,
+            max_iterations: self.max_iter.count("max_iter")?,
+            restarts: self.restarts.count("restarts")?,
+            seed: self.seed.within("seed", 0, u64::MAX.into(), false)? as u64,
+            timeout: self.timeout,
+            select: self.select.parse::<Select>().map_err(PyMikpError::from)?,
+            top_k: self.top_k.count("top_k")?,
+            line_search: self.line_search,
+            max_step: self.max_step,
+            ..SolveOptions::default()
+        };
+        if let Some(v) = self.postures.filter(|p| !p.is_none()) {
+            let d = v.cast::<PyDict>().map_err(|_| PyTypeError::new_err("postures must be a dict of name -> q"))?;
+            for (k, q) in d.iter() {
+                let name: String = k.extract().map_err(|_| PyTypeError::new_err("postures keys must be strings"))?;
+                opts.postures.push((name.clone(), vector(&q, model.dof(), &format!("posture '{name}'"))?));
+            }
+        }
+        opts.validate().map_err(PyMikpError::from)?;
+        Ok(opts)
+    }
 }
 
 fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {

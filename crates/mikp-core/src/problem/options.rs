@@ -21,6 +21,17 @@ pub enum Select {
     MinResidual,
 }
 
+impl Select {
+    /// The name the selection is chosen by.
+    pub fn name(self) -> &'static str {
+        match self {
+            Select::First => "first",
+            Select::MinChange => "min_change",
+            Select::MinResidual => "min_residual",
+        }
+    }
+}
+
 impl FromStr for Select {
     type Err = crate::Error;
 

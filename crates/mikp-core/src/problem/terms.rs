@@ -41,9 +41,21 @@ pub struct Target {
 }
 
 impl Target {
+    /// The default weight.
+    pub const DEFAULT_WEIGHT: f64 = 1.0;
+    /// The default priority level (the highest; stability defaults to -1, before it).
+    pub const DEFAULT_PRIORITY: u32 = 0;
+
     /// The full pose `pose` for the origin of `link`.
     pub fn pose(link: impl Into<String>, pose: Pose) -> Self {
-        Target { link: link.into(), offset: Pose::identity(), pose, mask: Mask::FULL, weight: 1.0, priority: 0 }
+        Target {
+            link: link.into(),
+            offset: Pose::identity(),
+            pose,
+            mask: Mask::FULL,
+            weight: Self::DEFAULT_WEIGHT,
+            priority: Self::DEFAULT_PRIORITY,
+        }
     }
 
     /// The position `xyz` for the origin of `link`.

@@ -1,0 +1,99 @@
+"""Every entry point asks the same question: ``solve_batch`` answers each problem exactly as
+``solve`` does alone, bit for bit, with and without constraints, and a plan's step reaches the
+posture of the solve it runs (all three build their problem through the core's ``Spec``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mikp
+from conftest import random_configurations, signed_distance, hull, urdf_path
+
+FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+
+
+def _fingerprint(s: mikp.Solution) -> tuple[object, ...]:
+    margin = None if s.margin is None else float(s.margin).hex()
+    return (s.success, s.status, s.iterations, s.repair_iterations, s.q.tobytes(), s.base_pose.tobytes(),
+            float(s.residual).hex(), margin, s.stable, s.start_index, s.method)
+
+
+def _nao_problems(rng: np.random.Generator, n: int) -> list[list[mikp.Target]]:
+    nao = mikp.models.nao()
+    q0 = nao.postures["stand"]
+    out = []
+    for _ in range(n):
+        link = ["r_gripper", "l_gripper", "torso"][int(rng.integers(3))]
+        reach = 0.02 if link == "torso" else 0.12
+        goal = nao.link_pose(q0, link)[:3, 3] + rng.uniform(-reach, reach, 3)
+        out.append([mikp.Target(link, goal)])
+    return out
+
+
+@pytest.mark.parametrize("stability", [None, 0.01, -0.005])
+def test_nao_batch_equals_solve_bit_for_bit(nao: mikp.Robot, stability: float | None) -> None:
+    """300 NAO problems on both feet (100 per case), with and without stability."""
+    rng = np.random.default_rng(11 + (0 if stability is None else int(1000 * stability)))
+    q0 = nao.postures["stand"]
+    constraints = [] if stability is None else [mikp.Stability(stability)]
+    lists = _nao_problems(rng, 100)
+    batch = nao.solve_batch(lists, supports=FEET, q0=q0, constraints=constraints, restarts=2, seed=3)
+    assert len(batch) == len(lists)
+    for targets, b in zip(lists, batch):
+        alone = nao.solve(targets, supports=FEET, q0=q0, constraints=constraints, restarts=2, seed=3)
+        assert _fingerprint(b) == _fingerprint(alone)
+        if stability is not None:
+            assert b.margin is not None, "the batch must apply the constraints"
+            if b.success:  # the promise, re-checked independently of mikp's own report
+                contacts = np.vstack([nao.link_pose(q0, s.link)[:2, 3] for s in FEET])
+                assert contacts.shape == (2, 2)
+                pts = np.vstack([
+                    (nao.link_pose(q0, f.link) @ np.c_[nao.contact_points(f.link), np.ones(len(nao.contact_points(f.link)))].T).T[:, :2]
+                    for f in FEET
+                ])
+                gcom = nao.com(b.q, base_pose=b.base_pose)[:2]
+                assert signed_distance(hull(pts), gcom) >= stability - 1e-6
+
+
+def test_arm_batch_equals_solve_bit_for_bit() -> None:
+    """200 Panda problems (full poses, with restarts), batch against solve."""
+    panda = mikp.Robot.from_urdf(urdf_path("panda")).chain("panda_link0", "panda_link8")
+    rng = np.random.default_rng(5)
+    goals = [panda.link_pose(q, "panda_link8") for q in random_configurations(panda, 200, rng, margin=0.05)]
+    lists = [[mikp.Target("panda_link8", g)] for g in goals]
+    q0 = panda.neutral()
+    batch = panda.solve_batch(lists, q0=q0, restarts=3, seed=9, constraints=[mikp.JointChange(1e-4)])
+    for targets, b in zip(lists, batch):
+        assert _fingerprint(b) == _fingerprint(panda.solve(targets, q0=q0, restarts=3, seed=9, constraints=[mikp.JointChange(1e-4)]))
+
+
+def test_far_reach_fails_in_batch_as_alone(nao: mikp.Robot) -> None:
+    """The defect that started it: the batch used to drop Stability and report success."""
+    q0 = nao.postures["stand"]
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
+    far = [mikp.Target("r_gripper", hand + [0.35, 0.0, -0.15])]
+    alone = nao.solve(far, supports=FEET, q0=q0, constraints=[mikp.Stability(0.01)])
+    (batch,) = nao.solve_batch([far], supports=FEET, q0=q0, constraints=[mikp.Stability(0.01)])
+    assert batch.margin is not None and _fingerprint(batch) == _fingerprint(alone)
+    assert not batch.success or batch.margin >= 0.01 - 1e-6
+
+
+@pytest.mark.parametrize("stability", [None, 0.01])
+def test_plan_step_reaches_the_solve_it_runs(nao: mikp.Robot, stability: float | None) -> None:
+    rng = np.random.default_rng(2)
+    q0 = nao.postures["stand"]
+    constraints = [] if stability is None else [mikp.Stability(stability)]
+    for targets in _nao_problems(rng, 6):
+        sol = nao.solve(targets, supports=FEET, q0=q0, constraints=constraints, max_iter=100)
+        plan = nao.plan(q0, [mikp.Step(targets, FEET)], constraints=constraints, max_iter=100, max_deviation=0.05)
+        assert plan.success == sol.success or not sol.success
+        if plan.success:
+            # The plan's goal is the step's solve warm-started at its last via point: the same
+            # question, so it meets the same targets and constraints (within tol).
+            goal = plan.waypoints[-1]
+            for t in targets:
+                pos = nao.link_pose(goal, t.link, base_pose=plan.base_poses[-1])[:3, 3]
+                np.testing.assert_allclose(pos, t.goal[:3, 3], atol=1e-6)
+        if plan.waypoints.shape[0] == 2:  # no via point: the step's goal is that solve itself
+            np.testing.assert_array_equal(plan.waypoints[-1], sol.q)
