@@ -13,7 +13,6 @@ use mikp_core::problem::{SolveOptions, Spec, Target};
 use mikp_core::solve::{Method, solve};
 use mikp_core::{Error, KinematicsData, Model};
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
-use std::fmt::Write;
 
 const LINKS: usize = 5000;
 
@@ -50,18 +49,7 @@ fn check_deep(model: &Model, tip: &str) {
 
 #[test]
 fn a_5000_link_urdf_chain_loads_moves_and_solves() {
-    let mut urdf = String::from("<robot name=\"deep\"><link name=\"l0\"/>");
-    for i in 1..=LINKS {
-        let axis = if i % 2 == 0 { "0 0 1" } else { "0 1 0" };
-        let _ = write!(
-            urdf,
-            "<link name=\"l{i}\"><inertial><mass value=\"0.01\"/><inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial></link>\
-             <joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0 0 0.001\"/>\
-             <axis xyz=\"{axis}\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
-            i - 1
-        );
-    }
-    urdf += "</robot>";
+    let urdf = common::chain_urdf(LINKS);
     let model = Model::from_urdf_str(&urdf).expect("a deep chain");
     check_deep(&model, &format!("l{LINKS}"));
 }

@@ -202,3 +202,22 @@ pub fn one_chain(
     };
     DhRobot { name: name.into(), root, convention, chains: vec![chain], align_link_frames }
 }
+
+/// The URDF of a chain `l0 - l1 - ... - l<joints>` of revolute joints 1 mm apart, alternating
+/// about y and z, limits [-1, 1], 10 g per moving link.
+pub fn chain_urdf(joints: usize) -> String {
+    use std::fmt::Write;
+    let mut urdf = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for i in 1..=joints {
+        let axis = if i % 2 == 0 { "0 0 1" } else { "0 1 0" };
+        let _ = write!(
+            urdf,
+            "<link name=\"l{i}\"><inertial><mass value=\"0.01\"/><inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial></link>\
+             <joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0 0 0.001\"/>\
+             <axis xyz=\"{axis}\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
+            i - 1
+        );
+    }
+    urdf += "</robot>";
+    urdf
+}

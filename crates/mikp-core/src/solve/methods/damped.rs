@@ -18,8 +18,8 @@ pub(crate) struct Damped {
 }
 
 impl Damped {
-    pub(crate) fn new(n: usize) -> Self {
-        Damped { lambda: 1e-3, solver: DampedSolver::new(n) }
+    pub(crate) fn new() -> Self {
+        Damped { lambda: 1e-3, solver: DampedSolver::new() }
     }
 
     /// The damped step at the current evaluation, without the accept/reject protocol.

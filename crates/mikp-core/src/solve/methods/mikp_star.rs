@@ -29,7 +29,7 @@ pub(crate) struct MikpStar {
 impl MikpStar {
     pub(crate) fn new(n: usize, k: usize) -> Self {
         MikpStar {
-            damped: Damped::new(n),
+            damped: Damped::new(),
             top_k: TopK { k },
             per_chain: PerChain::default(),
             trial: vec![0.0; n],

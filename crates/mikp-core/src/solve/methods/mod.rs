@@ -77,7 +77,7 @@ struct Entry {
 /// ([`Method::Auto`] runs as [`Method::Damped`] when called directly; [`super::solve`] resolves
 /// it first).
 const REGISTRY: [Entry; 13] = [
-    Entry { name: "auto", method: Method::Auto, run: |c, q, ws| descend(c, q, ws, &mut Damped::new(q.len())) },
+    Entry { name: "auto", method: Method::Auto, run: |c, q, ws| descend(c, q, ws, &mut Damped::new()) },
     Entry { name: "basic", method: Method::Basic, run: |c, q, ws| descend(c, q, ws, &mut Basic) },
     Entry {
         name: "posture_library",
@@ -126,7 +126,7 @@ const REGISTRY: [Entry; 13] = [
             descend(c, &start, ws, &mut mikp_star::MikpStar::new(q.len(), c.opts.top_k))
         },
     },
-    Entry { name: "damped", method: Method::Damped, run: |c, q, ws| descend(c, q, ws, &mut Damped::new(q.len())) },
+    Entry { name: "damped", method: Method::Damped, run: |c, q, ws| descend(c, q, ws, &mut Damped::new()) },
 ];
 
 impl Method {

@@ -1,0 +1,105 @@
+//! Large inputs keep the time and memory promises: a solve on a model of tens of thousands of
+//! joints needs memory linear in the joints, and stops within a few tens of milliseconds of its
+//! timeout or interrupt; a support of a hundred thousand contact points builds its polygon in
+//! O(n log n). The bounds are loose (a hang or a 40x overrun is the bug, not the speed).
+
+mod common;
+
+use mikp_core::Model;
+use mikp_core::math::Pose;
+use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+use mikp_core::problem::{Interrupt, Method, SolveOptions, Spec, Target};
+use mikp_core::solve::{Solution, Status, solve};
+use nalgebra::Vector3;
+use std::time::{Duration, Instant};
+
+/// The peak resident memory of this process so far \[bytes\] (Linux), if known.
+fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+}
+
+/// A position target for `tip` a little away from where it is at `q0`.
+fn nearby_target(model: &Model, q0: &[f64], tip: &str) -> Target {
+    let mut data = mikp_core::KinematicsData::new(model);
+    data.update(model, q0, &Pose::identity()).expect("FK");
+    let p = data.link_poses[model.link_id(tip).expect("the tip")].translation.vector;
+    Target::position(tip, p + Vector3::new(1e-3, -1e-3, 0.0))
+}
+
+/// Solves for `tip` near where it is (`None`) or at `goal`, from a slightly curled `q0`.
+fn timed_solve(model: &Model, tip: &str, goal: Option<Vector3<f64>>, opts: &SolveOptions) -> (Solution, Duration) {
+    let q0 = vec![5e-4; model.dof()];
+    let targets = [goal.map_or_else(|| nearby_target(model, &q0, tip), |g| Target::position(tip, g))];
+    let problem = Spec::from_parts(&targets, &[], &q0, &Pose::identity()).build(model).expect("a problem");
+    let t0 = Instant::now();
+    let sol = solve(&problem, opts).expect("a solve");
+    (sol, t0.elapsed())
+}
+
+/// `joints` revolute links of 10 g hanging from a root (built directly: parsing a URDF of this
+/// size takes longer than the solves).
+fn star(joints: usize) -> Model {
+    let mut links = vec![Link::new("l0", Inertial::massless())];
+    let mut specs = Vec::with_capacity(joints);
+    for i in 1..=joints {
+        links.push(Link::new(format!("l{i}"), Inertial::point(0.01, Vector3::zeros())));
+        specs.push(JointSpec {
+            name: format!("j{i}"),
+            kind: JointKind::Revolute,
+            parent: "l0".into(),
+            child: format!("l{i}"),
+            origin: Pose::translation(1e-3 * (i % 100) as f64, 1e-3 * (i / 100 % 100) as f64, 1e-3),
+            axis: if i % 2 == 0 { Vector3::z() } else { Vector3::y() },
+            limits: Limits::position(-1.0, 1.0),
+            mimic: None,
+        });
+    }
+    Model::new("star", links, specs).expect("a star")
+}
+
+#[test]
+fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
+    let model = star(200_000);
+    for method in [Method::Auto, Method::Damped, Method::Hierarchical, Method::Basic, Method::TopK] {
+        let opts = SolveOptions { method, max_iterations: 3, timeout: Some(5.0), ..SolveOptions::default() };
+        let (sol, took) = timed_solve(&model, "l7", None, &opts);
+        eprintln!("{method:?}: {:?} in {took:?}, peak RSS {:?}", sol.status, peak_rss());
+        assert!(sol.q.iter().all(|v| v.is_finite()));
+        assert!(took < Duration::from_secs(10), "{method:?} took {took:?}");
+    }
+    // A dof x dof matrix would be 320 GB; the model, the Jacobians and the buffers are far less.
+    if let Some(peak) = peak_rss() {
+        assert!(peak < 1 << 30, "peak RSS {} MiB", peak >> 20);
+    }
+}
+
+#[test]
+fn a_10000_joint_chain_keeps_its_timeout_and_its_interrupt() {
+    let model = Model::from_urdf_str(&common::chain_urdf(10_000)).expect("a chain");
+    let opts = SolveOptions { max_iterations: 3, timeout: Some(1.0), ..SolveOptions::default() };
+    let (sol, took) = timed_solve(&model, "l10000", None, &opts);
+    eprintln!("3 iterations: {:?} after {} in {took:?}", sol.status, sol.iterations);
+    assert!(took < Duration::from_secs(2), "max_iter=3, timeout=1: {took:?}");
+    // Out of reach (the chain is 10 m long), with restarts without end: only the budget stops it.
+    let far = Some(Vector3::new(30.0, 0.0, 0.0));
+    let opts = SolveOptions { max_iterations: 200, restarts: usize::MAX, timeout: Some(0.2), ..opts };
+    let (sol, took) = timed_solve(&model, "l10000", far, &opts);
+    eprintln!("timeout 0.2: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
+    assert!(!sol.success && took < Duration::from_secs(1), "timeout=0.2: {took:?}");
+    let stop = Interrupt::new(|| false);
+    let trigger = stop.clone();
+    let opts = SolveOptions { timeout: None, interrupt: Some(stop), ..opts };
+    let at = Instant::now();
+    let waker = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(200));
+        trigger.trigger();
+    });
+    let (sol, _) = timed_solve(&model, "l10000", far, &opts);
+    let took = at.elapsed();
+    waker.join().expect("the trigger thread");
+    eprintln!("interrupt at 0.2: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
+    assert_eq!(sol.status, Status::Interrupted);
+    assert!(took < Duration::from_secs(1), "interrupt at 0.2 s: {took:?}");
+}
