@@ -8,9 +8,9 @@ mod common;
 use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
-use mikp_core::problem::{Interrupt, Method, SolveOptions, Spec, Target};
+use mikp_core::problem::{Interrupt, Method, SolveOptions, Spec, Support, Target};
 use mikp_core::solve::{Solution, Status, solve};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use std::time::{Duration, Instant};
 
 /// The peak resident memory of this process so far \[bytes\] (Linux), if known.
@@ -102,4 +102,29 @@ fn a_10000_joint_chain_keeps_its_timeout_and_its_interrupt() {
     eprintln!("interrupt at 0.2: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
     assert_eq!(sol.status, Status::Interrupted);
     assert!(took < Duration::from_secs(1), "interrupt at 0.2 s: {took:?}");
+}
+
+#[test]
+fn a_support_of_120000_contacts_builds_its_polygon_quickly() {
+    let nao = mikp_core::models::nao();
+    let q0 = nao.postures().iter().find(|(n, _)| n == "stand").expect("the stand posture").1.clone();
+    // A 400 x 300 grid over the sole, every point distinct.
+    let contacts: Vec<Point3<f64>> = (0..120_000)
+        .map(|k| Point3::new(-0.05 + 0.15 * (k % 400) as f64 / 399.0, -0.04 + 0.08 * (k / 400) as f64 / 299.0, 0.0))
+        .collect();
+    let supports = [Support { contacts: Some(contacts), ..Support::new("l_sole") }];
+    let t0 = Instant::now();
+    let problem = Spec::from_parts(&[], &supports, &q0, &Pose::identity())
+        .stability(0.0, -Vector3::z())
+        .build(&nao)
+        .expect("a problem");
+    let opts = SolveOptions { timeout: Some(0.01), ..SolveOptions::default() };
+    let sol = solve(&problem, &opts).expect("a solve");
+    let took = t0.elapsed();
+    eprintln!("120,000 contacts: polygon and solve in {took:?}");
+    assert!(took < Duration::from_secs(2), "{took:?}");
+    let polygon = problem.support_polygon(-Vector3::z()).expect("the polygon");
+    assert_eq!(polygon.vertices.len(), 4, "the grid's corners: {:?}", polygon.vertices);
+    assert!((polygon.area() - 0.15 * 0.08).abs() < 1e-9);
+    assert!(sol.margin.is_some());
 }

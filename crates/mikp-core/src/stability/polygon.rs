@@ -4,6 +4,9 @@
 use super::gravity_direction;
 use crate::error::{Error, Result};
 use nalgebra::{Point3, Unit, Vector2, Vector3};
+use parry2d_f64::math::Vector as PlanePoint;
+use parry2d_f64::query::PointQuery;
+use parry2d_f64::shape::{ConvexPolygon, Segment};
 use parry2d_f64::transformation::convex_hull;
 
 /// What the hull of the projected contacts is.
@@ -34,9 +37,12 @@ pub struct SupportPolygon {
     pub vertices: Vec<Vector2<f64>>,
     /// Polygon, segment or point.
     pub shape: PolygonShape,
+    /// parry's polygon for a proper polygon: the edge normals and the distance queries.
+    convex: Option<ConvexPolygon>,
 }
 
-/// Points closer than this \[m\] count as one.
+/// Contacts all within this distance \[m\] of one point make a point hull, all within it of a
+/// line a segment.
 const MERGE: f64 = 1e-9;
 
 impl SupportPolygon {
@@ -57,16 +63,13 @@ impl SupportPolygon {
             if p.coords.iter().any(|c| !c.is_finite()) {
                 return Err(Error::NonFinite { what: "contact point".into(), value: f64::NAN });
             }
-            let q = Vector2::new(p.coords.dot(&u), p.coords.dot(&v));
-            if !flat.iter().any(|f| (f - q).norm() < MERGE) {
-                flat.push(q);
-            }
+            flat.push(Vector2::new(p.coords.dot(&u), p.coords.dot(&v)));
         }
         if flat.is_empty() {
             return Err(Error::InvalidArgument("the support polygon needs at least one contact point".into()));
         }
-        let (vertices, shape) = hull(&flat);
-        Ok(SupportPolygon { gravity, u, v, vertices, shape })
+        let (vertices, shape, convex) = hull(&flat);
+        Ok(SupportPolygon { gravity, u, v, vertices, shape, convex })
     }
 
     /// The plane coordinates of a world point (its ground projection, Eq. 6.15-6.16).
@@ -79,21 +82,15 @@ impl SupportPolygon {
     /// positive distance from all of them is impossible).
     pub fn half_planes(&self) -> Vec<(Vector2<f64>, Vector2<f64>)> {
         let vs = &self.vertices;
-        match self.shape {
-            PolygonShape::Polygon => (0..vs.len())
-                .map(|i| {
-                    let (a, b) = (vs[i], vs[(i + 1) % vs.len()]);
-                    let d = (b - a).normalize();
-                    (a, Vector2::new(-d.y, d.x))
-                })
-                .collect(),
-            PolygonShape::Segment => {
+        match (&self.convex, self.shape) {
+            (Some(convex), _) => vs.iter().zip(convex.normals()).map(|(a, n)| (*a, -Vector2::new(n.x, n.y))).collect(),
+            (None, PolygonShape::Segment) => {
                 let (a, b) = (vs[0], vs[1]);
                 let d = (b - a).normalize();
                 let n = Vector2::new(-d.y, d.x);
                 vec![(a, n), (a, -n), (a, d), (b, -d)]
             }
-            PolygonShape::Point => {
+            (None, _) => {
                 let a = vs[0];
                 [Vector2::x(), -Vector2::x(), Vector2::y(), -Vector2::y()].into_iter().map(|n| (a, n)).collect()
             }
@@ -101,21 +98,28 @@ impl SupportPolygon {
     }
 
     /// Signed distance of the plane point `p` to the hull boundary: positive inside (the
-    /// distance to the nearest edge), negative outside (minus the distance to the hull), zero on
-    /// the boundary. A degenerate hull has no inside: the result is never positive.
+    /// distance to the nearest edge line, exact from the edge normals), negative outside (minus
+    /// parry's distance to the hull), zero on the boundary. A degenerate hull has no inside: the
+    /// result is never positive. (parry's own distance inside a polygon is an EPA estimate,
+    /// which is off by the sagitta on round outlines of many vertices.)
     pub fn signed_distance(&self, p: &Vector2<f64>) -> f64 {
         let vs = &self.vertices;
-        let outside = || -> f64 {
-            match vs.len() {
-                1 => (p - vs[0]).norm(),
-                n => (0..n).map(|i| segment_distance(p, &vs[i], &vs[(i + 1) % n])).fold(f64::INFINITY, f64::min),
+        let at = PlanePoint::new(p.x, p.y);
+        match (&self.convex, self.shape) {
+            (Some(convex), _) => {
+                let inside = vs
+                    .iter()
+                    .zip(convex.normals())
+                    .map(|(a, n)| -(n.x * (p.x - a.x) + n.y * (p.y - a.y)))
+                    .fold(f64::INFINITY, f64::min);
+                if inside >= 0.0 { inside } else { -convex.distance_to_local_point(at, true) }
             }
-        };
-        if self.shape != PolygonShape::Polygon {
-            return -outside();
+            (None, PolygonShape::Segment) => {
+                -Segment::new(PlanePoint::new(vs[0].x, vs[0].y), PlanePoint::new(vs[1].x, vs[1].y))
+                    .distance_to_local_point(at, true)
+            }
+            (None, _) => -(p - vs[0]).norm(),
         }
-        let inside = self.half_planes().iter().map(|(a, n)| n.dot(&(p - a))).fold(f64::INFINITY, f64::min);
-        if inside >= 0.0 { inside } else { -outside() }
     }
 
     /// The seed's inside test (Eq. 6.32-6.33): with `s_i` the sign of the cross product of edge
@@ -151,51 +155,64 @@ impl SupportPolygon {
     }
 }
 
-fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
-    let ab = b - a;
-    let t = if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    (p - (a + ab * t)).norm()
-}
-
-/// The hull of distinct points: parry for a proper polygon, by hand when all points are
-/// collinear (where parry has no 2-D answer).
-fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape) {
-    if points.len() == 1 {
-        return (points.to_vec(), PolygonShape::Point);
-    }
-    // Farthest pair along the principal direction decides collinearity.
+/// The hull of `points` (plane coordinates) in O(n log n): a point when all are within
+/// [`MERGE`] of the first, a segment when all are within [`MERGE`] of a line, otherwise parry's
+/// convex hull (counter-clockwise) as parry's convex polygon.
+///
+/// parry keeps points in the middle of an edge (two feet side by side have collinear toes), and
+/// `ConvexPolygon::from_convex_hull`'s own pruning is angular (edges within about 1.7e-4 rad
+/// merge), which collapses a finely sampled round outline: vertices within [`MERGE`] of the line
+/// through their neighbours are dropped here instead, in one pass.
+fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<ConvexPolygon>) {
     let a = points[0];
-    let far = points.iter().copied().max_by(|p, q| (p - a).norm().total_cmp(&(q - a).norm())).expect("two points");
+    let far = points.iter().copied().max_by(|p, q| (p - a).norm().total_cmp(&(q - a).norm())).expect("a point");
+    if (far - a).norm() < MERGE {
+        return (vec![a], PolygonShape::Point, None);
+    }
     let d = (far - a).normalize();
+    let along = |p: &Vector2<f64>| d.dot(&(p - a));
+    let segment = || {
+        let lo = points.iter().copied().min_by(|p, q| along(p).total_cmp(&along(q))).expect("points");
+        let hi = points.iter().copied().max_by(|p, q| along(p).total_cmp(&along(q))).expect("points");
+        (vec![lo, hi], PolygonShape::Segment, None)
+    };
     let spread = points.iter().map(|p| d.perp(&(p - a)).abs()).fold(0.0, f64::max);
     if spread < MERGE {
-        let key = |p: &Vector2<f64>| d.dot(&(p - a));
-        let lo = points.iter().copied().min_by(|p, q| key(p).total_cmp(&key(q))).expect("points");
-        let hi = points.iter().copied().max_by(|p, q| key(p).total_cmp(&key(q))).expect("points");
-        return (vec![lo, hi], PolygonShape::Segment);
+        return segment();
     }
-    let input: Vec<parry2d_f64::math::Vector2> =
-        points.iter().map(|p| parry2d_f64::math::Vector2::new(p.x, p.y)).collect();
-    let mut out: Vec<Vector2<f64>> = convex_hull(&input).into_iter().map(|p| Vector2::new(p.x, p.y)).collect();
-    // parry returns counter-clockwise; make sure (the signed area is positive).
-    let area: f64 = (0..out.len()).map(|i| out[i].perp(&out[(i + 1) % out.len()])).sum();
-    if area < 0.0 {
-        out.reverse();
+    let input: Vec<PlanePoint> = points.iter().map(|p| PlanePoint::new(p.x, p.y)).collect();
+    let mut ring: Vec<PlanePoint> = convex_hull(&input);
+    // Start at the lowest-then-leftmost vertex, a corner of any hull.
+    if let Some(first) =
+        (0..ring.len()).min_by(|&i, &k| (ring[i].y, ring[i].x).partial_cmp(&(ring[k].y, ring[k].x)).expect("finite"))
+    {
+        ring.rotate_left(first);
     }
-    // parry keeps points in the middle of an edge (two feet side by side have collinear toes):
-    // drop every vertex within MERGE of the line through its neighbours, as for a segment.
-    while out.len() > 3 {
-        let n = out.len();
-        let on_edge = |i: usize| {
-            let (a, b, c) = (out[(i + n - 1) % n], out[i], out[(i + 1) % n]);
-            (c - a).normalize().perp(&(b - a)).abs() < MERGE
-        };
-        match (0..n).find(|&i| on_edge(i)) {
-            Some(i) => out.remove(i),
-            None => break,
-        };
+    let on_line = |a: PlanePoint, b: PlanePoint, c: PlanePoint| {
+        let (a, b, c) = (Vector2::new(a.x, a.y), Vector2::new(b.x, b.y), Vector2::new(c.x, c.y));
+        (c - a).normalize().perp(&(b - a)).abs() < MERGE
+    };
+    let mut kept: Vec<PlanePoint> = Vec::with_capacity(ring.len());
+    for p in ring {
+        while kept.len() >= 2 && on_line(kept[kept.len() - 2], kept[kept.len() - 1], p) {
+            kept.pop();
+        }
+        kept.push(p);
     }
-    (out, PolygonShape::Polygon)
+    while kept.len() > 3 && on_line(kept[kept.len() - 2], kept[kept.len() - 1], kept[0]) {
+        kept.pop();
+    }
+    if kept.len() > 3 && on_line(kept[kept.len() - 1], kept[0], kept[1]) {
+        kept.remove(0);
+    }
+    match ConvexPolygon::from_convex_polyline_unmodified(kept) {
+        Some(convex) => {
+            let vertices = convex.points().iter().map(|p| Vector2::new(p.x, p.y)).collect();
+            (vertices, PolygonShape::Polygon, Some(convex))
+        }
+        // A sliver that rounds to fewer than three corners.
+        None => segment(),
+    }
 }
 
 #[cfg(test)]
@@ -237,6 +254,25 @@ mod tests {
         assert_eq!(s.vertices.len(), 3, "{:?}", s.vertices);
         assert_eq!(s.half_planes().len(), 3);
         assert!((s.area() - 0.05 * 0.05 / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn many_contacts_on_a_circle_build_quickly() {
+        // Every point is a hull vertex: an O(n^2) pass over them would take seconds.
+        let n = 100_000;
+        let pts: Vec<Point3<f64>> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                Point3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        let t0 = std::time::Instant::now();
+        let s = SupportPolygon::new(&pts, -Vector3::z()).unwrap();
+        assert!(t0.elapsed() < std::time::Duration::from_secs(2), "{:?}", t0.elapsed());
+        assert_eq!(s.shape, PolygonShape::Polygon);
+        assert!((s.area() - std::f64::consts::PI).abs() < 1e-6);
+        assert!((s.signed_distance(&Vector2::zeros()) - 1.0).abs() < 1e-6);
+        assert!((s.signed_distance(&Vector2::new(2.0, 0.0)) + 1.0).abs() < 1e-6);
     }
 
     #[test]
