@@ -69,6 +69,15 @@ fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
         assert!(sol.q.iter().all(|v| v.is_finite()));
         assert!(took < Duration::from_secs(10), "{method:?} took {took:?}");
     }
+    // Out of reach, with restarts without end: only the budget stops it, a few passes over the
+    // model later (one pass, forward kinematics and Jacobian, is some milliseconds here).
+    for method in [Method::Auto, Method::Basic] {
+        let far = Some(Vector3::new(30.0, 0.0, 0.0));
+        let opts = SolveOptions { method, restarts: usize::MAX, timeout: Some(0.02), ..SolveOptions::default() };
+        let (sol, took) = timed_solve(&model, "l7", far, &opts);
+        eprintln!("{method:?}, timeout 0.02: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
+        assert!(!sol.success && took < Duration::from_millis(500), "{method:?}: timeout 0.02 s took {took:?}");
+    }
     // A dof x dof matrix would be 320 GB; the model, the Jacobians and the buffers are far less.
     if let Some(peak) = peak_rss() {
         assert!(peak < 1 << 30, "peak RSS {} MiB", peak >> 20);

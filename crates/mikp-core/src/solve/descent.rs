@@ -182,7 +182,10 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
     // With optimisation terms the iteration goes on after the equations are met, until the
     // objective stops improving (argmin F, seed Eq. 6.3).
     let polish = problem.has_objectives();
-    let status = loop {
+    // The budget and the interrupt are polled at the top of every iteration and again after
+    // each of its passes over the model (the step, every line-search evaluation), so that on a
+    // model of a hundred thousand joints one iteration cannot overrun them by several passes.
+    let status = 'iterate: loop {
         let met = ws.current.satisfied(opts.tolerance);
         if met && (!polish || tiny_step || since_best >= STALL_WINDOW / 3) {
             break Status::Converged;
@@ -225,6 +228,9 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
                 }
             }
         }
+        if let Some(s) = ctx.cancel.check() {
+            break s;
+        }
         let damped = rule.acceptance() == Acceptance::Damped;
         if !damped && opts.max_step.is_finite() {
             let biggest = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -246,6 +252,9 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
             let no_worse = merit(&ws.candidate, lexicographic, active) <= merit(&ws.current, lexicographic, active);
             if damped || lexicographic || no_worse || !opts.line_search || halvings >= 8 {
                 break;
+            }
+            if let Some(s) = ctx.cancel.check() {
+                break 'iterate s;
             }
             t *= 0.5;
             halvings += 1;
