@@ -183,9 +183,8 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<Con
     let input: Vec<PlanePoint> = points.iter().map(|p| PlanePoint::new(p.x, p.y)).collect();
     let mut ring: Vec<PlanePoint> = convex_hull(&input);
     // Start at the lowest-then-leftmost vertex, a corner of any hull.
-    if let Some(first) =
-        (0..ring.len()).min_by(|&i, &k| (ring[i].y, ring[i].x).partial_cmp(&(ring[k].y, ring[k].x)).expect("finite"))
-    {
+    let lowest = |i: &usize, k: &usize| ring[*i].y.total_cmp(&ring[*k].y).then(ring[*i].x.total_cmp(&ring[*k].x));
+    if let Some(first) = (0..ring.len()).min_by(lowest) {
         ring.rotate_left(first);
     }
     let on_line = |a: PlanePoint, b: PlanePoint, c: PlanePoint| {
