@@ -238,3 +238,19 @@ def within_limits(robot: mikp.Robot, q: np.ndarray) -> bool:
 def nao() -> mikp.Robot:
     """The built-in NAO (immutable, so one for the whole session)."""
     return mikp.models.nao()
+
+
+def chain_urdf(links: int) -> str:
+    """The URDF of a chain of ``links`` links ``l0`` ... (``links - 1`` revolute joints 1 mm apart,
+    alternating about x and y, limits [-0.5, 0.5], 10 g per moving link)."""
+    parts = ['<robot name="deep"><link name="l0"/>']
+    for i in range(1, links):
+        parts.append(
+            f'<link name="l{i}"><inertial><mass value="0.01"/>'
+            '<inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>'
+            f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
+            f'<origin xyz="0 0 0.001"/><axis xyz="{(1, 0, 0)[i % 2]} {(0, 1, 0)[i % 2]} 0"/>'
+            '<limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>'
+        )
+    parts.append("</robot>")
+    return "".join(parts)

@@ -17,6 +17,7 @@ import pytest
 
 import mikp
 import mikp._mikp
+from conftest import chain_urdf
 
 FAR = [0.0, -5.0, 0.0]  # 5 m from the NAO's shoulder: never reached
 
@@ -143,22 +144,8 @@ def test_memory_stays_bounded_over_100k_solves(nao: mikp.Robot) -> None:
     assert growth < 5 * 2**20, f"RSS grew by {growth / 2**20:.1f} MiB over 100 000 solves"
 
 
-def _deep_chain_urdf(links: int) -> str:
-    parts = ['<robot name="deep"><link name="l0"/>']
-    for i in range(1, links):
-        parts.append(
-            f'<link name="l{i}"><inertial><mass value="0.01"/>'
-            '<inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>'
-            f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child link="l{i}"/>'
-            f'<origin xyz="0 0 0.001"/><axis xyz="{(1, 0, 0)[i % 2]} {(0, 1, 0)[i % 2]} 0"/>'
-            '<limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>'
-        )
-    parts.append("</robot>")
-    return "".join(parts)
-
-
 def test_a_chain_of_3000_links_loads_and_solves_on_every_thread() -> None:
-    robot = mikp.Robot.from_urdf_string(_deep_chain_urdf(3000))
+    robot = mikp.Robot.from_urdf_string(chain_urdf(3000))
     assert robot.dof == 2999
     q = np.full(robot.dof, 0.001)
     tip = robot.link_pose(q, "l2999")
