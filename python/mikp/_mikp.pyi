@@ -261,7 +261,14 @@ class Plan:
     def sample(self, t: float) -> tuple[_FloatArray, _FloatArray]:
         """``(q, base_pose)`` at time ``t`` [s] (clamped into the plan)."""
     def dense(self, m: int) -> tuple[_FloatArray, _FloatArray]:
-        """``m`` samples evenly spaced in time: ``(qs (m, dof), base_poses (m, 4, 4))``."""
+        """``m`` samples evenly spaced in time, the first at the start and the last at the end:
+        ``(qs (m, dof), base_poses (m, 4, 4))``.
+
+        Raises:
+            ValueError: ``m < 2`` or beyond ``2**63 - 1``.
+            TypeError: ``m`` is not an integer (a float, a bool, a string).
+            MemoryError: ``m`` samples do not fit in memory (the message gives the bytes).
+        """
 
 @final
 class Robot:
@@ -383,11 +390,14 @@ class Robot:
     def link_pose_batch(
         self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
     ) -> _FloatArray:
-        """:meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel."""
+        """:meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel
+        (``MemoryError`` when n rows, or their results, do not fit in memory: a broadcast view
+        that costs numpy nothing can stand for more)."""
     def jacobian_batch(
         self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
     ) -> _FloatArray:
-        """:meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel."""
+        """:meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel
+        (``MemoryError`` when n rows, or their results, do not fit in memory)."""
     def support_polygon(
         self,
         q: npt.ArrayLike,
@@ -480,7 +490,14 @@ class Robot:
     ) -> dict[str, float | bool]:
         """Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
         ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
-        ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``."""
+        ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
+        from ``samples`` intervals.
+
+        Raises:
+            ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
+            TypeError: ``samples`` is not an integer.
+            MemoryError: ``samples`` or the rows of ``waypoints`` do not fit in memory.
+        """
     @property
     def postures(self) -> dict[str, _FloatArray]:
         """The model's named start postures (seed Algorithm 2's library)."""
@@ -573,7 +590,7 @@ class Robot:
         """:meth:`solve` for each target list, in parallel (same supports, start and options)."""
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
-        for a massless robot)."""
+        for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
 
 def _internal_error_for_tests(in_thread: bool = False) -> None:
     """Panics inside mikp's panic guard (a test hook): raises :class:`MikpError`."""

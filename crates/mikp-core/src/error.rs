@@ -64,6 +64,15 @@ pub enum Error {
         /// Why it is not rigid.
         reason: String,
     },
+    /// A buffer sized by the caller (a sample count, the rows of a batch) does not fit in
+    /// memory: `what` names the argument, `bytes` is what it would need (see [`crate::buffer`]).
+    #[error("{what} would need {bytes} bytes, more than can be allocated")]
+    Allocation {
+        /// The caller's argument that sized the buffer.
+        what: String,
+        /// The bytes the buffer would need.
+        bytes: u128,
+    },
     /// A request that does not make sense for this model (for example a chain whose tip is
     /// not below its base).
     #[error("{0}")]

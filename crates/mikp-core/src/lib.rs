@@ -25,6 +25,7 @@
 //! assert!(com.z < 0.0); // below the torso origin, above the hips
 //! ```
 
+pub mod buffer;
 pub mod constraints;
 pub mod error;
 pub mod kinematics;

@@ -83,8 +83,9 @@ mod nao_plans {
         let p =
             plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.09, -0.05)], &opts, &mut |_, _| {}).unwrap();
         assert!(p.success && p.stable, "{:?}", p.metrics);
-        for (q, base) in p.dense(&nao, 400) {
-            let r = stability::analyse(&nao, &q, &base, &feet(), -Vector3::z()).unwrap();
+        let (qs, bases) = p.dense(&nao, 400).unwrap();
+        for (q, base) in qs.chunks(nao.dof()).zip(&bases) {
+            let r = stability::analyse(&nao, q, base, &feet(), -Vector3::z()).unwrap();
             assert!(r.margin >= 0.01 - 1e-9, "margin {} at a dense sample", r.margin);
             for (v, (lo, hi)) in q.iter().zip(nao.lower().iter().zip(nao.upper())) {
                 assert!(v >= lo && v <= hi);
@@ -141,5 +142,34 @@ mod nao_plans {
             let (q_end, _) = p.sample(&nao, p.duration());
             assert_eq!(&q_end, p.waypoints.last().unwrap());
         }
+    }
+}
+
+/// Sizes from the caller are checked before allocating: an error, never an abort.
+mod caller_sizes {
+    use mikp_core::Error;
+    use mikp_core::math::Pose;
+    use mikp_core::planning::{Interpolation, JointPath, PlanOptions, path_metrics, plan};
+    use nalgebra::Point3;
+
+    #[test]
+    fn dense_and_samples_beyond_memory_are_allocation_errors() {
+        let nao = mikp_core::models::nao();
+        let q0 = nao.neutral();
+        let p = plan(&nao, &q0, &Pose::identity(), &[], &PlanOptions::default(), &mut |_, _| {}).unwrap();
+        match p.dense(&nao, 1usize << 60) {
+            Err(Error::Allocation { what, bytes }) => {
+                assert!(what.starts_with('m'), "{what}");
+                assert_eq!(bytes, (1u128 << 60) * nao.dof() as u128 * 8);
+            }
+            other => panic!("expected an allocation error, got {:?}", other.map(|d| d.1.len())),
+        }
+        assert!(matches!(p.dense(&nao, 1), Err(Error::InvalidArgument(_))));
+        let (qs, bases) = p.dense(&nao, 2).unwrap();
+        assert_eq!((qs.len(), bases.len()), (2 * nao.dof(), 2));
+        let path = JointPath::new(Interpolation::Linear, vec![q0.clone(), q0]).unwrap();
+        let hand = nao.link_id("r_gripper").unwrap();
+        let m = path_metrics(&nao, &path, hand, &Point3::origin(), &Pose::identity(), usize::MAX, 1e-3);
+        assert!(matches!(m, Err(Error::Allocation { .. })), "{m:?}");
     }
 }

@@ -1,8 +1,10 @@
 //! Conversions between Python inputs (array-likes) and core types, with clear errors.
 
+use crate::errors::PyMikpError;
+use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_from_row_major, pose_to_row_major};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
@@ -60,11 +62,30 @@ pub(crate) fn matrix_rows(obj: &Bound<'_, PyAny>, cols: usize, what: &str) -> Py
     }
     let rows = arr.shape()[0];
     let arr = arr.cast_into::<PyArray2<f64>>()?;
-    let v: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
+    // A view (broadcast, strided) may stand for far more values than its memory holds.
+    let mut v = buffer::with_capacity(what, rows as u128 * cols as u128).map_err(PyMikpError::from)?;
+    v.extend(arr.readonly().as_array().iter().copied());
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(PyValueError::new_err(format!("{what} must be finite, got {x}")));
     }
     Ok((v, rows))
+}
+
+/// A count (`m`, `samples`): a Python integer (or numpy integer) of at least `min`. Out of range,
+/// including beyond 2**63 - 1, is a `ValueError`; a float, bool or other type a `TypeError`.
+pub(crate) fn count(obj: &Bound<'_, PyAny>, what: &str, min: usize) -> PyResult<usize> {
+    let out_of_range = || PyValueError::new_err(format!("{what} must be an integer >= {min}, got {obj}"));
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!("{what} must be an integer, got a bool")));
+    }
+    match obj.extract::<i64>() {
+        Ok(n) => usize::try_from(n).ok().filter(|&n| n >= min).ok_or_else(out_of_range),
+        Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => Err(out_of_range()),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "{what} must be an integer, got {}",
+            obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string())
+        ))),
+    }
 }
 
 /// A rigid 4x4 transform; `None` gives the identity.
@@ -78,7 +99,7 @@ pub(crate) fn pose(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Pose>
     }
     let arr = arr.cast_into::<PyArray2<f64>>()?;
     let v: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
-    Ok(pose_from_row_major(&v, what).map_err(crate::errors::PyMikpError::from)?)
+    Ok(pose_from_row_major(&v, what).map_err(PyMikpError::from)?)
 }
 
 /// A pose as a new (4, 4) float64 array.

@@ -1,7 +1,7 @@
 //! The Python exception tree of mikp and the mapping from core errors to it.
 
 use mikp_core::Error;
-use pyo3::exceptions::{PyException, PyKeyError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyError, PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -82,6 +82,7 @@ impl From<PyMikpError> for PyErr {
             | Error::NonFinite { .. }
             | Error::InvalidPose { .. }
             | Error::InvalidArgument(_) => PyValueError::new_err(msg),
+            Error::Allocation { .. } => PyMemoryError::new_err(msg),
             _ => MikpError::new_err(msg),
         })
     }

@@ -1,10 +1,11 @@
 //! `mikp.Step`, `mikp.Plan` and `Robot.plan`.
 
 use crate::constraints::Spec;
-use crate::convert::{array_to_py, matrix_to_py, pose, pose_to_py, vector};
+use crate::convert::{array_to_py, count, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::PyMikpError;
 use crate::solve::{Options, PySupport, PyTarget, supports_of};
 use mikp_core::Model;
+use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_to_row_major};
 use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Step};
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
@@ -60,9 +61,10 @@ pub(crate) struct PyPlan {
     inner: Plan,
 }
 
-fn poses_to_py<'py>(py: Python<'py>, poses: &[Pose]) -> Bound<'py, PyArrayDyn<f64>> {
-    let flat: Vec<f64> = poses.iter().flat_map(pose_to_row_major).collect();
-    array_to_py(py, flat, &[poses.len(), 4, 4])
+fn poses_to_py<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let mut flat = buffer::with_capacity("base poses", poses.len() as u128 * 16).map_err(PyMikpError::from)?;
+    flat.extend(poses.iter().flat_map(pose_to_row_major));
+    Ok(array_to_py(py, flat, &[poses.len(), 4, 4]))
 }
 
 #[pymethods]
@@ -74,7 +76,7 @@ impl PyPlan {
     }
 
     #[getter]
-    fn base_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn base_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         poses_to_py(py, &self.inner.base_poses)
     }
 
@@ -132,17 +134,18 @@ impl PyPlan {
         })
     }
 
-    /// `m` samples evenly spaced in time: `(qs (m, dof), base_poses (m, 4, 4))`.
+    /// `m >= 2` samples evenly spaced in time, from the start to the end:
+    /// `(qs (m, dof), base_poses (m, 4, 4))`.
     fn dense<'py>(
         &self,
         py: Python<'py>,
-        m: usize,
+        m: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        let m = count(m, "m", 2)?;
         crate::errors::guard(|| {
-            let samples = self.inner.dense(&self.model, m);
-            let qs: Vec<f64> = samples.iter().flat_map(|(q, _)| q.iter().copied()).collect();
-            let bases: Vec<Pose> = samples.iter().map(|(_, b)| *b).collect();
-            Ok((matrix_to_py(py, qs, samples.len(), self.model.dof()), poses_to_py(py, &bases)))
+            let model = &self.model;
+            let (qs, bases) = py.detach(|| self.inner.dense(model, m)).map_err(PyMikpError::from)?;
+            Ok((matrix_to_py(py, qs, m, model.dof()), poses_to_py(py, &bases)?))
         })
     }
 

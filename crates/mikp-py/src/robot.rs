@@ -574,7 +574,7 @@ impl PyRobot {
     }
 
     /// Seed 7.1 metrics of the joint path through `waypoints` (k, dof) for a point on `link`.
-    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=400, joint_precision=1e-3))]
+    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=None, joint_precision=1e-3))]
     #[allow(clippy::too_many_arguments)]
     fn path_metrics<'py>(
         &self,
@@ -584,15 +584,18 @@ impl PyRobot {
         interpolation: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
-        samples: usize,
+        samples: Option<&Bound<'py, PyAny>>,
         joint_precision: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let samples = samples.map_or(Ok(400), |s| crate::convert::count(s, "samples", 1))?;
         guard(|| {
             let l = self.link(link)?;
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
             let base = pose(base_pose, "base_pose")?;
             let (flat, rows) = matrix_rows(waypoints, self.model.dof(), "waypoints")?;
-            let points: Vec<Vec<f64>> = flat.chunks(self.model.dof().max(1)).take(rows).map(<[f64]>::to_vec).collect();
+            let dof = self.model.dof();
+            let mut points = mikp_core::buffer::with_capacity("waypoints", rows as u128).map_err(PyMikpError::from)?;
+            points.extend((0..rows).map(|r| flat[r * dof..(r + 1) * dof].to_vec()));
             let kind = crate::plan::interpolation_of(interpolation)?;
             let path = mikp_core::planning::JointPath::new(kind, points).map_err(PyMikpError::from)?;
             let m = mikp_core::planning::path_metrics(&self.model, &path, l, &point, &base, samples, joint_precision)

@@ -25,7 +25,8 @@ fn for_each_configuration(
         });
     }
     qs.chunks(dof).try_for_each(|q| model.check_configuration(q))?;
-    let mut out = vec![0.0; qs.len() / dof * width];
+    let rows = (qs.len() / dof) as u128;
+    let mut out = crate::buffer::filled("qs (the batch's results)", rows * width as u128, 0.0)?;
     out.par_chunks_mut(width).zip(qs.par_chunks(dof)).for_each_init(
         || KinematicsData::new(model),
         |data, (dst, q)| {

@@ -115,7 +115,7 @@ pub(crate) fn path_metrics_anchored(
     let mut prev_q = path.sample(0.0);
     let (mut length, mut joint_motion) = (0.0f64, 0.0f64);
     let (mut feasible, mut min_sigma, mut accuracy) = (true, f64::INFINITY, 0.0f64);
-    let mut positions: Vec<Point3<f64>> = Vec::with_capacity(samples + 1);
+    let mut positions: Vec<Point3<f64>> = crate::buffer::with_capacity("samples", samples as u128 + 1)?;
     for k in 0..=samples {
         path.sample_into(k as f64 / samples as f64, &mut q);
         feasible &= q.iter().zip(model.lower().iter().zip(model.upper())).all(|(v, (lo, hi))| v >= lo && v <= hi);

@@ -168,20 +168,40 @@ impl Plan {
 
     /// The configuration and base pose at time `t` (clamped into the plan).
     pub fn sample(&self, model: &Model, t: f64) -> (Vec<f64>, Pose) {
-        let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
-            return (self.waypoints[0].clone(), self.base_poses[0]);
-        };
-        let u = ((t - seg.start) / seg.duration).clamp(0.0, 1.0);
-        let q = seg.path.sample(min_jerk(u));
-        let mut data = KinematicsData::new(model);
-        let base = self.frames[seg.step].base_at(model, &q, &mut data);
+        let mut q = vec![0.0; model.dof()];
+        let base = self.sample_into(model, t, &mut q, &mut KinematicsData::new(model));
         (q, base)
     }
 
-    /// `m` samples evenly spaced in time (at least 2: the start and the end).
-    pub fn dense(&self, model: &Model, m: usize) -> Vec<(Vec<f64>, Pose)> {
-        let m = m.max(2);
-        (0..m).map(|k| self.sample(model, self.duration() * k as f64 / (m - 1) as f64)).collect()
+    /// [`Plan::sample`] into `q`, with `data` as scratch space; returns the base pose.
+    fn sample_into(&self, model: &Model, t: f64, q: &mut [f64], data: &mut KinematicsData) -> Pose {
+        let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
+            q.copy_from_slice(&self.waypoints[0]);
+            return self.base_poses[0];
+        };
+        let u = ((t - seg.start) / seg.duration).clamp(0.0, 1.0);
+        seg.path.sample_into(min_jerk(u), q);
+        self.frames[seg.step].base_at(model, q, data)
+    }
+
+    /// `m` samples evenly spaced in time, the first at the start and the last at the end: the
+    /// configurations row-major (`m x dof` values) and the base poses.
+    ///
+    /// Errors: [`Error::InvalidArgument`] when `m < 2`, [`Error::Allocation`] when `m` samples
+    /// do not fit in memory.
+    pub fn dense(&self, model: &Model, m: usize) -> Result<(Vec<f64>, Vec<Pose>)> {
+        if m < 2 {
+            return Err(Error::InvalidArgument(format!("m must be at least 2 (the start and the end), got {m}")));
+        }
+        let dof = model.dof();
+        let mut qs = crate::buffer::filled("m (samples of the plan)", m as u128 * dof as u128, 0.0)?;
+        let mut bases = crate::buffer::with_capacity("m (samples of the plan)", m as u128)?;
+        let mut data = KinematicsData::new(model);
+        for k in 0..m {
+            let t = self.duration() * k as f64 / (m - 1) as f64;
+            bases.push(self.sample_into(model, t, &mut qs[k * dof..(k + 1) * dof], &mut data));
+        }
+        Ok((qs, bases))
     }
 }
 
