@@ -140,3 +140,23 @@ def test_info_lists_chains_joints_limits_and_mass(nao: mikp.Robot) -> None:
     assert f"total mass: {nao.total_mass:.4f} kg" in out
     panda = mikp_cli("info", "--urdf", str(urdf_path("panda")))
     assert panda.returncode == 0 and "panda_joint7" in panda.stdout
+
+
+def strict_json(text: str) -> dict[str, object]:
+    """``json.loads`` that refuses ``NaN``, ``Infinity`` and ``-Infinity`` (not JSON)."""
+
+    def refuse(name: str) -> object:
+        raise ValueError(f"not JSON: {name}")
+
+    out = json.loads(text, parse_constant=refuse)
+    assert isinstance(out, dict)
+    return out
+
+
+def test_solve_json_is_strict_even_with_an_infinite_residual() -> None:
+    # A goal at 1e308 m: the residual overflows to infinity, which JSON cannot hold.
+    r = mikp_cli("solve", "--target", "r_gripper", "1e308", "1e308", "1e308")
+    assert r.returncode == 1, r.stderr
+    out = strict_json(r.stdout)
+    assert out["success"] is False and out["residual"] is None
+    assert "null" in mikp_cli("solve", "--help").stdout

@@ -6,6 +6,7 @@
   runs ``mikp demo raise-hand``.
 - ``mikp solve [--urdf FILE] --target LINK X Y Z [--support LINK ...] [--method M]``: one IK
   solve, printed as a JSON object (or ``--format table``); exit code 0 when solved, 1 when not.
+  The JSON is strictly valid: a non-finite number (an infinite residual) is written as ``null``.
 - ``mikp info [--urdf FILE]``: chains, joints with limits, mass, and effector positions.
 
 Errors in arguments or files print one line (``mikp: error: ...``) and exit with code 2.
@@ -99,6 +100,18 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _finite_or_none(value: object) -> object:
+    """``value`` with every non-finite float (NaN, infinities) replaced by ``None``, so that
+    ``json.dumps`` writes valid JSON (``null``) instead of ``NaN``/``Infinity``."""
+    if isinstance(value, float):
+        return value if np.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
 def _solution_json(robot: mikp.Robot, sol: mikp.Solution) -> dict[str, object]:
     out: dict[str, object] = {
         "success": sol.success,
@@ -134,7 +147,7 @@ def _solve(args: argparse.Namespace) -> int:
         constraints=constraints,
     )
     if args.format == "json":
-        print(json.dumps(_solution_json(robot, sol)))
+        print(json.dumps(_finite_or_none(_solution_json(robot, sol)), allow_nan=False))
     else:
         print(f"success {sol.success} ({sol.status}), method {sol.method}, {sol.iterations} iterations, "
               f"residual {sol.residual:.3e}, {sol.time * 1e3:.3f} ms")
@@ -164,7 +177,9 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--tol", type=float, default=1e-6, help="tolerance [m, rad] (default 1e-6)")
     solve.add_argument("--restarts", type=int, default=0, help="random restarts after the first start")
     solve.add_argument("--timeout", type=float, help="time budget [s]")
-    solve.add_argument("--format", choices=["json", "table"], default="json")
+    solve.add_argument("--format", choices=["json", "table"], default="json",
+                       help="json (default): one object on stdout, strictly valid JSON: a non-finite number "
+                            "(an infinite residual) is null; or a table")
     info = sub.add_parser("info", help="summarise a robot (default: the built-in NAO)")
     info.add_argument("--urdf", help="a URDF file instead of the built-in NAO")
     return parser
