@@ -177,3 +177,28 @@ def test_zmp_margin_is_reported_for_every_stable_plan(nao: mikp.Robot) -> None:
         assert plan.success
         zmp = plan.metrics["min_zmp_margin"]
         assert isinstance(zmp, float) and np.isfinite(zmp), f"{kind}: {plan.metrics}"
+
+
+EMPTY = '<robot name="z"><link name="a"/></robot>'
+
+
+@pytest.mark.parametrize(
+    "steps",
+    [
+        [],
+        [mikp.Step([])],
+        [mikp.Step([mikp.Target("a", [0.0, 0.0, 0.0])])],
+        [mikp.Step([mikp.Target("a", [0.0, 0.0, 0.0])], [mikp.Support("a")]), mikp.Step([])],
+    ],
+)
+@pytest.mark.parametrize("interpolation", ["linear", "spline", "bezier", "bezier3"])
+def test_plans_and_metrics_on_a_robot_without_joints(steps: list[mikp.Step], interpolation: str) -> None:
+    robot = mikp.Robot.from_urdf_string(EMPTY)
+    plan = robot.plan([], steps, interpolation=interpolation)  # type: ignore[arg-type]
+    assert plan.success and plan.steps_reached == len(steps)
+    qs, bases = plan.dense(3)
+    assert qs.shape == (3, 0) and bases.shape == (3, 4, 4)
+    m = robot.path_metrics(np.empty((2, 0)), "a", interpolation=interpolation)  # type: ignore[arg-type]
+    assert m["L"] == 0.0 and m["min_sigma"] == 0.0 and m["feasible"]
+    unreachable = robot.plan([], [mikp.Step([mikp.Target("a", [1.0, 0.0, 0.0])])], interpolation=interpolation)  # type: ignore[arg-type]
+    assert not unreachable.success and unreachable.steps_reached == 0

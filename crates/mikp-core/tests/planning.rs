@@ -173,3 +173,27 @@ mod caller_sizes {
         assert!(matches!(m, Err(Error::Allocation { .. })), "{m:?}");
     }
 }
+
+/// A robot without movable joints plans and measures (nothing moves; a reachable step succeeds).
+#[test]
+fn plans_and_metrics_on_a_robot_without_joints() {
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::solve::{Support, Target};
+    let model = Model::from_urdf_str(r#"<robot name="z"><link name="a"/></robot>"#).unwrap();
+    let here = Target::position("a", nalgebra::Vector3::zeros());
+    let steps = [
+        Step { targets: vec![here.clone()], supports: vec![Support::new("a")] },
+        Step { targets: vec![], supports: vec![] },
+    ];
+    for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3] {
+        let opts = PlanOptions { interpolation: kind, ..PlanOptions::default() };
+        for steps in [&steps[..], &steps[..1], &[]] {
+            let p = plan(&model, &[], &Pose::identity(), steps, &opts, &mut |_, _| {}).unwrap();
+            assert!(p.success && p.steps_reached == steps.len(), "{kind:?}");
+            assert_eq!(p.metrics.min_sigma, 0.0);
+        }
+        let path = JointPath::new(kind, vec![vec![], vec![]]).unwrap();
+        let m = path_metrics(&model, &path, 0, &Point3::origin(), &Pose::identity(), 10, 1e-3).unwrap();
+        assert!(m.feasible && m.length == 0.0 && m.min_sigma == 0.0);
+    }
+}

@@ -133,8 +133,14 @@ pub(crate) fn path_metrics_anchored(
             None => data.jacobian_into(model, link, point, &mut jac),
         }
         let jv: Matrix3xX<f64> = jac.fixed_rows::<3>(0).into_owned();
-        let sv = jv.clone().singular_values();
-        min_sigma = min_sigma.min(sv.iter().copied().fold(f64::INFINITY, f64::min));
+        // Without joints nothing moves the point: the smallest singular value is 0 (nalgebra
+        // has no SVD of a 3x0 matrix).
+        let smallest = if jv.ncols() == 0 {
+            0.0
+        } else {
+            jv.clone().singular_values().iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        min_sigma = min_sigma.min(smallest);
         accuracy = accuracy.max(sigma * jv.norm());
     }
     let (a, b) = (positions[0], positions[samples]);
