@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import urdf_path
+from conftest import hull, signed_distance, urdf_path
 
 import mikp
+from mikp import demos
 
 FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
 
@@ -47,11 +48,13 @@ def test_stand_to_sit_plan_is_stable_everywhere(nao: mikp.Robot, interpolation: 
         max_deviation=0.01,
         progress=lambda done, total: calls.append((done, total)),
     )
-    assert plan.success, plan
+    # The monotone spline through these via points dips below the margin: an honest failure.
+    assert plan.success or interpolation == "spline", plan
+    assert plan.success == plan.stable
     assert calls == [(1, 1)]
     if interpolation == "linear":
         assert plan.stable  # certified at every instant
-    # Spline and Bezier motions are checked densely, not certified: `stable` must tell the truth.
+    # Spline and Bezier curves are certified as a whole: `stable` must tell the truth.
     qs, bases = plan.dense(400)
     dense_margin = min(nao.stability_margin(q, FEET, base_pose=b) for q, b in zip(qs, bases))
     assert plan.stable == (dense_margin >= 0.01 - 1e-6) or plan.stable is False
@@ -172,9 +175,9 @@ def test_zmp_margin_is_reported_for_every_stable_plan(nao: mikp.Robot) -> None:
     q0 = nao.postures["stand"]
     torso = nao.link_pose(q0, "torso")[:3, 3]
     step = mikp.Step([mikp.Target("torso", torso + np.array([-0.09, 0.0, -0.05]))], FEET)
-    for kind in ("linear", "spline"):
+    for kind in ("linear", "spline", "bezier"):
         plan = nao.plan(q0, [step], constraints=[mikp.Stability(0.01)], interpolation=kind)  # type: ignore[arg-type]
-        assert plan.success
+        assert plan.success or kind == "spline"
         zmp = plan.metrics["min_zmp_margin"]
         assert isinstance(zmp, float) and np.isfinite(zmp), f"{kind}: {plan.metrics}"
 
@@ -202,3 +205,27 @@ def test_plans_and_metrics_on_a_robot_without_joints(steps: list[mikp.Step], int
     assert m["L"] == 0.0 and m["min_sigma"] == 0.0 and m["feasible"]
     unreachable = robot.plan([], [mikp.Step([mikp.Target("a", [1.0, 0.0, 0.0])])], interpolation=interpolation)  # type: ignore[arg-type]
     assert not unreachable.success and unreachable.steps_reached == 0
+
+
+@pytest.mark.parametrize("name", ["stand-to-sit", "reach", "raise-hand"])
+@pytest.mark.parametrize("interpolation", ["linear", "spline", "bezier", "bezier3"])
+def test_success_means_within_limits_and_stable_at_every_dense_sample(nao: mikp.Robot, name: str, interpolation: str) -> None:
+    """``success`` implies ``stable`` (stability was asked), every sample within the joint
+    limits and the GCoM inside the support polygon by the margin: checked here with the
+    test's own hull, on 4000 samples. Every interpolation stays within the limits anyway."""
+    demo = demos.DEMOS[name](nao)
+    step = mikp.Step(demo.targets, demo.supports)
+    plan = nao.plan(demo.q0, [step], constraints=[mikp.Stability(demo.margin)], interpolation=interpolation)  # type: ignore[arg-type]
+    qs, bases = plan.dense(4000)
+    assert np.all(qs >= nao.lower) and np.all(qs <= nao.upper), "a sample leaves the joint limits"
+    assert plan.metrics["feasible"] is True
+    if not plan.success:
+        return
+    assert plan.stable
+    contacts = []  # the feet stay put: the polygon where they are at the start
+    for s in demo.supports:
+        pose = nao.link_pose(qs[0], s.link, base_pose=bases[0])
+        contacts += [(pose[:3, :3] @ c + pose[:3, 3])[:2] for c in nao.contact_points(s.link)]
+    polygon = hull(np.array(contacts))
+    worst = min(signed_distance(polygon, nao.com(q, base_pose=base)[:2]) for q, base in zip(qs, bases))
+    assert worst >= demo.margin - 1e-9, f"{name} {interpolation}: GCoM margin {worst} < {demo.margin}"

@@ -246,12 +246,13 @@ class Plan:
     def duration(self) -> float: ...
     @property
     def success(self) -> bool:
-        """Every step's goal was reached (and made stable when asked); otherwise the plan holds
-        the motion of the steps completed before the first one that failed."""
+        """Every step's goal was reached, every sample is within the joint limits and, when
+        stability was asked for, the plan is :attr:`stable`; otherwise the plan holds the
+        motion of the steps completed (up to the first one that failed)."""
     @property
     def stable(self) -> bool:
-        """Stability was asked for and holds at every instant: certified for linear plans (see
-        the docs), checked densely for spline and Bezier plans."""
+        """Stability was asked for and holds at every instant: certified for every interpolation
+        (see the docs; a spline or Bezier curve as a whole, by a bound on its joint speeds)."""
     @property
     def steps_reached(self) -> int: ...
     @property
@@ -460,8 +461,8 @@ class Robot:
             constraints: :class:`Stability` (the only constraint a plan takes).
             interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
                 is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
-                points), ``"spline"`` (natural cubic), ``"bezier"`` (quadratic, the seed's) or
-                ``"bezier3"``.
+                points), ``"spline"`` (monotone cubic, no overshoot), ``"bezier"`` (quadratic,
+                the seed's) or ``"bezier3"``.
             max_deviation: Largest distance of the first target point from its line [m].
             joint_precision: Joint precision for the accuracy metric [rad].
             support_tolerance: Largest drift [m] of a further support between via points

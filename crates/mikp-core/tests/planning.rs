@@ -74,6 +74,42 @@ mod nao_plans {
         Step { targets: vec![Target::position("torso", torso + Vector3::new(dx, 0.0, dz))], supports: feet() }
     }
 
+    /// Every interpolation: a successful plan is stable, and every dense sample is within the
+    /// joint limits and keeps the margin (the start's polygon: the feet stay put); the
+    /// interpolations stay within the limits whether or not the plan succeeds.
+    #[test]
+    fn success_means_stable_and_within_limits_at_every_dense_sample() {
+        let nao = models::nao();
+        let q0 = stand();
+        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3]
+        {
+            let opts =
+                PlanOptions { interpolation: kind, stability: Some((0.01, -Vector3::z())), ..PlanOptions::default() };
+            let step = torso_step(&nao, &q0, -0.09, -0.05);
+            let p = plan(&nao, &q0, &Pose::identity(), &[step], &opts, &mut |_, _| {}).unwrap();
+            let (qs, bases) = p.dense(&nao, 4000).unwrap();
+            for q in qs.chunks(nao.dof()) {
+                assert!(
+                    q.iter().zip(nao.lower().iter().zip(nao.upper())).all(|(v, (lo, hi))| v >= lo && v <= hi),
+                    "{kind:?}"
+                );
+            }
+            assert!(p.metrics.feasible, "{kind:?}");
+            if !p.success {
+                continue;
+            }
+            assert!(p.stable, "{kind:?}: success without stability");
+            let polygon =
+                stability::support_polygon(&nao, &qs[..nao.dof()], &bases[0], &feet(), -Vector3::z()).unwrap();
+            for (q, base) in qs.chunks(nao.dof()).zip(&bases) {
+                let mut data = KinematicsData::new(&nao);
+                data.update(&nao, q, base).unwrap();
+                let m = polygon.signed_distance(&polygon.project(&data.com(&nao).unwrap()));
+                assert!(m >= 0.01 - 1e-9, "{kind:?}: margin {m} at a dense sample");
+            }
+        }
+    }
+
     #[test]
     fn stand_to_sit_is_stable_at_every_sampled_instant() {
         let nao = models::nao();

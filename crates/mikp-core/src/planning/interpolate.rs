@@ -3,14 +3,21 @@
 //!
 //! - [`Interpolation::Linear`]: each joint moves linearly between consecutive via points
 //!   (seed Eq. 7.3: what a low-level controller does between commanded points).
-//! - [`Interpolation::CubicSpline`]: the natural cubic spline through every via point (seed
-//!   Eq. 7.14): continuous velocity and acceleration, zero acceleration at the ends.
+//! - [`Interpolation::CubicSpline`]: a cubic spline through every via point (seed Eq. 7.14),
+//!   the shape-preserving (monotone) one of Fritsch and Carlson: continuous velocity, and
+//!   between two via points each joint stays between its two values (no overshoot). The seed's
+//!   natural spline overshoots, and so leaves the joint limits near a via point at a limit.
 //! - [`Interpolation::Bezier2`] / [`Interpolation::Bezier3`]: Bezier splines with the via points
 //!   as control points (seed Eq. 7.15): the quadratic one (the seed's choice) joins the
 //!   midpoints of consecutive via points with parabolic arcs that the inner via points
 //!   attract; the cubic one is the uniform cubic B-spline of the same control points, clamped
 //!   at both ends. Both start at the first via point and end at the last, but only approach the
 //!   inner ones (they round the corners).
+//!
+//! Every path stays in the box of its via points (per joint, between their smallest and largest
+//! value): the linear and Bezier curves by the convex hull property, the spline by its
+//! monotonicity. Samples are clamped into that box, so rounding cannot step outside either: a
+//! path through via points within the joint limits is within them everywhere.
 
 use crate::error::{Error, Result};
 
@@ -19,7 +26,7 @@ use crate::error::{Error, Result};
 pub enum Interpolation {
     /// Piecewise linear in joint space.
     Linear,
-    /// Natural cubic spline through the via points.
+    /// Shape-preserving (monotone, Fritsch-Carlson) cubic spline through the via points.
     CubicSpline,
     /// Quadratic Bezier spline with the via points as control points.
     Bezier2,
@@ -32,8 +39,11 @@ pub enum Interpolation {
 pub struct JointPath {
     kind: Interpolation,
     points: Vec<Vec<f64>>,
-    /// Spline second derivatives at the via points (per joint), for `CubicSpline`.
-    second: Vec<Vec<f64>>,
+    /// Spline slopes `dq/dt` at the via points (per joint, `t` the local parameter of a
+    /// segment), for `CubicSpline`.
+    slopes: Vec<Vec<f64>>,
+    /// Per joint: the smallest and the largest value over the via points.
+    range: Vec<(f64, f64)>,
 }
 
 impl JointPath {
@@ -55,8 +65,11 @@ impl JointPath {
                 return Err(Error::NonFinite { what: format!("via point {i}"), value: *v });
             }
         }
-        let second = if kind == Interpolation::CubicSpline { natural_spline(&points) } else { Vec::new() };
-        Ok(JointPath { kind, points, second })
+        let slopes = if kind == Interpolation::CubicSpline { monotone_slopes(&points) } else { Vec::new() };
+        let range = (0..dof)
+            .map(|j| points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[j]), hi.max(p[j]))))
+            .collect();
+        Ok(JointPath { kind, points, slopes, range })
     }
 
     /// The via points.
@@ -86,17 +99,77 @@ impl JointPath {
             }
             Interpolation::CubicSpline => {
                 let (i, t) = segment(s, n);
-                let h = 1.0 / n as f64;
-                let (a, b) = (1.0 - t, t);
                 for (j, o) in out.iter_mut().enumerate() {
-                    let (y0, y1, m0, m1) =
-                        (self.points[i][j], self.points[i + 1][j], self.second[i][j], self.second[i + 1][j]);
-                    *o = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+                    let [c0, c1, c2, c3] = self.hermite_controls(i, j);
+                    let u = 1.0 - t;
+                    *o = u * u * u * c0 + 3.0 * u * u * t * c1 + 3.0 * u * t * t * c2 + t * t * t * c3;
                 }
             }
             Interpolation::Bezier2 => self.bezier2(s, out),
             Interpolation::Bezier3 => self.bspline3(s, out),
         }
+        for (o, (lo, hi)) in out.iter_mut().zip(&self.range) {
+            *o = o.clamp(*lo, *hi);
+        }
+    }
+
+    /// The cubic Bezier control values of spline segment `i` for joint `j`.
+    fn hermite_controls(&self, i: usize, j: usize) -> [f64; 4] {
+        let (y0, y1) = (self.points[i][j], self.points[i + 1][j]);
+        [y0, y0 + self.slopes[i][j] / 3.0, y1 - self.slopes[i + 1][j] / 3.0, y1]
+    }
+
+    /// Per joint, a bound on `|dq/ds|` over the whole path: the largest derivative control
+    /// value of its Bezier (or B-spline) pieces, which bounds the derivative by the convex hull
+    /// property. Exact for linear paths; it certifies sampled checks of curved ones
+    /// ([`super::certify`]).
+    pub fn speed_bound(&self) -> Vec<f64> {
+        let p = &self.points;
+        let n = p.len();
+        let dof = p[0].len();
+        let mut bound = vec![0.0f64; dof];
+        let mut raise = |j: usize, v: f64| bound[j] = bound[j].max(v.abs());
+        match self.kind {
+            _ if n == 1 => {}
+            Interpolation::Linear => {
+                for w in p.windows(2) {
+                    (0..dof).for_each(|j| raise(j, (n - 1) as f64 * (w[1][j] - w[0][j])));
+                }
+            }
+            Interpolation::CubicSpline => {
+                for i in 0..n - 1 {
+                    for j in 0..dof {
+                        let c = self.hermite_controls(i, j);
+                        c.windows(2).for_each(|w| raise(j, 3.0 * (n - 1) as f64 * (w[1] - w[0])));
+                    }
+                }
+            }
+            Interpolation::Bezier2 if n == 2 => (0..dof).for_each(|j| raise(j, p[1][j] - p[0][j])),
+            Interpolation::Bezier2 => {
+                let segments = n - 2;
+                for k in 0..segments {
+                    for j in 0..dof {
+                        let start = if k == 0 { p[0][j] } else { 0.5 * (p[k][j] + p[k + 1][j]) };
+                        let end = if k + 1 == segments { p[n - 1][j] } else { 0.5 * (p[k + 1][j] + p[k + 2][j]) };
+                        let c = p[k + 1][j];
+                        raise(j, 2.0 * segments as f64 * (c - start));
+                        raise(j, 2.0 * segments as f64 * (end - c));
+                    }
+                }
+            }
+            Interpolation::Bezier3 => {
+                // The derivative of a degree-d B-spline is a degree-(d-1) B-spline with control
+                // values d (P_{i+1} - P_i) / (u_{i+d+1} - u_{i+1}).
+                let degree = 3.min(n - 1);
+                for i in 0..n - 1 {
+                    let span = self.knot(i + degree + 1, degree) - self.knot(i + 1, degree);
+                    if span > 0.0 {
+                        (0..dof).for_each(|j| raise(j, degree as f64 * (p[i + 1][j] - p[i][j]) / span));
+                    }
+                }
+            }
+        }
+        bound
     }
 
     /// The configuration at `s`.
@@ -134,17 +207,7 @@ impl JointPath {
         let p = &self.points;
         let n = p.len();
         let degree = 3.min(n - 1);
-        // Clamped knot vector: degree+1 zeros, uniform inner knots, degree+1 ones.
-        let inner = n - degree - 1;
-        let knot = |i: usize| -> f64 {
-            if i <= degree {
-                0.0
-            } else if i >= n {
-                1.0
-            } else {
-                (i - degree) as f64 / (inner + 1) as f64
-            }
-        };
+        let knot = |i: usize| self.knot(i, degree);
         let mut span = degree;
         while span < n - 1 && s >= knot(span + 1) {
             span += 1;
@@ -164,6 +227,21 @@ impl JointPath {
     }
 }
 
+impl JointPath {
+    /// Knot `i` of the clamped uniform B-spline of `degree` through the via points:
+    /// `degree + 1` zeros, uniform inner knots, `degree + 1` ones.
+    fn knot(&self, i: usize, degree: usize) -> f64 {
+        let n = self.points.len();
+        if i <= degree {
+            0.0
+        } else if i >= n {
+            1.0
+        } else {
+            (i - degree) as f64 / (n - degree) as f64
+        }
+    }
+}
+
 /// The segment index and local parameter of `s` on `n` uniform segments.
 fn segment(s: f64, n: usize) -> (usize, f64) {
     let x = s * n as f64;
@@ -171,31 +249,40 @@ fn segment(s: f64, n: usize) -> (usize, f64) {
     (i, x - i as f64)
 }
 
-/// Second derivatives of the natural cubic spline through `points` at uniform knots (Thomas
-/// algorithm on the tridiagonal system, per joint).
-fn natural_spline(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+/// Slopes `dq/dt` (per segment parameter) at the via points of the shape-preserving cubic
+/// spline (Fritsch-Carlson, uniform knots): at an inner via point the harmonic mean of the two
+/// neighbouring secants, 0 where they differ in sign (a local extremum stays one); at the ends
+/// the one-sided three-point estimate, limited to keep the end segment monotone. Every slope is
+/// then at most 3 times the secants beside it, which keeps each segment monotone.
+fn monotone_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let n = points.len();
     let dof = points[0].len();
     let mut m = vec![vec![0.0; dof]; n];
-    if n < 3 {
+    if n < 2 {
         return m;
     }
-    let h = 1.0 / (n - 1) as f64;
     for j in 0..dof {
-        // (h/6) m_{i-1} + (2h/3) m_i + (h/6) m_{i+1} = (y_{i+1} - 2 y_i + y_{i-1}) / h
-        let k = n - 2;
-        let mut c = vec![0.0; k];
-        let mut d = vec![0.0; k];
-        let (a, b) = (h / 6.0, 2.0 * h / 3.0);
-        for i in 0..k {
-            let rhs = (points[i + 2][j] - 2.0 * points[i + 1][j] + points[i][j]) / h;
-            let denom = b - if i > 0 { a * c[i - 1] } else { 0.0 };
-            c[i] = a / denom;
-            d[i] = (rhs - if i > 0 { a * d[i - 1] } else { 0.0 }) / denom;
+        let d: Vec<f64> = points.windows(2).map(|w| w[1][j] - w[0][j]).collect();
+        if n == 2 {
+            (m[0][j], m[1][j]) = (d[0], d[0]);
+            continue;
         }
-        for i in (0..k).rev() {
-            m[i + 1][j] = d[i] - if i + 1 < k { c[i] * m[i + 2][j] } else { 0.0 };
+        for i in 1..n - 1 {
+            let (a, b) = (d[i - 1], d[i]);
+            m[i][j] = if a * b > 0.0 { 2.0 * a * b / (a + b) } else { 0.0 };
         }
+        let end = |near: f64, far: f64| {
+            let e = (3.0 * near - far) / 2.0;
+            if e * near <= 0.0 {
+                0.0
+            } else if near * far < 0.0 && e.abs() > 3.0 * near.abs() {
+                3.0 * near
+            } else {
+                e
+            }
+        };
+        m[0][j] = end(d[0], d[1]);
+        m[n - 1][j] = end(d[n - 2], d[n - 3]);
     }
     m
 }
@@ -222,7 +309,7 @@ mod tests {
     }
 
     #[test]
-    fn spline_has_continuous_slope_and_natural_ends() {
+    fn spline_has_continuous_slope_and_never_overshoots() {
         let path = JointPath::new(Interpolation::CubicSpline, pts()).unwrap();
         let d = |s: f64, h: f64| (path.sample(s + h)[0] - path.sample(s - h)[0]) / (2.0 * h);
         let knot = 1.0 / 3.0;
@@ -231,9 +318,36 @@ mod tests {
             (path.sample(knot + 1e-6)[0] - path.sample(knot)[0]) / 1e-6,
         );
         assert!((left - right).abs() < 1e-4, "slope jumps at a knot: {left} vs {right}");
-        let acc = |s: f64| (path.sample(s + 1e-4)[0] - 2.0 * path.sample(s)[0] + path.sample(s - 1e-4)[0]) / 1e-8;
-        assert!(acc(1e-4).abs() < 1e-1, "natural end: zero acceleration, got {}", acc(1e-4));
         assert!(d(0.5, 1e-6).is_finite());
+        // Between two via points each joint stays between their values.
+        for k in 0..=3000 {
+            let s = k as f64 / 3000.0;
+            let (i, _) = segment(s, 3);
+            let q = path.sample(s);
+            for j in 0..2 {
+                let (a, b) = (pts()[i][j], pts()[i + 1][j]);
+                assert!(q[j] >= a.min(b) && q[j] <= a.max(b), "overshoot at s = {s}: {q:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn speed_bounds_hold_for_every_interpolation() {
+        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3]
+        {
+            let path = JointPath::new(kind, pts()).unwrap();
+            let bound = path.speed_bound();
+            let h = 1e-5;
+            for k in 0..2000 {
+                let s = k as f64 / 2000.0;
+                let (a, b) = (path.sample(s), path.sample(s + h));
+                for j in 0..2 {
+                    assert!(((b[j] - a[j]) / h).abs() <= bound[j] * (1.0 + 1e-6) + 1e-9, "{kind:?} at {s}: joint {j}");
+                }
+            }
+        }
+        let lin = JointPath::new(Interpolation::Linear, vec![vec![0.0], vec![2.0]]).unwrap();
+        assert_eq!(lin.speed_bound(), vec![2.0]);
     }
 
     #[test]

@@ -14,9 +14,11 @@
 //! ([`super::certify`]), so the margin holds at every instant; likewise for the deviation.
 //! Further supports (a second foot) are held within `support_tolerance` of where they started in
 //! the same way: linear joint interpolation opens a closed kinematic loop at second order.
-//! Cubic spline and Bezier plans pass through (or are shaped by) the same via points and are
-//! checked at the same density (their joint motion is not linear, so that check is not a
-//! certificate).
+//! Cubic spline and Bezier plans pass through (or are shaped by) the same via points; each
+//! step's curve is certified as a whole for the margin, with a bound on its joint speeds
+//! ([`JointPath::speed_bound`]) in place of the linear segment's joint step. A curve that
+//! cannot be certified makes the plan unstable, and so not a success. Every interpolation stays
+//! within the box of its via points, hence within the joint limits.
 
 use super::certify::SpeedBounds;
 use super::interpolate::{Interpolation, JointPath};
@@ -151,9 +153,10 @@ pub struct Plan {
     pub segments: Vec<Segment>,
     /// Metrics.
     pub metrics: PlanMetrics,
-    /// Every step's goal was reached (and every transition could be made stable when asked).
+    /// Every step's goal was reached, every checked sample is within the joint limits and, when
+    /// stability was asked for, the plan is [`Plan::stable`].
     pub success: bool,
-    /// Stability was asked for and holds at every checked instant (certified for linear plans).
+    /// Stability was asked for and holds at every instant (certified, see the module docs).
     pub stable: bool,
     /// Steps reached.
     pub steps_reached: usize,
@@ -223,7 +226,12 @@ struct Checker<'a> {
 
 /// What a check of a joint segment found.
 struct Check {
+    /// Everything held (with the allowances) at every sample.
     ok: bool,
+    /// The stability margin held (with its allowance) at every sample.
+    stable: bool,
+    /// Every sample was within the joint limits.
+    feasible: bool,
     min_margin: f64,
     max_deviation: f64,
     max_drift: f64,
@@ -242,17 +250,17 @@ impl Checker<'_> {
     ) -> Check {
         let mut q = vec![0.0; self.model.dof()];
         let (mut min_margin, mut max_dev, mut max_drift) = (f64::INFINITY, 0.0f64, 0.0f64);
-        let mut ok = true;
+        let (mut ok, mut stable, mut feasible) = (true, true, true);
         for k in 0..=n {
             path.sample_into(k as f64 / n as f64, &mut q);
-            ok &=
+            feasible &=
                 q.iter().zip(self.model.lower().iter().zip(self.model.upper())).all(|(v, (lo, hi))| v >= lo && v <= hi);
             let base = frame.base_at(self.model, &q, &mut self.data);
             self.data.update_unchecked(self.model, &q, &base);
             if let (Some(poly), Some(com)) = (&frame.polygon, self.data.com(self.model)) {
                 let m = poly.signed_distance(&poly.project(&com));
                 min_margin = min_margin.min(m);
-                ok &= m >= self.opts.stability.map_or(0.0, |s| s.0) + slack_margin;
+                stable &= m >= self.opts.stability.map_or(0.0, |s| s.0) + slack_margin;
             }
             if let Some((link, point, a, b)) = &frame.line {
                 let d = segment_distance(&(self.data.link_poses[*link] * point), a, b);
@@ -265,17 +273,23 @@ impl Checker<'_> {
                 ok &= d <= self.opts.support_tolerance - slack_drift;
             }
         }
-        Check { ok, min_margin, max_deviation: max_dev, max_drift }
+        Check { ok: ok && stable && feasible, stable, feasible, min_margin, max_deviation: max_dev, max_drift }
     }
 
-    /// Certifies the linear joint segment `a -> b` (see the module docs): the sample spacing
-    /// is chosen so that the allowances fit in half of what the end points leave.
-    fn certify(&mut self, frame: &StepFrame, a: &[f64], b: &[f64]) -> Check {
-        let dq: Vec<f64> = b.iter().zip(a).map(|(x, y)| x - y).collect();
-        let ends = JointPath::new(Interpolation::Linear, vec![a.to_vec(), b.to_vec()]).expect("finite via points");
-        let at_ends = self.check(frame, &ends, 1, 0.0, 0.0, 0.0);
+    /// Certifies the linear joint segment `a -> b` (see the module docs).
+    fn certify_segment(&mut self, frame: &StepFrame, a: &[f64], b: &[f64]) -> Check {
+        let path = JointPath::new(Interpolation::Linear, vec![a.to_vec(), b.to_vec()]).expect("finite via points");
+        self.certify(frame, &path)
+    }
+
+    /// Certifies `path` (see the module docs), with [`JointPath::speed_bound`] as the joint
+    /// speeds: the sample spacing is chosen so that the allowances fit in half of what the end
+    /// points leave (at most 8192 samples per piece).
+    fn certify(&mut self, frame: &StepFrame, path: &JointPath) -> Check {
+        let dq = path.speed_bound();
+        let at_ends = self.check(frame, path, 1, 0.0, 0.0, 0.0);
         if !at_ends.ok {
-            return at_ends;
+            return Check { stable: false, ..at_ends }; // not certified
         }
         let required = self.opts.stability.map_or(0.0, |s| s.0);
         let vg = if frame.polygon.is_some() { self.bounds.com_speed(&dq) } else { 0.0 };
@@ -286,8 +300,10 @@ impl Checker<'_> {
         let vl = frame.loops.iter().map(|(l, p, _)| self.bounds.point_speed(*l, p, &dq)).fold(0.0, f64::max);
         let room_l = 0.5 * (self.opts.support_tolerance - at_ends.max_drift);
         let need = |v: f64, room: f64| if v == 0.0 { 1.0 } else { v / (2.0 * room.clamp(1e-7, 1e-3)) };
-        let n = (need(vg, room_g).max(need(vp, room_p)).max(need(vl, room_l)).ceil() as usize).clamp(4, 8192);
-        self.check(frame, &ends, n, vg / (2.0 * n as f64), vp / (2.0 * n as f64), vl / (2.0 * n as f64))
+        // Up to 8192 samples per piece between via points (a linear segment is one piece).
+        let most = 8192 * path.points().len().saturating_sub(1).max(1);
+        let n = (need(vg, room_g).max(need(vp, room_p)).max(need(vl, room_l)).ceil() as usize).clamp(4, most);
+        self.check(frame, path, n, vg / (2.0 * n as f64), vp / (2.0 * n as f64), vl / (2.0 * n as f64))
     }
 }
 
@@ -373,7 +389,7 @@ pub fn plan(
             // (a redundant robot has many; the nearest keeps the last segment short).
             let near = solve_step(&problem, &current, opts)?;
             let finish = if near.success { near.q } else { goal.q.clone() };
-            if checker.certify(&frame, &current, &finish).ok {
+            if checker.certify_segment(&frame, &current, &finish).ok {
                 vias.push(finish);
                 reached = true;
                 break;
@@ -390,7 +406,7 @@ pub fn plan(
                     None => p,
                 };
                 let sol = solve_step(&p, &current, opts)?;
-                if sol.success && checker.certify(&frame, &current, &sol.q).ok {
+                if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
                     next = Some((lambda, sol.q));
                     break;
                 }
@@ -445,14 +461,18 @@ pub fn plan(
             // The step's ZMP margin at its final timing (met or not) joins the plan's minimum.
             out.metrics.min_zmp_margin = Some(out.metrics.min_zmp_margin.map_or(z, |m: f64| m.min(z)));
         }
-        // Metrics and the final check of the interpolated motion.
+        // Metrics and the final check of the interpolated motion: a curve (spline, Bezier) is
+        // certified as a whole for the margin and the limits, as the linear segments were.
         for seg in &out.segments[first_segment..] {
             let n = 64;
             let check = checker.check(&frame, &seg.path, n, 0.0, 0.0, 0.0);
+            let curve =
+                if seg.path.kind() == Interpolation::Linear { None } else { Some(checker.certify(&frame, &seg.path)) };
+            out.metrics.feasible &= check.feasible && curve.as_ref().is_none_or(|c| c.feasible);
             if frame.polygon.is_some() {
                 out.metrics.min_margin =
                     Some(out.metrics.min_margin.map_or(check.min_margin, |m: f64| m.min(check.min_margin)));
-                out.stable &= check.min_margin >= opts.stability.map_or(0.0, |s| s.0) - 1e-9;
+                out.stable &= check.stable && curve.as_ref().is_none_or(|c| c.stable);
             }
             out.metrics.max_deviation = out.metrics.max_deviation.max(check.max_deviation);
             if let Some((link, point, _, _)) = frame.line {
@@ -493,6 +513,9 @@ pub fn plan(
         out.metrics.min_sigma = 0.0;
     }
     out.stable &= out.success;
+    // Success means every step reached, every checked sample within the joint limits, and the
+    // margin held at every instant when stability was asked for.
+    out.success &= out.metrics.feasible && (opts.stability.is_none() || out.stable);
     Ok(out)
 }
 
