@@ -486,13 +486,13 @@ class Robot:
         interpolation: Literal["linear", "spline", "bezier", "bezier3", "cartesian"] = "linear",
         offset: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
-        samples: int = 400,
+        samples: int | None = None,
         joint_precision: float = 1e-3,
     ) -> dict[str, float | bool]:
         """Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
         ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
         ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
-        from ``samples`` intervals.
+        from ``samples`` intervals (``None``: 400).
 
         Raises:
             ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
