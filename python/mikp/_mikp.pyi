@@ -251,12 +251,13 @@ class Plan:
     def duration(self) -> float: ...
     @property
     def success(self) -> bool:
-        """Every step's goal was reached (and made stable when asked); otherwise the plan holds
-        the motion of the steps completed before the first one that failed."""
+        """Every step's goal was reached, every sample is within the joint limits and, when
+        stability was asked for, the plan is :attr:`stable`; otherwise the plan holds the
+        motion of the steps completed (up to the first one that failed)."""
     @property
     def stable(self) -> bool:
-        """Stability was asked for and holds at every instant: certified for linear plans (see
-        the docs), checked densely for spline and Bezier plans."""
+        """Stability was asked for and holds at every instant: certified for every interpolation
+        (see the docs; a spline or Bezier curve as a whole, by a bound on its joint speeds)."""
     @property
     def steps_reached(self) -> int: ...
     @property
@@ -266,7 +267,14 @@ class Plan:
     def sample(self, t: float) -> tuple[_FloatArray, _FloatArray]:
         """``(q, base_pose)`` at time ``t`` [s] (clamped into the plan)."""
     def dense(self, m: int) -> tuple[_FloatArray, _FloatArray]:
-        """``m`` samples evenly spaced in time: ``(qs (m, dof), base_poses (m, 4, 4))``."""
+        """``m`` samples evenly spaced in time, the first at the start and the last at the end:
+        ``(qs (m, dof), base_poses (m, 4, 4))``.
+
+        Raises:
+            ValueError: ``m < 2`` or beyond ``2**63 - 1``.
+            TypeError: ``m`` is not an integer (a float, a bool, a string).
+            MemoryError: ``m`` samples do not fit in memory (the message gives the bytes).
+        """
 
 @final
 class Robot:
@@ -388,11 +396,14 @@ class Robot:
     def link_pose_batch(
         self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
     ) -> _FloatArray:
-        """:meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel."""
+        """:meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel
+        (``MemoryError`` when n rows, or their results, do not fit in memory: a broadcast view
+        that costs numpy nothing can stand for more)."""
     def jacobian_batch(
         self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
     ) -> _FloatArray:
-        """:meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel."""
+        """:meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel
+        (``MemoryError`` when n rows, or their results, do not fit in memory)."""
     def support_polygon(
         self,
         q: npt.ArrayLike,
@@ -462,8 +473,8 @@ class Robot:
                 shape every IK solve of the plan).
             interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
                 is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
-                points), ``"spline"`` (natural cubic), ``"bezier"`` (quadratic, the seed's) or
-                ``"bezier3"``.
+                points), ``"spline"`` (monotone cubic, no overshoot), ``"bezier"`` (quadratic,
+                the seed's) or ``"bezier3"``.
             max_deviation: Largest distance of the first target point from its line [m].
             joint_precision: Joint precision for the accuracy metric [rad].
             support_tolerance: Largest drift [m] of a further support between via points
@@ -488,12 +499,19 @@ class Robot:
         interpolation: Literal["linear", "spline", "bezier", "bezier3", "cartesian"] = "linear",
         offset: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
-        samples: int = 400,
+        samples: int | None = None,
         joint_precision: float = 1e-3,
     ) -> dict[str, float | bool]:
         """Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
         ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
-        ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``."""
+        ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
+        from ``samples`` intervals (``None``: 400).
+
+        Raises:
+            ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
+            TypeError: ``samples`` is not an integer.
+            MemoryError: ``samples`` or the rows of ``waypoints`` do not fit in memory.
+        """
     @property
     def postures(self) -> dict[str, _FloatArray]:
         """The model's named start postures (seed Algorithm 2's library)."""
@@ -586,7 +604,7 @@ class Robot:
         """:meth:`solve` for each target list, in parallel (same supports, start and options)."""
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
-        for a massless robot)."""
+        for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
 
 def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve

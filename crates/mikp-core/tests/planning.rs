@@ -74,6 +74,45 @@ mod nao_plans {
         Step { targets: vec![Target::position("torso", torso + Vector3::new(dx, 0.0, dz))], supports: feet() }
     }
 
+    /// Every interpolation: a successful plan is stable, and every dense sample is within the
+    /// joint limits and keeps the margin (the start's polygon: the feet stay put); the
+    /// interpolations stay within the limits whether or not the plan succeeds.
+    #[test]
+    fn success_means_stable_and_within_limits_at_every_dense_sample() {
+        let nao = models::nao();
+        let q0 = stand();
+        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3]
+        {
+            let opts = PlanOptions {
+                interpolation: kind,
+                constraints: vec![ConstraintSpec::Stability(Stability::new(0.01))],
+                ..PlanOptions::default()
+            };
+            let step = torso_step(&nao, &q0, -0.09, -0.05);
+            let p = plan(&nao, &q0, &Pose::identity(), &[step], &opts, &mut |_, _| {}).unwrap();
+            let (qs, bases) = p.dense(&nao, 4000).unwrap();
+            for q in qs.chunks(nao.dof()) {
+                assert!(
+                    q.iter().zip(nao.lower().iter().zip(nao.upper())).all(|(v, (lo, hi))| v >= lo && v <= hi),
+                    "{kind:?}"
+                );
+            }
+            assert!(p.metrics.feasible, "{kind:?}");
+            if !p.success {
+                continue;
+            }
+            assert!(p.stable, "{kind:?}: success without stability");
+            let polygon =
+                stability::support_polygon(&nao, &qs[..nao.dof()], &bases[0], &feet(), -Vector3::z()).unwrap();
+            for (q, base) in qs.chunks(nao.dof()).zip(&bases) {
+                let mut data = KinematicsData::new(&nao);
+                data.update(&nao, q, base).unwrap();
+                let m = polygon.signed_distance(&polygon.project(&data.com(&nao).unwrap()));
+                assert!(m >= 0.01 - 1e-9, "{kind:?}: margin {m} at a dense sample");
+            }
+        }
+    }
+
     #[test]
     fn stand_to_sit_is_stable_at_every_sampled_instant() {
         let nao = models::nao();
@@ -86,8 +125,9 @@ mod nao_plans {
         let p =
             plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.09, -0.05)], &opts, &mut |_, _| {}).unwrap();
         assert!(p.success && p.stable, "{:?}", p.metrics);
-        for (q, base) in p.dense(&nao, 400) {
-            let r = stability::analyse(&nao, &q, &base, &feet(), -Vector3::z()).unwrap();
+        let (qs, bases) = p.dense(&nao, 400).unwrap();
+        for (q, base) in qs.chunks(nao.dof()).zip(&bases) {
+            let r = stability::analyse(&nao, q, base, &feet(), -Vector3::z()).unwrap();
             assert!(r.margin >= 0.01 - 1e-9, "margin {} at a dense sample", r.margin);
             for (v, (lo, hi)) in q.iter().zip(nao.lower().iter().zip(nao.upper())) {
                 assert!(v >= lo && v <= hi);
@@ -147,5 +187,58 @@ mod nao_plans {
             let (q_end, _) = p.sample(&nao, p.duration());
             assert_eq!(&q_end, p.waypoints.last().unwrap());
         }
+    }
+}
+
+/// Sizes from the caller are checked before allocating: an error, never an abort.
+mod caller_sizes {
+    use mikp_core::Error;
+    use mikp_core::math::Pose;
+    use mikp_core::planning::{Interpolation, JointPath, PlanOptions, path_metrics, plan};
+    use nalgebra::Point3;
+
+    #[test]
+    fn dense_and_samples_beyond_memory_are_allocation_errors() {
+        let nao = mikp_core::models::nao();
+        let q0 = nao.neutral();
+        let p = plan(&nao, &q0, &Pose::identity(), &[], &PlanOptions::default(), &mut |_, _| {}).unwrap();
+        match p.dense(&nao, 1usize << 60) {
+            Err(Error::Allocation { what, bytes }) => {
+                assert!(what.starts_with('m'), "{what}");
+                assert_eq!(bytes, (1u128 << 60) * nao.dof() as u128 * 8);
+            }
+            other => panic!("expected an allocation error, got {:?}", other.map(|d| d.1.len())),
+        }
+        assert!(matches!(p.dense(&nao, 1), Err(Error::InvalidArgument(_))));
+        let (qs, bases) = p.dense(&nao, 2).unwrap();
+        assert_eq!((qs.len(), bases.len()), (2 * nao.dof(), 2));
+        let path = JointPath::new(Interpolation::Linear, vec![q0.clone(), q0]).unwrap();
+        let hand = nao.link_id("r_gripper").unwrap();
+        let m = path_metrics(&nao, &path, hand, &Point3::origin(), &Pose::identity(), usize::MAX, 1e-3);
+        assert!(matches!(m, Err(Error::Allocation { .. })), "{m:?}");
+    }
+}
+
+/// A robot without movable joints plans and measures (nothing moves; a reachable step succeeds).
+#[test]
+fn plans_and_metrics_on_a_robot_without_joints() {
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::problem::{Support, Target};
+    let model = Model::from_urdf_str(r#"<robot name="z"><link name="a"/></robot>"#).unwrap();
+    let here = Target::position("a", nalgebra::Vector3::zeros());
+    let steps = [
+        Step { targets: vec![here.clone()], supports: vec![Support::new("a")] },
+        Step { targets: vec![], supports: vec![] },
+    ];
+    for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3] {
+        let opts = PlanOptions { interpolation: kind, ..PlanOptions::default() };
+        for steps in [&steps[..], &steps[..1], &[]] {
+            let p = plan(&model, &[], &Pose::identity(), steps, &opts, &mut |_, _| {}).unwrap();
+            assert!(p.success && p.steps_reached == steps.len(), "{kind:?}");
+            assert_eq!(p.metrics.min_sigma, 0.0);
+        }
+        let path = JointPath::new(kind, vec![vec![], vec![]]).unwrap();
+        let m = path_metrics(&model, &path, 0, &Point3::origin(), &Pose::identity(), 10, 1e-3).unwrap();
+        assert!(m.feasible && m.length == 0.0 && m.min_sigma == 0.0);
     }
 }

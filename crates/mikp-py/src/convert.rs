@@ -1,8 +1,10 @@
 //! Conversions between Python inputs (array-likes) and core types, with clear errors.
 
+use crate::errors::PyMikpError;
+use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_from_row_major, pose_to_row_major};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
@@ -60,11 +62,21 @@ pub(crate) fn matrix_rows(obj: &Bound<'_, PyAny>, cols: usize, what: &str) -> Py
     }
     let rows = arr.shape()[0];
     let arr = arr.cast_into::<PyArray2<f64>>()?;
-    let v: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
+    // A view (broadcast, strided) may stand for far more values than its memory holds.
+    let mut v = buffer::with_capacity(what, rows as u128 * cols as u128).map_err(PyMikpError::from)?;
+    v.extend(arr.readonly().as_array().iter().copied());
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(PyValueError::new_err(format!("{what} must be finite, got {x}")));
     }
     Ok((v, rows))
+}
+
+/// A count (`m`, `samples`): an integer of at least `min` and below 2**63 (a `ValueError`
+/// outside, a `TypeError` for a float, bool or other type).
+pub(crate) fn count(obj: &Bound<'_, PyAny>, what: &str, min: usize) -> PyResult<usize> {
+    let arg: IntArg =
+        obj.extract().map_err(|e: PyErr| PyTypeError::new_err(format!("{what} {}", e.value(obj.py()))))?;
+    Ok(arg.within(what, min as i128, i64::MAX.into(), false)? as usize)
 }
 
 /// A rigid 4x4 transform; `None` gives the identity.
@@ -78,7 +90,7 @@ pub(crate) fn pose(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Pose>
     }
     let arr = arr.cast_into::<PyArray2<f64>>()?;
     let v: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
-    Ok(pose_from_row_major(&v, what).map_err(crate::errors::PyMikpError::from)?)
+    Ok(pose_from_row_major(&v, what).map_err(PyMikpError::from)?)
 }
 
 /// A pose as a new (4, 4) float64 array.
@@ -124,14 +136,17 @@ impl<'a, 'py> FromPyObject<'a, 'py> for IntArg {
     type Error = PyErr;
 
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        if !obj.is_instance_of::<pyo3::types::PyInt>() {
-            let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
-            return Err(PyTypeError::new_err(format!("must be an integer, got {kind}")));
+        let kind = || obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+        if obj.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(PyTypeError::new_err("must be an integer, got a bool"));
         }
+        // Python ints and anything with __index__ (numpy integers).
         match obj.extract::<i128>() {
             Ok(v) => Ok(IntArg::Value(v)),
-            Err(_) if obj.gt(0)? => Ok(IntArg::Above),
-            Err(_) => Ok(IntArg::Below),
+            Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => {
+                Ok(if obj.gt(0)? { IntArg::Above } else { IntArg::Below })
+            }
+            Err(_) => Err(PyTypeError::new_err(format!("must be an integer, got {}", kind()))),
         }
     }
 }

@@ -1,8 +1,8 @@
 //! `mikp.Robot`: a thin handle on an immutable core [`Model`].
 
+use crate::convert::IntArg;
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::{PyMikpError, guard};
-use crate::convert::IntArg;
 use crate::solve::{PySolution, SolveKeywords, solve_many, solve_one, spec_of};
 use mikp_core::planning::PlanOptions;
 use mikp_core::problem::SolveOptions;
@@ -397,7 +397,9 @@ impl PyRobot {
     }
 
     /// Solves the Multiple IKP (see the stub for the documented API).
-    #[pyo3(text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(
+        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+    )]
     #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
@@ -420,13 +422,28 @@ impl PyRobot {
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySolution> {
-        let options = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
+        let options = SolveKeywords {
+            method,
+            tol,
+            max_iter,
+            restarts,
+            seed,
+            timeout,
+            select,
+            top_k,
+            line_search,
+            max_step,
+            postures,
+        }
+        .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
         solve_one(py, &self.model, targets, spec)
     }
 
     /// Solves one problem per target list, in parallel (same supports, start and options).
-    #[pyo3(text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(
+        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+    )]
     #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
@@ -449,7 +466,20 @@ impl PyRobot {
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PySolution>> {
-        let options = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
+        let options = SolveKeywords {
+            method,
+            tol,
+            max_iter,
+            restarts,
+            seed,
+            timeout,
+            select,
+            top_k,
+            line_search,
+            max_step,
+            postures,
+        }
+        .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
         solve_many(py, &self.model, target_lists, spec)
     }
@@ -506,7 +536,9 @@ impl PyRobot {
     }
 
     /// Plans through `steps` from `q0` (see the stub for the documented API).
-    #[pyo3(text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+    )]
     #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=crate::plan::DEFAULT_INTERPOLATION, max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
@@ -533,13 +565,26 @@ impl PyRobot {
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::plan::PyPlan> {
-        let solve = SolveKeywords { method, tol, max_iter, restarts, seed, timeout, select, top_k, line_search, max_step, postures }.options(&self.model)?;
+        let solve = SolveKeywords {
+            method,
+            tol,
+            max_iter,
+            restarts,
+            seed,
+            timeout,
+            select,
+            top_k,
+            line_search,
+            max_step,
+            postures,
+        }
+        .options(&self.model)?;
         let keywords = crate::plan::PlanKeywords { interpolation, max_deviation, joint_precision, support_tolerance };
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }
 
     /// Seed 7.1 metrics of the joint path through `waypoints` (k, dof) for a point on `link`.
-    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=400, joint_precision=1e-3))]
+    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=None, joint_precision=1e-3))]
     #[allow(clippy::too_many_arguments)]
     fn path_metrics<'py>(
         &self,
@@ -549,15 +594,18 @@ impl PyRobot {
         interpolation: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
-        samples: usize,
+        samples: Option<&Bound<'py, PyAny>>,
         joint_precision: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let samples = samples.map_or(Ok(400), |s| crate::convert::count(s, "samples", 1))?;
         guard(|| {
             let l = self.link(link)?;
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
             let base = pose(base_pose, "base_pose")?;
             let (flat, rows) = matrix_rows(waypoints, self.model.dof(), "waypoints")?;
-            let points: Vec<Vec<f64>> = flat.chunks(self.model.dof().max(1)).take(rows).map(<[f64]>::to_vec).collect();
+            let dof = self.model.dof();
+            let mut points = mikp_core::buffer::with_capacity("waypoints", rows as u128).map_err(PyMikpError::from)?;
+            points.extend((0..rows).map(|r| flat[r * dof..(r + 1) * dof].to_vec()));
             let kind = crate::plan::interpolation_of(interpolation)?;
             let path = mikp_core::planning::JointPath::new(kind, points).map_err(PyMikpError::from)?;
             let m = mikp_core::planning::path_metrics(&self.model, &path, l, &point, &base, samples, joint_precision)

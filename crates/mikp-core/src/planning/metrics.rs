@@ -115,7 +115,7 @@ pub(crate) fn path_metrics_anchored(
     let mut prev_q = path.sample(0.0);
     let (mut length, mut joint_motion) = (0.0f64, 0.0f64);
     let (mut feasible, mut min_sigma, mut accuracy) = (true, f64::INFINITY, 0.0f64);
-    let mut positions: Vec<Point3<f64>> = Vec::with_capacity(samples + 1);
+    let mut positions: Vec<Point3<f64>> = crate::buffer::with_capacity("samples", samples as u128 + 1)?;
     for k in 0..=samples {
         path.sample_into(k as f64 / samples as f64, &mut q);
         feasible &= q.iter().zip(model.lower().iter().zip(model.upper())).all(|(v, (lo, hi))| v >= lo && v <= hi);
@@ -133,8 +133,14 @@ pub(crate) fn path_metrics_anchored(
             None => data.jacobian_into(model, link, point, &mut jac),
         }
         let jv: Matrix3xX<f64> = jac.fixed_rows::<3>(0).into_owned();
-        let sv = jv.clone().singular_values();
-        min_sigma = min_sigma.min(sv.iter().copied().fold(f64::INFINITY, f64::min));
+        // Without joints nothing moves the point: the smallest singular value is 0 (nalgebra
+        // has no SVD of a 3x0 matrix).
+        let smallest = if jv.ncols() == 0 {
+            0.0
+        } else {
+            jv.clone().singular_values().iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        min_sigma = min_sigma.min(smallest);
         accuracy = accuracy.max(sigma * jv.norm());
     }
     let (a, b) = (positions[0], positions[samples]);
