@@ -183,7 +183,7 @@ mod nao_plans {
             };
             let p = plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.09, -0.05)], &opts, &mut |_, _| {})
                 .unwrap();
-            assert!(p.success, "{kind:?}");
+            assert!(p.success, "{kind:?}: reached {} stable {} feasible {} margin {:?}", p.steps_reached, p.stable, p.metrics.feasible, p.metrics.min_margin);
             let (q_end, _) = p.sample(&nao, p.duration());
             assert_eq!(&q_end, p.waypoints.last().unwrap());
         }

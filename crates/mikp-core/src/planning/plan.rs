@@ -16,8 +16,9 @@
 //! the same way: linear joint interpolation opens a closed kinematic loop at second order.
 //! Cubic spline and Bezier plans pass through (or are shaped by) the same via points; each
 //! step's curve is certified as a whole for the margin, with a bound on its joint speeds
-//! ([`JointPath::speed_bound`]) in place of the linear segment's joint step. A curve that
-//! cannot be certified makes the plan unstable, and so not a success. Every interpolation stays
+//! ([`JointPath::speed_bound`]) in place of the linear segment's joint step. A step whose
+//! curve cannot be certified keeps the certified linear segments through the same via points
+//! instead (its [`Segment::path`] says which). Every interpolation stays
 //! within the box of its via points, hence within the joint limits.
 
 use super::certify::SpeedBounds;
@@ -456,11 +457,17 @@ pub fn plan(
             break;
         }
         // The step's segments, timed by the minimum-jerk law within the velocity limits.
+        let linear = || -> Result<Vec<JointPath>> {
+            vias.windows(2).map(|w| JointPath::new(Interpolation::Linear, w.to_vec())).collect()
+        };
         let pieces: Vec<JointPath> = match opts.interpolation {
-            Interpolation::Linear => {
-                vias.windows(2).map(|w| JointPath::new(Interpolation::Linear, w.to_vec())).collect::<Result<_>>()?
+            Interpolation::Linear => linear()?,
+            kind => {
+                // A curve the certificate cannot vouch for gives way to the certified linear
+                // segments through the same via points.
+                let curve = JointPath::new(kind, vias.clone())?;
+                if checker.certify(&frame, &curve).ok { vec![curve] } else { linear()? }
             }
-            kind => vec![JointPath::new(kind, vias.clone())?],
         };
         let vel = model.velocity_limits();
         let first_segment = out.segments.len();
