@@ -130,13 +130,21 @@ def test_bad_models_raise_model_error(body: str, match: str) -> None:
     assert isinstance(info.value, mikp.MikpError)
 
 
-def test_missing_file_is_model_error(tmp_path: Path) -> None:
-    with pytest.raises(mikp.ModelError, match="nope.urdf"):
+def test_a_missing_file_is_file_not_found_and_a_bad_file_a_model_error(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="nope.urdf") as info:
         mikp.Robot.from_urdf(tmp_path / "nope.urdf")
+    assert info.value.filename == str(tmp_path / "nope.urdf")
+    assert not isinstance(info.value, mikp.ModelError)
+    with pytest.raises(IsADirectoryError):
+        mikp.Robot.from_urdf(tmp_path)
     truncated = tmp_path / "truncated.urdf"
     truncated.write_text(TEST_ARM.read_text()[:700])
     with pytest.raises(mikp.ModelError):
         mikp.Robot.from_urdf(truncated)
+    latin1 = tmp_path / "latin1.urdf"
+    latin1.write_bytes(b"<robot name='\xe9'/>")
+    with pytest.raises(mikp.ModelError, match="latin1.urdf"):
+        mikp.Robot.from_urdf(latin1)
 
 
 def test_unknown_link_is_a_key_error_with_suggestions(nao: mikp.Robot) -> None:

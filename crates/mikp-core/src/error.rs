@@ -19,9 +19,18 @@ pub enum Error {
     /// partial result to return (a plan).
     #[error("interrupted")]
     Interrupted,
-    /// The URDF text could not be read or parsed as XML.
+    /// The URDF text could not be parsed as XML (or is not UTF-8).
     #[error("cannot read URDF: {0}")]
     Urdf(String),
+    /// A file could not be opened or read (missing, a directory, no permission): `path` is the
+    /// file asked for, `source` the operating system's error.
+    #[error("cannot read {}: {source}", .path.display())]
+    Io {
+        /// The file asked for.
+        path: std::path::PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
     /// A link name that the model does not have.
     #[error("unknown link '{name}'{}", suggestion_text(.suggestions))]
     UnknownLink {

@@ -59,9 +59,30 @@ fn malformed_and_truncated_files_are_urdf_errors() {
     ] {
         assert!(matches!(Model::from_urdf_str(xml), Err(Error::Urdf(_) | Error::Model { .. })), "{xml:?} should fail");
     }
-    assert!(
-        matches!(Model::from_urdf_file("/nonexistent/robot.urdf"), Err(Error::Urdf(m)) if m.contains("/nonexistent/robot.urdf"))
-    );
+}
+
+#[test]
+fn a_missing_or_unreadable_file_is_an_io_error_and_bad_text_a_urdf_error() {
+    match Model::from_urdf_file("/nonexistent/robot.urdf") {
+        Err(e @ Error::Io { .. }) => {
+            assert!(e.to_string().contains("/nonexistent/robot.urdf"), "{e}");
+            let Error::Io { path, source } = e else { unreachable!() };
+            assert_eq!(path, std::path::Path::new("/nonexistent/robot.urdf"));
+            assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+        }
+        other => panic!("expected an I/O error, got {other:?}"),
+    }
+    // A directory exists but cannot be read as a file.
+    assert!(matches!(Model::from_urdf_file(env!("CARGO_MANIFEST_DIR")), Err(Error::Io { .. })));
+    // A readable file that is not a URDF is a parse error, not an I/O error.
+    let dir = std::env::temp_dir().join(format!("mikp-urdf-io-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, bytes) in [("truncated.urdf", &b"<robot name='x'><link name='a'>"[..]), ("latin1.urdf", &b"<robot name='\xe9'/>"[..])] {
+        let file = dir.join(name);
+        std::fs::write(&file, bytes).unwrap();
+        assert!(matches!(Model::from_urdf_file(&file), Err(Error::Urdf(_))), "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The Python exception tree of mikp and the mapping from core errors to it.
 
 use mikp_core::Error;
-use pyo3::exceptions::{PyException, PyKeyError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -70,6 +70,16 @@ impl From<PyMikpError> for PyErr {
         let msg = e.0.to_string();
         Python::attach(|py| match &e.0 {
             Error::Model { .. } | Error::Urdf(_) => ModelError::new_err(msg),
+            // OSError(errno, strerror, filename) becomes the matching subclass by itself
+            // (FileNotFoundError, PermissionError, IsADirectoryError, ...).
+            Error::Io { path, source } => match source.raw_os_error() {
+                Some(errno) => {
+                    let text = source.to_string();
+                    let strerror = text.trim_end_matches(&format!(" (os error {errno})")).to_string();
+                    PyOSError::new_err((errno, strerror, path.display().to_string()))
+                }
+                None => PyOSError::new_err(msg),
+            },
             Error::UnknownLink { .. } => match unknown_link_error(py) {
                 Ok(cls) => PyErr::from_type(cls.clone(), msg),
                 Err(err) => err,

@@ -14,13 +14,15 @@ use std::path::Path;
 impl Model {
     /// Reads a model from a URDF file.
     ///
-    /// Errors: [`Error::Urdf`] for an unreadable file, malformed XML or elements nested more
+    /// Errors: [`Error::Io`] with the path for a file that cannot be opened or read,
+    /// [`Error::Urdf`] for text that is not UTF-8, malformed XML or elements nested more
     /// than 64 deep, [`Error::Model`]
     /// naming the element for everything [`Model::new`] checks and for joint types mikp cannot
     /// represent (planar, floating, spherical).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Urdf(format!("{}: {e}", path.display())))?;
+        let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let text = String::from_utf8(bytes).map_err(|e| Error::Urdf(format!("{}: {e}", path.display())))?;
         Model::from_urdf_str(&text)
     }
 
