@@ -120,6 +120,12 @@ def test_com_of_subtree_and_massless(arm: mikp.Robot) -> None:
         (link("a") + link("b") + joint("j1", "revolute", "a", "b") + joint("j2", "revolute", "b", "a"), "cycle"),
         (link("a") + link("b") + joint("j", "revolute", "a", "b", lower=2, upper=1), "joint 'j'.*lower limit 2 is above upper limit 1"),
         (link("heavy", mass=-1), "link 'heavy'.*negative mass"),
+        (link("a") + link("b") + '<joint name="free" type="revolute"><parent link="a"/><child link="b"/></joint>', "joint 'free'.*needs a <limit>"),
+        (link("a") + link("b") + '<joint name="free" type="prismatic"><parent link="a"/><child link="b"/></joint>', "joint 'free'.*needs a <limit>"),
+        (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('velocity="1"', 'velocity="-2"'), "joint 'j'.*velocity limit -2 is negative"),
+        (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('effort="1"', 'effort="-5"'), "joint 'j'.*effort limit -5 is negative"),
+        (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('velocity="1"', 'velocity="nan"'), "joint 'j'.*velocity limit is NaN"),
+        (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('effort="1"', 'effort="nan"'), "joint 'j'.*effort limit is NaN"),
         ('<link name="odd"><inertial><mass value="1"/><inertia ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>', "link 'odd'.*inertia"),
     ],
 )

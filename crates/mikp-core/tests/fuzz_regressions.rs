@@ -43,7 +43,7 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     ("urdf", "inverted-limits.urdf", |o| model_error(o, "lower limit 2 is above upper limit 1")),
     ("urdf", "mimic-loop.urdf", |o| model_error(o, "itself a mimic")),
     ("urdf", "missing-parent.urdf", |o| model_error(o, "parent link 'ghost' does not exist")),
-    ("urdf", "nan-limit.urdf", |o| model_error(o, "limits are NaN")),
+    ("urdf", "nan-limit.urdf", |o| model_error(o, "lower limit is NaN")),
     ("urdf", "negative-infinite-limits.urdf", |o| model_error(o, "limits [-inf, -inf] hold no finite position")),
     ("urdf", "negative-mass.urdf", |o| model_error(o, "negative mass")),
     ("urdf", "no-link.urdf", |o| model_error(o, "no link")),

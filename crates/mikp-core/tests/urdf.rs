@@ -197,3 +197,57 @@ fn zero_mass_is_a_massless_link_and_unknown_names_suggest_matches() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_revolute_or_prismatic_joint_without_limit_is_refused_like_urdfdom() {
+    for kind in ["revolute", "prismatic"] {
+        let xml = robot(&format!(
+            r#"{}{}<joint name="free" type="{kind}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+            <transmission name="t"><joint name="free"><limit/></joint></transmission>"#,
+            link("a"),
+            link("b")
+        ));
+        let (element, reason) = model_error(&xml);
+        assert_eq!(element, "joint 'free'", "{kind}");
+        assert!(reason.contains("<limit>"), "{reason}");
+    }
+    // Continuous and fixed joints need none; an explicit zero range is a locked joint.
+    let xml = robot(&format!(
+        r#"{}{}{}<joint name="spin" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+        <joint name="locked" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="0" upper="0" velocity="1"/></joint>"#,
+        link("a"),
+        link("b"),
+        link("c")
+    ));
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.joint_names(), ["spin", "locked"]);
+    assert_eq!((model.lower()[1], model.upper()[1]), (0.0, 0.0));
+}
+
+#[test]
+fn negative_or_nan_velocity_and_effort_are_refused_naming_the_attribute() {
+    for (attrs, what) in [
+        (r#"velocity="-2" effort="1""#, "velocity limit -2 is negative"),
+        (r#"velocity="1" effort="-5""#, "effort limit -5 is negative"),
+        (r#"velocity="nan" effort="1""#, "velocity limit is NaN"),
+        (r#"velocity="1" effort="nan""#, "effort limit is NaN"),
+    ] {
+        let xml = robot(&format!(
+            r#"{}{}<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" {attrs}/></joint>"#,
+            link("a"),
+            link("b")
+        ));
+        let (element, reason) = model_error(&xml);
+        assert_eq!(element, "joint 'j'");
+        assert_eq!(reason, what);
+    }
+    // Zero means unknown, as in real files.
+    let xml = robot(&format!(
+        r#"{}{}<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="0" effort="0"/></joint>"#,
+        link("a"),
+        link("b")
+    ));
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.velocity_limits(), [f64::INFINITY]);
+    assert_eq!(model.joints()[0].limits.effort, f64::INFINITY);
+}

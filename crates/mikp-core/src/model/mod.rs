@@ -229,8 +229,9 @@ impl Model {
                 limits.lower = f64::NEG_INFINITY;
                 limits.upper = f64::INFINITY;
             }
-            if limits.lower.is_nan() || limits.upper.is_nan() || limits.velocity.is_nan() || limits.effort.is_nan() {
-                return Err(Error::model(&element, "limits are NaN"));
+            let named = [("lower", limits.lower), ("upper", limits.upper), ("velocity", limits.velocity), ("effort", limits.effort)];
+            if let Some((what, _)) = named.iter().find(|(_, v)| v.is_nan()) {
+                return Err(Error::model(&element, format!("{what} limit is NaN")));
             }
             if matches!(s.kind, JointKind::Revolute | JointKind::Prismatic) {
                 if limits.lower > limits.upper {
@@ -247,8 +248,8 @@ impl Model {
                     ));
                 }
             }
-            if limits.velocity < 0.0 || limits.effort < 0.0 {
-                return Err(Error::model(&element, "velocity and effort limits must not be negative"));
+            if let Some((what, v)) = named[2..].iter().find(|(_, v)| *v < 0.0) {
+                return Err(Error::model(&element, format!("{what} limit {v} is negative")));
             }
             joints.push(Joint {
                 name: s.name.clone(),

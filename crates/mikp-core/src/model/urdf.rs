@@ -9,6 +9,7 @@ use super::{Geometry, Inertial, JointKind, JointSpec, Limits, Link, Mimic, Model
 use crate::error::{Error, Result};
 use crate::math::pose_from_xyz_rpy;
 use nalgebra::{Matrix3, Vector3};
+use std::collections::HashSet;
 use std::path::Path;
 
 impl Model {
@@ -41,9 +42,11 @@ impl Model {
     /// assert_eq!(model.total_mass(), 0.5);
     /// ```
     pub fn from_urdf_str(text: &str) -> Result<Model> {
-        let robot = urdf_rs::read_from_string(&without_materials(text)?).map_err(|e| Error::Urdf(e.to_string()))?;
+        let prepared = prepare(text)?;
+        let robot = urdf_rs::read_from_string(&prepared.text).map_err(|e| Error::Urdf(e.to_string()))?;
         let links = robot.links.iter().map(convert_link).collect();
-        let joints = robot.joints.iter().map(convert_joint).collect::<Result<Vec<_>>>()?;
+        let joints =
+            robot.joints.iter().map(|j| convert_joint(j, prepared.limited.contains(&j.name))).collect::<Result<Vec<_>>>()?;
         Model::new(robot.name, links, joints)
     }
 }
@@ -53,16 +56,32 @@ impl Model {
 /// nested tags) would overflow the stack instead of failing.
 const MAX_DEPTH: usize = 64;
 
-/// The URDF text with every `<material>` element (top-level or inside a `<visual>`) removed;
-/// malformed XML is reported with its byte position, and nesting deeper than [`MAX_DEPTH`]
-/// refused.
-fn without_materials(text: &str) -> Result<String> {
-    use quick_xml::events::Event;
+/// What the pre-pass over the XML gives: the text for urdf-rs and facts urdf-rs loses.
+struct Prepared {
+    /// The URDF text without `<material>` elements.
+    text: String,
+    /// Names of the top-level joints that have a `<limit>` element (urdf-rs fills in zeros for
+    /// a missing one, which cannot be told apart from `lower="0" upper="0"`).
+    limited: HashSet<String>,
+}
+
+/// The URDF text with every `<material>` element (top-level or inside a `<visual>`) removed,
+/// and the joints that carry a `<limit>`; malformed XML is reported with its byte position, and
+/// nesting deeper than [`MAX_DEPTH`] refused.
+fn prepare(text: &str) -> Result<Prepared> {
+    use quick_xml::events::{BytesStart, Event};
     let mut reader = quick_xml::Reader::from_str(text);
     let mut writer = quick_xml::Writer::new(Vec::with_capacity(text.len()));
     let malformed = |reader: &quick_xml::Reader<&[u8]>, e: &dyn std::fmt::Display| {
         Error::Urdf(format!("malformed XML near byte {}: {e}", reader.error_position()))
     };
+    let name = |e: &BytesStart<'_>| -> Option<String> {
+        e.try_get_attribute("name").ok().flatten().and_then(|a| a.unescape_value().ok()).map(|v| v.into_owned())
+    };
+    let mut limited = HashSet::new();
+    // The top-level joint being read (a `<joint>` directly under `<robot>`; `<transmission>`
+    // has `<joint>` elements too, one level deeper).
+    let mut joint: Option<String> = None;
     let mut depth = 0usize;
     loop {
         let event = reader.read_event().map_err(|e| malformed(&reader, &e))?;
@@ -73,22 +92,38 @@ fn without_materials(text: &str) -> Result<String> {
             }
             Event::Empty(ref e) if e.local_name().as_ref() == b"material" => {}
             other => {
-                match other {
+                match &other {
                     Event::Start(_) if depth == MAX_DEPTH => {
                         return Err(Error::Urdf(format!(
                             "elements nest deeper than {MAX_DEPTH} levels near byte {}",
                             reader.buffer_position()
                         )));
                     }
-                    Event::Start(_) => depth += 1,
-                    Event::End(_) => depth = depth.saturating_sub(1),
+                    Event::Start(e) | Event::Empty(e) => {
+                        let local = e.local_name();
+                        if depth == 1 && local.as_ref() == b"joint" {
+                            joint = name(e);
+                        } else if depth == 2 && local.as_ref() == b"limit" {
+                            limited.extend(joint.clone());
+                        }
+                        if matches!(other, Event::Start(_)) {
+                            depth += 1;
+                        }
+                    }
+                    Event::End(_) => {
+                        depth = depth.saturating_sub(1);
+                        if depth == 1 {
+                            joint = None;
+                        }
+                    }
                     _ => {}
                 }
                 writer.write_event(other).map_err(|e| Error::Urdf(e.to_string()))?;
             }
         }
     }
-    String::from_utf8(writer.into_inner()).map_err(|e| Error::Urdf(e.to_string()))
+    let text = String::from_utf8(writer.into_inner()).map_err(|e| Error::Urdf(e.to_string()))?;
+    Ok(Prepared { text, limited })
 }
 
 fn convert_link(l: &urdf_rs::Link) -> Link {
@@ -116,7 +151,8 @@ fn geometry(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry) -> Geometry {
     Geometry { origin: pose_from_xyz_rpy(origin.xyz.0, origin.rpy.0), shape }
 }
 
-fn convert_joint(j: &urdf_rs::Joint) -> Result<JointSpec> {
+/// The core's joint for a URDF joint; `limited` says whether it has a `<limit>` element.
+fn convert_joint(j: &urdf_rs::Joint, limited: bool) -> Result<JointSpec> {
     let element = format!("joint '{}'", j.name);
     let kind = match j.joint_type {
         urdf_rs::JointType::Revolute => JointKind::Revolute,
@@ -131,8 +167,14 @@ fn convert_joint(j: &urdf_rs::Joint) -> Result<JointSpec> {
             ));
         }
     };
+    if matches!(kind, JointKind::Revolute | JointKind::Prismatic) && !limited {
+        // As in urdfdom (and so Pinocchio): a revolute or prismatic joint must say its range.
+        return Err(Error::model(element, "a revolute or prismatic joint needs a <limit> element (as in urdfdom)"));
+    }
     let lim = &j.limit;
-    let inf_if_zero = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+    // Zero means "unknown" in real files; negative or NaN values are left for `Model::new` to
+    // refuse.
+    let inf_if_zero = |v: f64| if v == 0.0 { f64::INFINITY } else { v };
     let limits = Limits {
         lower: lim.lower,
         upper: lim.upper,
