@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import mikp
+from conftest import robots_dir
 
 TEST_ARM = Path(__file__).resolve().parents[1] / "crates" / "mikp-core" / "tests" / "data" / "test_arm.urdf"
 INERTIA = '<inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/>'
@@ -126,7 +127,7 @@ def test_com_of_subtree_and_massless(arm: mikp.Robot) -> None:
         (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('effort="1"', 'effort="-5"'), "joint 'j'.*effort limit -5 is negative"),
         (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('velocity="1"', 'velocity="nan"'), "joint 'j'.*velocity limit is NaN"),
         (link("a") + link("b") + joint("j", "revolute", "a", "b").replace('effort="1"', 'effort="nan"'), "joint 'j'.*effort limit is NaN"),
-        ('<link name="odd"><inertial><mass value="1"/><inertia ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>', "link 'odd'.*inertia"),
+        ('<link name="odd"><inertial><mass value="inf"/>' + INERTIA + "</inertial></link>", "link 'odd'.*mass is not finite"),
     ],
 )
 def test_bad_models_raise_model_error(body: str, match: str) -> None:
@@ -225,3 +226,108 @@ def test_version_and_exports() -> None:
     assert mikp.__version__ == "0.1.0"
     for name in mikp.__all__:
         assert hasattr(mikp, name)
+
+
+def test_a_non_physical_inertia_loads_with_a_model_warning_naming_the_link(tmp_path: Path) -> None:
+    odd = urdf('<link name="odd"><inertial><mass value="2"/><inertia ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>')
+    with pytest.warns(mikp.ModelWarning, match="link 'odd': inertia tensor is not positive semi-definite") as record:
+        robot = mikp.Robot.from_urdf_string(odd)
+    assert len(record) == 1 and issubclass(record[0].category, UserWarning)
+    assert robot.total_mass == 2.0
+    file = tmp_path / "odd.urdf"
+    file.write_text(odd)
+    with pytest.warns(mikp.ModelWarning, match="link 'odd'"):
+        mikp.Robot.from_urdf(file)
+    # Under an "error" filter (as in this suite) the warning is raised.
+    with pytest.raises(mikp.ModelWarning):
+        mikp.Robot.from_urdf_string(odd)
+    assert mikp.exceptions.ModelWarning is mikp.ModelWarning
+
+
+def test_tiago_loads_with_warnings_for_its_antennas() -> None:
+    with pytest.warns(mikp.ModelWarning) as record:
+        tiago = mikp.Robot.from_urdf(robots_dir() / "tiago_description/robots/tiago.urdf")
+    messages = [str(w.message) for w in record]
+    assert any(m.startswith("link 'base_antenna_left_link': inertia tensor") for m in messages), messages
+    assert all("inertia tensor is not positive semi-definite" in m for m in messages), messages
+    assert tiago.dof > 0 and tiago.total_mass > 0
+
+
+def heavy_legged(mass: float, x: float) -> str:
+    """A foot (0.2 x 0.1 m box) at the origin and, on a revolute ankle, two links of ``mass``
+    each at ``x`` metres."""
+    heavy = "".join(
+        f'<link name="{n}"><inertial><origin xyz="{x} 0 0.3"/><mass value="{mass}"/>{INERTIA}</inertial></link>'
+        for n in ("leg", "load")
+    )
+    return urdf(
+        '<link name="foot"><collision><geometry><box size="0.2 0.1 0.02"/></geometry></collision></link>'
+        + heavy
+        + '<joint name="ankle" type="revolute"><parent link="foot"/><child link="leg"/><axis xyz="0 1 0"/>'
+        '<limit lower="-1" upper="1" velocity="1"/></joint>'
+        '<joint name="weld" type="fixed"><parent link="leg"/><child link="load"/></joint>'
+    )
+
+
+def test_huge_masses_give_the_true_com_or_a_model_error() -> None:
+    with pytest.raises(mikp.ModelError, match="robot: the link masses sum"):
+        mikp.Robot.from_urdf_string(heavy_legged(1e308, 0.5))
+    foot = [mikp.Support("foot")]
+    for mass, x in [(1e300, 0.5), (1e300, 1e10), (1e-300, 0.5)]:
+        robot = mikp.Robot.from_urdf_string(heavy_legged(mass, x))
+        assert robot.total_mass == 2 * mass
+        q = np.zeros(1)
+        np.testing.assert_allclose(robot.com(q), [x, 0, 0.3], rtol=1e-12)
+        np.testing.assert_allclose(robot.com_batch(np.zeros((2, 1))), [[x, 0, 0.3]] * 2, rtol=1e-12)
+        np.testing.assert_allclose(robot.com_jacobian(q)[:, 0], [0.3, 0, -x], rtol=1e-9)
+        assert robot.stability_margin(q, foot) == pytest.approx(-(x - 0.1), rel=1e-9)
+        # A stability solve tilts the leg back over the foot where it can (0.5 m away) and fails
+        # where it cannot (1e10 m away); either way its verdict is that of the true GCoM.
+        sol = robot.solve([], supports=foot, q0=q, constraints=[mikp.Stability(0.0)], restarts=3)
+        com = robot.com(sol.q)
+        assert sol.margin == pytest.approx(robot.stability_margin(sol.q, foot), abs=1e-12)
+        assert sol.success == (abs(com[0]) < 0.1 and abs(com[1]) < 0.05), (sol, com)
+        assert sol.success == (x < 1.0)
+
+
+def mimic_robot(multiplier: float, offset: float) -> str:
+    """A revolute ``lead`` in [-1, 1] and a prismatic ``slide`` in [0, 0.1] that mimics it."""
+    return urdf(
+        link("a") + link("b") + link("c")
+        + '<joint name="lead" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" velocity="1"/></joint>'
+        '<joint name="slide" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>'
+        f'<limit lower="0" upper="0.1" velocity="1"/><mimic joint="lead" multiplier="{multiplier}" offset="{offset}"/></joint>'
+    )
+
+
+def test_a_mimic_followers_limits_bound_its_leader() -> None:
+    with pytest.warns(mikp.ModelWarning, match=r"joint 'lead': limits \[-1, 1\] narrowed to \[0, 0.1\].*joint 'slide'"):
+        robot = mikp.Robot.from_urdf_string(mimic_robot(1.0, 0.0))
+    np.testing.assert_array_equal([robot.lower, robot.upper], [[0.0], [0.1]])
+    # A goal that needs the slide at 0.8 is an honest failure with the slide within its limits.
+    goal = robot.link_pose([0.8], "c")[:3, 3]
+    sol = robot.solve([mikp.Target("c", goal)], q0=[0.05], restarts=3)
+    assert not sol.success and 0.0 <= sol.q[0] <= 0.1
+    with pytest.warns(mikp.ModelWarning, match=r"narrowed to \[-0.025, 0.025\]"):
+        robot = mikp.Robot.from_urdf_string(mimic_robot(-2.0, 0.05))
+    with pytest.raises(mikp.ModelError, match="joint 'slide'.*outside its limits"):
+        mikp.Robot.from_urdf_string(mimic_robot(0.0, 0.2))
+    with pytest.raises(mikp.ModelError, match=r"joint 'slide'.*need lead in \[-5, -4.9\]"):
+        mikp.Robot.from_urdf_string(mimic_robot(1.0, 5.0))
+
+
+def test_huge_joint_values_are_refused_and_never_give_nan() -> None:
+    for kind in ("revolute", "prismatic"):
+        with pytest.raises(mikp.ModelError, match=r"joint 'j': lower limit -1e300 is beyond ±1e100"):
+            mikp.Robot.from_urdf_string(urdf(link("a") + link("b") + joint("j", kind, "a", "b", lower=-1e300, upper=1e300)))
+        robot = mikp.Robot.from_urdf_string(urdf(link("a") + link("b") + joint("j", kind, "a", "b", lower=-1e100, upper=1e100)))
+        for q in (1e100, -1e99, 3.0):
+            assert np.isfinite(robot.link_pose([q], "b")).all() and np.isfinite(robot.com([q])).all()
+        for q in (1.3e154, 1e101):
+            with pytest.raises(ValueError, match=r"joint 'j'.*beyond ±1e100"):
+                robot.fk([q])
+        # Random restarts over the whole range: every residual is a number, the best one wins.
+        goal = robot.link_pose([0.3], "b")
+        sol = robot.solve([mikp.Target("b", goal)], q0=[1e99], restarts=3, select="min_residual", max_iter=5)
+        assert np.isfinite(sol.residual) and np.isfinite(sol.q).all()

@@ -18,13 +18,14 @@ Example:
 
 from mikp import models
 from mikp._mikp import METHODS, JointChange, Plan, Posture, Robot, Solution, Stability, Step, Support, Target, __version__
-from mikp.exceptions import MikpError, ModelError, UnknownJointError, UnknownLinkError
+from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
 
 __all__ = [
     "JointChange",
     "METHODS",
     "MikpError",
     "ModelError",
+    "ModelWarning",
     "Plan",
     "Posture",
     "Robot",

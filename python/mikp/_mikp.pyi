@@ -37,6 +37,13 @@ class MikpError(Exception):
 class ModelError(MikpError):
     """The robot description is invalid or unreadable; the message names the element."""
 
+class ModelWarning(UserWarning):
+    """Emitted (``warnings.warn``) by :meth:`Robot.from_urdf` and :meth:`Robot.from_urdf_string`
+    for a description that loads but looks wrong where mikp does not depend on it (an inertia
+    tensor that is not symmetric or not positive semi-definite: kinematics and the CoM use only
+    the mass), or that mikp reads more strictly than written (a mimic leader's limits narrowed
+    so that its follower stays within its own). The message names the element."""
+
 class UnknownLinkError(MikpError, KeyError):
     """A link name the robot does not have; the message lists close matches."""
 
@@ -268,7 +275,8 @@ class Robot:
     """An immutable robot model: a kinematic tree of links and joints.
 
     Configurations ``q`` are converted with ``np.asarray(q, dtype=float)`` and must be 1-D of
-    length :attr:`dof`, finite, in :attr:`joint_names` order (mimic joints are not in ``q``);
+    length :attr:`dof`, finite, in :attr:`joint_names` order (mimic joints are not in ``q``),
+    and give no joint (mimic followers included) a value beyond ±1e100 rad or m;
     otherwise :class:`ValueError` (or :class:`TypeError` for non-numeric input). ``base_pose``
     is a rigid (4, 4) transform placing the root link in the world (default: the identity);
     ``offset`` is a rigid (4, 4) transform in the link frame. Poses are (4, 4) homogeneous
@@ -279,14 +287,28 @@ class Robot:
     def from_urdf(path: str | PathLike[str]) -> Robot:
         """Loads a robot from a URDF file.
 
+        A mimic follower's limits bound its leader: the leader's limits are narrowed so that
+        ``multiplier * leader + offset`` stays within the follower's.
+
+        Warns:
+            ModelWarning: for what loads but looks wrong, one warning per finding naming the
+                element: an inertia tensor that is not symmetric or not positive semi-definite
+                (mikp uses only the mass), a leader's limits narrowed by its mimic follower's.
+
         Raises:
-            ModelError: unreadable or malformed file, unsupported joint type (planar, floating),
-                duplicate link or joint names, a joint whose link is missing, a cycle, limits
-                with lower > upper, a negative mass or an invalid inertia.
+            OSError: the file cannot be opened or read (``FileNotFoundError``,
+                ``PermissionError``, ``IsADirectoryError``), with its ``filename``.
+            ModelError: malformed file (or not UTF-8), unsupported joint type (planar,
+                floating), duplicate link or joint names, a joint whose link is missing, a
+                cycle, a revolute or prismatic joint without ``<limit>`` (as in urdfdom),
+                limits with lower > upper or beyond ±1e100, a negative or NaN velocity or
+                effort limit, a negative or non-finite mass, masses that sum beyond the largest
+                float, a mimic of a missing, fixed or mimic joint, a mimic follower whose limits
+                leave its leader no value.
         """
     @staticmethod
     def from_urdf_string(xml: str) -> Robot:
-        """Loads a robot from URDF text (same checks as :meth:`from_urdf`)."""
+        """Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`)."""
     def chain(self, base_link: str, tip_link: str) -> Robot:
         """The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
 

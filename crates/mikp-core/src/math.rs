@@ -1,7 +1,7 @@
 //! Rigid transforms: conversion from and to row-major 4x4 matrices, with validation.
 
 use crate::error::{Error, Result};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// A rigid transform (rotation and translation) in 3D, in metres.
 pub type Pose = Isometry3<f64>;
@@ -49,6 +49,26 @@ pub fn pose_from_row_major(m: &[f64], what: &str) -> Result<Pose> {
     // rounding for an orthonormal input.
     let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
     Ok(Isometry3::from_parts(Translation3::new(mat[(0, 3)], mat[(1, 3)], mat[(2, 3)]), rot))
+}
+
+/// The direction of a finite vector `v`, `None` when its length is 1e-12 or less. `v` is scaled
+/// by its largest component first, so that a huge vector (`1e300 1e300 0`, or gravity
+/// `0 0 -1e155`, whose norms overflow to infinity) keeps its direction instead of becoming a
+/// zero "unit" vector.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// let d = mikp_core::math::unit_direction(&Vector3::new(0.0, 0.0, -1e155)).unwrap();
+/// assert_eq!(d.into_inner(), -Vector3::z());
+/// assert!(mikp_core::math::unit_direction(&Vector3::new(1e-13, 0.0, 0.0)).is_none());
+/// ```
+pub fn unit_direction(v: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let largest = v.amax();
+    if largest == 0.0 || !largest.is_finite() {
+        return None;
+    }
+    let scaled = v / largest;
+    (largest * scaled.norm() > 1e-12).then(|| Unit::new_normalize(scaled))
 }
 
 /// The row-major 4x4 homogeneous matrix of a pose.

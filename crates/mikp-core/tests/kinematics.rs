@@ -225,3 +225,57 @@ fn path_update_matches_the_full_pass_on_its_path() {
         }
     }
 }
+
+/// A foot (0.2 x 0.1 m box) at the origin and, on a revolute joint, a leg whose two links carry
+/// `mass` each at `x` metres.
+fn heavy_legged(mass: f64, x: f64) -> String {
+    let heavy = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="{x} 0 0.3"/><mass value="{mass}"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#
+        )
+    };
+    format!(
+        r#"<robot name="heavy"><link name="foot"><collision><geometry><box size="0.2 0.1 0.02"/></geometry></collision></link>{}{}
+        <joint name="ankle" type="revolute"><parent link="foot"/><child link="leg"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" velocity="1"/></joint>
+        <joint name="weld" type="fixed"><parent link="leg"/><child link="load"/></joint></robot>"#,
+        heavy("leg"),
+        heavy("load")
+    )
+}
+
+#[test]
+fn huge_masses_give_the_true_com_or_a_model_error_never_a_silent_wrong_one() {
+    // Two links of 1e308 kg: the total is not a number; refused, naming the robot.
+    match Model::from_urdf_str(&heavy_legged(1e308, 0.5)) {
+        Err(mikp_core::Error::Model { element, reason }) => {
+            assert_eq!(element, "robot");
+            assert!(reason.contains("masses sum"), "{reason}");
+        }
+        other => panic!("expected a model error, got {other:?}"),
+    }
+    // 1e300 kg at 1e10 m: mass times position overflows unless the sums are scaled.
+    for (mass, x) in [(1e300, 1e10), (1e300, 0.5), (1e-300, 0.5), (3.0, 0.5)] {
+        let model = Model::from_urdf_str(&heavy_legged(mass, x)).unwrap();
+        let q = [0.0];
+        let mut data = KinematicsData::new(&model);
+        data.update(&model, &q, &Pose::identity()).unwrap();
+        let com = data.com(&model).unwrap();
+        assert!((com - Point3::new(x, 0.0, 0.3)).norm() <= 1e-12 * x, "{mass} kg at {x} m: {com:?}");
+        let batch = mikp_core::kinematics::com_batch(&model, &q, &Pose::identity()).unwrap();
+        assert_eq!(batch, [com.x, com.y, com.z]);
+        let mut jac = nalgebra::Matrix3xX::zeros(1);
+        data.com_jacobian_into(&model, &mut jac);
+        // About y at the origin: d(com)/dq = y x com = (0.3, 0, -x).
+        assert!((jac.column(0) - Vector3::new(0.3, 0.0, -x)).norm() <= 1e-9 * x, "{jac}");
+        let report = mikp_core::stability::analyse(
+            &model,
+            &q,
+            &Pose::identity(),
+            &[mikp_core::solve::Support::new("foot")],
+            -Vector3::z(),
+        )
+        .unwrap();
+        assert!((report.margin + (x - 0.1)).abs() < 1e-9 * x, "{mass} kg: margin {}", report.margin);
+        assert!(!report.stable);
+    }
+}

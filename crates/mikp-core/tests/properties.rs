@@ -102,6 +102,10 @@ fn build(draws: &[JointDraw], serial: bool) -> Model {
         let mimic = d.mimic.filter(|_| d.kind.is_movable() && !leaders.is_empty()).map(|(k, multiplier, offset)| {
             Mimic { leader: leaders[k.index(leaders.len())].to_string(), multiplier, offset }
         });
+        // A follower's own limits would narrow its leader's (or leave it no value); unbounded
+        // ones keep the drawn ranges of the independent joints.
+        let limits =
+            if mimic.is_some() { Limits::default() } else { Limits::position(-d.range.0 * scale, d.range.1 * scale) };
         links.push(Link::new(format!("l{}", i + 1), Inertial::point(d.mass, d.com)));
         specs.push(JointSpec {
             name: format!("j{}", i + 1),
@@ -110,7 +114,7 @@ fn build(draws: &[JointDraw], serial: bool) -> Model {
             child: format!("l{}", i + 1),
             origin: d.origin,
             axis: d.axis,
-            limits: Limits::position(-d.range.0 * scale, d.range.1 * scale),
+            limits,
             mimic,
         });
     }

@@ -1,7 +1,8 @@
 //! Loading URDF: what is accepted, what is skipped, and every error path.
 
-use mikp_core::model::{JointKind, Shape};
+use mikp_core::model::{Inertial, JointKind, Link, Shape};
 use mikp_core::{Error, Model};
+use nalgebra::{Matrix3, Vector3};
 
 fn robot(body: &str) -> String {
     format!(r#"<?xml version="1.0"?><robot name="t">{body}</robot>"#)
@@ -77,7 +78,9 @@ fn a_missing_or_unreadable_file_is_an_io_error_and_bad_text_a_urdf_error() {
     // A readable file that is not a URDF is a parse error, not an I/O error.
     let dir = std::env::temp_dir().join(format!("mikp-urdf-io-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for (name, bytes) in [("truncated.urdf", &b"<robot name='x'><link name='a'>"[..]), ("latin1.urdf", &b"<robot name='\xe9'/>"[..])] {
+    for (name, bytes) in
+        [("truncated.urdf", &b"<robot name='x'><link name='a'>"[..]), ("latin1.urdf", &b"<robot name='\xe9'/>"[..])]
+    {
         let file = dir.join(name);
         std::fs::write(&file, bytes).unwrap();
         assert!(matches!(Model::from_urdf_file(&file), Err(Error::Urdf(_))), "{name}");
@@ -160,21 +163,43 @@ fn bad_limits_masses_and_inertias_are_errors() {
     let (element, reason) = model_error(&neg);
     assert_eq!(element, "link 'heavy'");
     assert!(reason.contains("negative mass"), "{reason}");
+    let odd =
+        |inertia: &str| robot(&format!(r#"<link name="odd"><inertial><mass value="1"/>{inertia}</inertial></link>"#));
+    let (element, reason) = model_error(&odd(r#"<inertia ixx="nan" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#));
+    assert_eq!(element, "link 'odd'");
+    assert!(reason.contains("inertia is not finite"), "{reason}");
+    let mass = robot(&format!(r#"<link name="odd"><inertial><mass value="inf"/>{INERTIA}</inertial></link>"#));
+    assert_eq!(model_error(&mass), ("link 'odd'".into(), "mass is not finite (inf)".into()));
+    // A non-physical tensor does not break what mikp computes: it loads, with a warning naming
+    // the link (TIAGo's antenna links have a slightly negative principal moment).
     for inertia in [
-        r#"<inertia ixx="nan" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#, // not finite
-        r#"<inertia ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#,  // not positive
-        r#"<inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/>"#,   // indefinite
+        r#"<inertia ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>"#, // not positive
+        r#"<inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/>"#,  // indefinite
     ] {
-        let (element, reason) =
-            model_error(&robot(&format!(r#"<link name="odd"><inertial><mass value="1"/>{inertia}</inertial></link>"#)));
-        assert_eq!(element, "link 'odd'");
-        assert!(reason.contains("inertia"), "{reason}");
+        let model = Model::from_urdf_str(&odd(inertia)).unwrap();
+        assert_eq!(model.warnings().len(), 1, "{inertia}");
+        assert!(model.warnings()[0].starts_with("link 'odd': inertia tensor is not positive semi-definite"));
+        assert_eq!(model.total_mass(), 1.0);
     }
+    let skew = vec![Link::new(
+        "odd",
+        Inertial {
+            inertia: Matrix3::new(1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+            ..Inertial::point(1.0, Vector3::zeros())
+        },
+    )];
+    let model = Model::new("skew", skew, vec![]).unwrap();
+    assert_eq!(
+        model.warnings(),
+        [
+            "link 'odd': inertia tensor is not symmetric; mikp does not use the tensor (kinematics and the CoM need only the mass)"
+        ]
+    );
     // Real CAD exports break the triangle inequality; such files load (as in Pinocchio).
     let lopsided = robot(
         r#"<link name="cad"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>"#,
     );
-    assert!(Model::from_urdf_str(&lopsided).is_ok());
+    assert!(Model::from_urdf_str(&lopsided).unwrap().warnings().is_empty());
     let zero_axis = robot(&format!(
         r#"{}{}<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
         link("a"),
@@ -250,4 +275,133 @@ fn negative_or_nan_velocity_and_effort_are_refused_naming_the_attribute() {
     let model = Model::from_urdf_str(&xml).unwrap();
     assert_eq!(model.velocity_limits(), [f64::INFINITY]);
     assert_eq!(model.joints()[0].limits.effort, f64::INFINITY);
+}
+
+/// A revolute `lead` in [-1, 1] and a prismatic follower `slide` in [0, 0.1] that mimics it.
+fn mimic_robot(multiplier: f64, offset: f64) -> String {
+    robot(&format!(
+        r#"{}{}{}<joint name="lead" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/></joint>
+        <joint name="slide" type="prismatic"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/><limit lower="0" upper="0.1" velocity="1"/>
+        <mimic joint="lead" multiplier="{multiplier}" offset="{offset}"/></joint>"#,
+        link("a"),
+        link("b"),
+        link("c")
+    ))
+}
+
+#[test]
+fn a_mimic_followers_limits_bound_its_leader() {
+    for (multiplier, offset, lower, upper) in
+        [(1.0, 0.0, 0.0, 0.1), (-2.0, 0.05, -0.025, 0.025), (0.5, -0.2, 0.4, 0.6), (10.0, 0.0, 0.0, 0.01)]
+    {
+        let model = Model::from_urdf_str(&mimic_robot(multiplier, offset)).unwrap();
+        assert!(
+            (model.lower()[0] - lower).abs() < 1e-15 && (model.upper()[0] - upper).abs() < 1e-15,
+            "{multiplier} {offset}: [{}, {}]",
+            model.lower()[0],
+            model.upper()[0]
+        );
+        let lead = &model.joints()[model.joint_id("lead").unwrap()];
+        assert_eq!((lead.limits.lower, lead.limits.upper), (model.lower()[0], model.upper()[0]));
+        assert_eq!(model.warnings().len(), 1);
+        let w = &model.warnings()[0];
+        assert!(w.starts_with("joint 'lead': limits [-1, 1] narrowed to") && w.contains("joint 'slide'"), "{w}");
+        // Every configuration within the limits keeps the follower within its own.
+        let slide = &model.joints()[model.joint_id("slide").unwrap()];
+        for t in 0..=10 {
+            let q = lower + (upper - lower) * f64::from(t) / 10.0;
+            let v = slide.value(&[q]);
+            assert!((-1e-15..=0.1 + 1e-15).contains(&v), "{multiplier} {offset}: q {q} gives {v}");
+        }
+    }
+    // A follower whose range holds the leader's whole range narrows nothing and says nothing.
+    let model = Model::from_urdf_str(&mimic_robot(0.01, 0.05)).unwrap();
+    assert_eq!((model.lower()[0], model.upper()[0]), (-1.0, 1.0));
+    assert!(model.warnings().is_empty());
+    // Zero multiplier: a constant follower, fine within its limits, an error outside them.
+    assert!(Model::from_urdf_str(&mimic_robot(0.0, 0.05)).unwrap().warnings().is_empty());
+    let (element, reason) = model_error(&mimic_robot(0.0, 0.2));
+    assert_eq!(element, "joint 'slide'");
+    assert!(reason.contains("outside its limits [0, 0.1]"), "{reason}");
+    // No leader value keeps the follower within its limits.
+    let (element, reason) = model_error(&mimic_robot(1.0, 5.0));
+    assert_eq!(element, "joint 'slide'");
+    assert!(reason.contains("need lead in [-5, -4.9]"), "{reason}");
+    // A sub-model cut from such a robot keeps the narrowed limits.
+    let model = Model::from_urdf_str(&mimic_robot(1.0, 0.0)).unwrap();
+    let chain = model.chain("a", "c").unwrap();
+    assert_eq!((chain.lower()[0], chain.upper()[0]), (0.0, 0.1));
+    assert!(mikp_core::models::nao().warnings().is_empty());
+}
+
+#[test]
+fn joint_values_beyond_the_representable_are_refused_and_fk_stays_finite() {
+    let one = |kind: &str, lower: &str, upper: &str| {
+        robot(&format!(
+            r#"{}{}<joint name="j" type="{kind}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="{lower}" upper="{upper}" velocity="1"/></joint>"#,
+            link("a"),
+            link("b")
+        ))
+    };
+    for kind in ["revolute", "prismatic"] {
+        let (element, reason) = model_error(&one(kind, "-1e300", "1e300"));
+        assert_eq!(element, "joint 'j'");
+        assert_eq!(reason, "lower limit -1e300 is beyond ±1e100, the largest joint value mikp represents");
+        assert!(model_error(&one(kind, "0", "1e101")).1.starts_with("upper limit 1e101"));
+        // Gazebo's "unlimited" rotors (iris in example-robot-data) and the bound itself load.
+        for (lower, upper) in [("-1e16", "1e16"), ("-1e100", "1e100")] {
+            let model = Model::from_urdf_str(&one(kind, lower, upper)).unwrap();
+            let mut data = mikp_core::KinematicsData::new(&model);
+            for q in [1e100, -1e100, 1.3e154 / 1e60, 3.0] {
+                data.update(&model, &[q], &mikp_core::math::Pose::identity()).unwrap();
+                let p = data.link_pose(model.link_id("b").unwrap());
+                assert!(
+                    p.translation.vector.iter().chain(p.rotation.coords.iter()).all(|v| v.is_finite()),
+                    "{kind} {q}"
+                );
+                assert!(data.com(&model).unwrap().coords.iter().all(|v| v.is_finite()));
+            }
+            // Beyond the bound, q is refused instead of giving NaN.
+            for q in [1.3e154, -1e101] {
+                match data.update(&model, &[q], &mikp_core::math::Pose::identity()) {
+                    Err(Error::InvalidArgument(m)) => {
+                        assert!(m.contains("joint 'j'") && m.contains("beyond ±1e100"), "{m}")
+                    }
+                    other => panic!("{kind} {q}: expected an error, got {other:?}"),
+                }
+            }
+        }
+    }
+    // A continuous joint keeps infinite limits but the same bound on its values.
+    let model = Model::from_urdf_str(&one("continuous", "0", "0")).unwrap();
+    assert_eq!((model.lower()[0], model.upper()[0]), (f64::NEG_INFINITY, f64::INFINITY));
+    assert!(model.check_configuration(&[1e100]).is_ok() && model.check_configuration(&[1e150]).is_err());
+    // A mimic follower's value counts: a huge multiplier narrows what its leader represents
+    // (the limits stay infinite, the follower has none of its own), a huge offset is refused.
+    let mimic = |multiplier: &str, offset: &str| {
+        robot(&format!(
+            r#"{}{}{}<joint name="lead" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+            <joint name="spin" type="continuous"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/><mimic joint="lead" multiplier="{multiplier}" offset="{offset}"/></joint>"#,
+            link("a"),
+            link("b"),
+            link("c")
+        ))
+    };
+    let model = Model::from_urdf_str(&mimic("1e200", "0")).unwrap();
+    assert_eq!((model.lower()[0], model.upper()[0]), (f64::NEG_INFINITY, f64::INFINITY));
+    let (lo, hi) = model.representable()[0];
+    assert!((hi - 1e-100).abs() < 1e-112 && (lo + 1e-100).abs() < 1e-112, "{lo} {hi}");
+    assert!(model.warnings().is_empty());
+    // Solves clamp into it: restarts drawn in [-pi, pi] end inside, with a finite residual.
+    let target = mikp_core::solve::Target::position("c", Vector3::new(0.0, 0.0, 1.0));
+    let problem =
+        mikp_core::solve::Problem::new(&model, &[target], &[], &[0.0], &mikp_core::math::Pose::identity()).unwrap();
+    let opts = mikp_core::solve::SolveOptions { restarts: 3, ..Default::default() };
+    let sol = mikp_core::solve::solve(&problem, &[0.0], &opts).unwrap();
+    assert!(sol.q[0].abs() <= 1e-100 && sol.residual.is_finite(), "{:?}", sol.q);
+    assert!(model.check_configuration(&[1e-101]).is_ok());
+    assert!(matches!(model.check_configuration(&[1.0]), Err(Error::InvalidArgument(m)) if m.contains("joint 'lead'")));
+    let (element, reason) = model_error(&mimic("1", "1e101"));
+    assert_eq!(element, "joint 'spin'");
+    assert!(reason.starts_with("mimic offset 1e101 is beyond"), "{reason}");
 }

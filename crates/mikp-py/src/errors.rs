@@ -1,7 +1,7 @@
 //! The Python exception tree of mikp and the mapping from core errors to it.
 
 use mikp_core::Error;
-use pyo3::exceptions::{PyException, PyKeyError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyError, PyOSError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -13,6 +13,24 @@ pyo3::create_exception!(
     MikpError,
     "The robot description is invalid or unreadable: malformed URDF, unsupported joint type, duplicate names, cycles, bad limits, masses or inertias. The message names the element."
 );
+
+pyo3::create_exception!(
+    mikp,
+    ModelWarning,
+    PyUserWarning,
+    "A robot description that loads but looks wrong where mikp does not depend on it (a non-physical inertia tensor), or that mikp reads more strictly than it is written (a leader's limits narrowed by its mimic follower's). The message names the element."
+);
+
+/// Emits each of the model's load warnings as `warnings.warn(message, mikp.ModelWarning)`
+/// (an error when the warning filter says so).
+pub(crate) fn warn_model(py: Python<'_>, model: &mikp_core::Model) -> PyResult<()> {
+    let category = py.get_type::<ModelWarning>();
+    for message in model.warnings() {
+        let text = std::ffi::CString::new(message.replace('\0', " ")).expect("no NUL left");
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    Ok(())
+}
 
 static UNKNOWN_LINK: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static UNKNOWN_JOINT: PyOnceLock<Py<PyType>> = PyOnceLock::new();

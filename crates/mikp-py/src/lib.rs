@@ -51,6 +51,9 @@ mod _mikp {
     #[pymodule_export]
     use crate::errors::ModelError;
 
+    #[pymodule_export]
+    use crate::errors::ModelWarning;
+
     /// The built-in NAO H25 V5 (seed Appendix A), RHipYawPitch coupled to LHipYawPitch.
     #[pyfunction]
     fn nao() -> PyRobot {

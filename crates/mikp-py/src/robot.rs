@@ -1,7 +1,7 @@
 //! `mikp.Robot`: a thin handle on an immutable core [`Model`].
 
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
-use crate::errors::{PyMikpError, guard};
+use crate::errors::{PyMikpError, guard, warn_model};
 use crate::solve::{Options, PySolution, solve_many, solve_one};
 use mikp_core::kinematics::{com_batch, jacobian_batch, link_pose_batch};
 use mikp_core::math::Pose;
@@ -81,19 +81,24 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a robot from a URDF file.
+    /// Loads a robot from a URDF file (emitting the model's warnings as `ModelWarning`s).
     #[staticmethod]
-    fn from_urdf(path: std::path::PathBuf) -> PyResult<Self> {
+    fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         guard(|| {
             let model = Model::from_urdf_file(&path).map_err(PyMikpError::from)?;
+            warn_model(py, &model)?;
             Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok() })
         })
     }
 
-    /// Loads a robot from URDF text.
+    /// Loads a robot from URDF text (emitting the model's warnings as `ModelWarning`s).
     #[staticmethod]
-    fn from_urdf_string(xml: &str) -> PyResult<Self> {
-        guard(|| Ok(PyRobot::new(Model::from_urdf_str(xml).map_err(PyMikpError::from)?)))
+    fn from_urdf_string(py: Python<'_>, xml: &str) -> PyResult<Self> {
+        guard(|| {
+            let model = Model::from_urdf_str(xml).map_err(PyMikpError::from)?;
+            warn_model(py, &model)?;
+            Ok(PyRobot::new(model))
+        })
     }
 
     /// The serial sub-model from `base_link` down to `tip_link`.

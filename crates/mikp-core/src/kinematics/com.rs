@@ -6,12 +6,16 @@ use nalgebra::{Matrix3xX, Point3, Vector3};
 
 impl KinematicsData {
     /// Fills the per-subtree masses and first moments (one backward pass), once per update.
+    /// Masses are divided by the heaviest link's ([`Model::mass_scale`]): the CoM and its
+    /// Jacobian are ratios of these sums, unchanged by the scale, and the moments stay finite
+    /// for any finite masses and positions (`1e300 kg` at `1e10 m` would overflow).
     fn ensure_com(&mut self, model: &Model) {
         if self.com_ready {
             return;
         }
+        let scale = model.mass_scale();
         for (i, link) in model.links().iter().enumerate() {
-            let m = link.inertial.mass;
+            let m = link.inertial.mass / scale;
             self.subtree_mass[i] = m;
             self.subtree_moment[i] = (self.link_poses[i] * Point3::from(link.inertial.com)).coords * m;
         }

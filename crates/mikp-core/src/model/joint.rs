@@ -102,7 +102,8 @@ pub struct Joint {
     pub origin: Pose,
     /// Unit axis of motion in the joint (child link) frame.
     pub axis: Unit<Vector3<f64>>,
-    /// Limits (continuous joints have infinite position limits).
+    /// Limits (continuous joints have infinite position limits; a mimic leader's are narrowed
+    /// so that its followers stay within theirs).
     pub limits: Limits,
     /// How the joint's value is obtained from the configuration vector `q`.
     pub coordinate: Coordinate,

@@ -15,8 +15,16 @@ pub use joint::{Coordinate, Joint, JointKind, JointSpec, Limits, Mimic};
 pub use link::{Geometry, Inertial, Link, Shape};
 
 use crate::error::{Error, Result, close_matches};
-use nalgebra::{Unit, Vector3};
+use crate::math::unit_direction;
+use nalgebra::Vector3;
 use std::collections::HashMap;
+
+/// The largest joint value (rad or m, in magnitude) a model represents. Beyond it FK stops
+/// being a number (the axis-angle norm of 1.3e154 overflows, a translation of 1e308 adds up to
+/// infinity): [`Model::new`] refuses finite limits beyond it, and
+/// [`Model::check_configuration`] refuses configurations that would give any joint, mimic
+/// followers included, a larger value.
+pub const MAX_JOINT_VALUE: f64 = 1e100;
 
 /// A validated kinematic tree.
 #[derive(Debug, Clone)]
@@ -37,6 +45,14 @@ pub struct Model {
     postures: Vec<(String, Vec<f64>)>,
     link_index: HashMap<String, usize>,
     joint_index: HashMap<String, usize>,
+    /// What was accepted but looks wrong (see [`Model::warnings`]).
+    warnings: Vec<String>,
+    /// For each configuration index, the values that keep the joint and its mimic followers
+    /// within [`MAX_JOINT_VALUE`].
+    range: Vec<(f64, f64)>,
+    /// The largest link mass (1 for a massless model): the CoM sums masses divided by it, so
+    /// that mass times position cannot overflow.
+    mass_scale: f64,
 }
 
 fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
@@ -46,19 +62,11 @@ fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
-/// The direction of a finite `axis`, `None` when its length is 1e-12 or less. The axis is scaled
-/// by its largest component first, so that a huge one (`1e300 1e300 0`) does not overflow the
-/// norm into a zero "unit" vector.
-fn unit_axis(axis: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
-    let largest = axis.amax();
-    if largest == 0.0 {
-        return None;
-    }
-    let scaled = axis / largest;
-    (largest * scaled.norm() > 1e-12).then(|| Unit::new_normalize(scaled))
-}
-
-fn check_inertial(element: &str, inertial: &Inertial) -> Result<()> {
+/// Checks a link's mass properties: a negative or non-finite mass, or a non-finite centre of
+/// mass or inertia, break the CoM and are errors. A non-physical inertia tensor (not
+/// symmetric, or with a clearly negative principal moment) is only a warning pushed on
+/// `warnings`: kinematics and the CoM do not use the tensor.
+fn check_inertial(element: &str, inertial: &Inertial, warnings: &mut Vec<String>) -> Result<()> {
     let m = inertial.mass;
     if !m.is_finite() {
         return Err(Error::model(element, format!("mass is not finite ({m})")));
@@ -70,22 +78,78 @@ fn check_inertial(element: &str, inertial: &Inertial) -> Result<()> {
     check_finite(element, "inertia", inertial.inertia.as_slice())?;
     let i = &inertial.inertia;
     let scale = i.abs().max();
+    let unused = "mikp does not use the tensor (kinematics and the CoM need only the mass)";
     if (i - i.transpose()).abs().max() > 1e-9 * scale + 1e-15 {
-        return Err(Error::model(element, "inertia tensor is not symmetric"));
+        warnings.push(format!("{element}: inertia tensor is not symmetric; {unused}"));
+        return Ok(());
     }
     // A physical inertia tensor is positive semi-definite. Its principal moments also obey the
     // triangle inequality, but real files break that one routinely (PR2, Romeo, ANYmal, Allegro
-    // in example-robot-data, all loaded by Pinocchio), and kinematics and the CoM do not use the
-    // tensor, so only a clearly negative moment is an error. Tolerance: relative for rounding in
-    // CAD exports, with an absolute floor (1e-12 kg m^2) for the numerically zero tensors real
-    // files carry.
+    // in example-robot-data, all loaded by Pinocchio), so only a clearly negative moment is
+    // reported (TIAGo's antennas have one). Tolerance: relative for rounding in CAD exports,
+    // with an absolute floor (1e-12 kg m^2) for the numerically zero tensors real files carry.
     let eig = i.symmetric_eigenvalues();
     let tol = 1e-6 * scale + 1e-12;
     if eig.iter().any(|&e| e < -tol) {
+        warnings.push(format!(
+            "{element}: inertia tensor is not positive semi-definite (principal moments {:?}); {unused}",
+            eig.as_slice()
+        ));
+    }
+    Ok(())
+}
+
+/// The leader values `q` for which `multiplier * q + offset` lies in `[lo, hi]` (`multiplier`
+/// not zero; `+ 0.0` turns a `-0` end into `0`).
+fn preimage(multiplier: f64, offset: f64, lo: f64, hi: f64) -> (f64, f64) {
+    let (a, b) = ((lo - offset) / multiplier + 0.0, (hi - offset) / multiplier + 0.0);
+    if multiplier > 0.0 { (a, b) } else { (b, a) }
+}
+
+/// Narrows the limits of joint `leader` so that its mimic follower `follower` (`value =
+/// multiplier * q + offset`) stays within its own limits: the follower's range mapped back
+/// through the mimic (its ends swap for a negative multiplier), intersected with the
+/// leader's. A narrowing is reported on `warnings`; an empty intersection, or a zero multiplier
+/// whose constant offset lies outside the follower's limits, is an [`Error::Model`] naming the
+/// follower.
+fn bound_leader_by_follower(
+    joints: &mut [Joint],
+    leader: usize,
+    follower: usize,
+    warnings: &mut Vec<String>,
+) -> Result<()> {
+    let Coordinate::Mimic { multiplier, offset, .. } = joints[follower].coordinate else {
+        return Ok(());
+    };
+    let (lo, hi) = (joints[follower].limits.lower, joints[follower].limits.upper);
+    let element = format!("joint '{}'", joints[follower].name);
+    let leader_name = joints[leader].name.clone();
+    let mimic = format!("{multiplier} * {leader_name} + {offset}");
+    if multiplier == 0.0 {
+        return if (lo..=hi).contains(&offset) {
+            Ok(())
+        } else {
+            Err(Error::model(element, format!("its value {mimic} = {offset} is outside its limits [{lo}, {hi}]")))
+        };
+    }
+    let (a, b) = preimage(multiplier, offset, lo, hi);
+    let limits = &mut joints[leader].limits;
+    let (lower, upper) = (limits.lower.max(a), limits.upper.min(b));
+    if lower > upper {
         return Err(Error::model(
             element,
-            format!("inertia tensor is not positive semi-definite (principal moments {:?})", eig.as_slice()),
+            format!(
+                "its limits [{lo}, {hi}] need {leader_name} in [{a}, {b}], outside that joint's limits [{}, {}] (value = {mimic})",
+                limits.lower, limits.upper
+            ),
         ));
+    }
+    if lower > limits.lower || upper < limits.upper {
+        warnings.push(format!(
+            "joint '{leader_name}': limits [{}, {}] narrowed to [{lower}, {upper}] so that its mimic follower {element} (value = {mimic}) stays within its limits [{lo}, {hi}]",
+            limits.lower, limits.upper
+        ));
+        (limits.lower, limits.upper) = (lower, upper);
     }
     Ok(())
 }
@@ -158,9 +222,16 @@ impl Model {
     ///
     /// Checks: unique link and joint names, every joint's links exist, each link has at most one
     /// parent joint, exactly one root and no cycle, finite origins and non-zero axes, limits with
-    /// `lower <= upper` that hold a finite position, non-negative masses and physical inertia
-    /// tensors, and mimic joints that follow an existing independent movable joint. Any failure
-    /// is an [`Error::Model`] naming the element.
+    /// `lower <= upper` that hold a finite position and are finite only within
+    /// ±[`MAX_JOINT_VALUE`], velocity and effort limits that are not negative or NaN, finite
+    /// non-negative masses with a finite sum, and mimic joints that follow an existing
+    /// independent movable joint with a finite multiplier and an offset within
+    /// ±[`MAX_JOINT_VALUE`]. Any failure is an [`Error::Model`] naming the element.
+    ///
+    /// A mimic follower's limits bound its leader: the leader's limits are narrowed so that
+    /// the follower stays within its own (an empty intersection is an error). A narrowing,
+    /// and an inertia tensor that is not physical (kinematics and the CoM do not use it), are
+    /// recorded in [`Model::warnings`].
     ///
     /// ```
     /// use mikp_core::model::{JointKind, JointSpec, Limits, Link, Inertial, Model};
@@ -175,6 +246,7 @@ impl Model {
     /// assert_eq!(model.root_link().name, "base");
     /// ```
     pub fn new(name: impl Into<String>, mut links: Vec<Link>, specs: Vec<JointSpec>) -> Result<Model> {
+        let mut warnings = Vec::new();
         let mut link_index = HashMap::with_capacity(links.len());
         for (i, l) in links.iter_mut().enumerate() {
             if link_index.insert(l.name.clone(), i).is_some() {
@@ -183,11 +255,17 @@ impl Model {
             l.parent_joint = None;
             l.child_joints.clear();
             let element = format!("link '{}'", l.name);
-            check_inertial(&element, &l.inertial)?;
+            check_inertial(&element, &l.inertial, &mut warnings)?;
         }
         if links.is_empty() {
             return Err(Error::model("robot", "the model has no link"));
         }
+        let total_mass: f64 = links.iter().map(|l| l.inertial.mass).sum();
+        if !total_mass.is_finite() {
+            return Err(Error::model("robot", "the link masses sum to more than the largest number (1.8e308 kg)"));
+        }
+        let heaviest = links.iter().map(|l| l.inertial.mass).fold(0.0, f64::max);
+        let mass_scale = if heaviest > 0.0 { heaviest } else { 1.0 };
         let mut joint_index = HashMap::with_capacity(specs.len());
         for (i, j) in specs.iter().enumerate() {
             if joint_index.insert(j.name.clone(), i).is_some() {
@@ -220,16 +298,21 @@ impl Model {
             check_finite(&element, "origin rotation", s.origin.rotation.coords.as_slice())?;
             check_finite(&element, "axis", s.axis.as_slice())?;
             let axis = if s.kind.is_movable() {
-                unit_axis(&s.axis).ok_or_else(|| Error::model(&element, "axis is zero"))?
+                unit_direction(&s.axis).ok_or_else(|| Error::model(&element, "axis is zero"))?
             } else {
-                unit_axis(&s.axis).unwrap_or(Vector3::x_axis())
+                unit_direction(&s.axis).unwrap_or(Vector3::x_axis())
             };
             let mut limits = s.limits;
             if s.kind == JointKind::Continuous {
                 limits.lower = f64::NEG_INFINITY;
                 limits.upper = f64::INFINITY;
             }
-            let named = [("lower", limits.lower), ("upper", limits.upper), ("velocity", limits.velocity), ("effort", limits.effort)];
+            let named = [
+                ("lower", limits.lower),
+                ("upper", limits.upper),
+                ("velocity", limits.velocity),
+                ("effort", limits.effort),
+            ];
             if let Some((what, _)) = named.iter().find(|(_, v)| v.is_nan()) {
                 return Err(Error::model(&element, format!("{what} limit is NaN")));
             }
@@ -250,6 +333,14 @@ impl Model {
             }
             if let Some((what, v)) = named[2..].iter().find(|(_, v)| *v < 0.0) {
                 return Err(Error::model(&element, format!("{what} limit {v} is negative")));
+            }
+            if let Some((what, v)) = named[..2].iter().find(|(_, v)| v.is_finite() && v.abs() > MAX_JOINT_VALUE) {
+                return Err(Error::model(
+                    &element,
+                    format!(
+                        "{what} limit {v:e} is beyond ±{MAX_JOINT_VALUE:e}, the largest joint value mikp represents"
+                    ),
+                ));
             }
             joints.push(Joint {
                 name: s.name.clone(),
@@ -299,6 +390,7 @@ impl Model {
                 active.push(j);
             }
         }
+        let mut range = vec![(-MAX_JOINT_VALUE, MAX_JOINT_VALUE); active.len()];
         for &j in &order {
             let Some(m) = &specs[j].mimic else { continue };
             let element = format!("joint '{}'", joints[j].name);
@@ -317,7 +409,35 @@ impl Model {
             if !m.multiplier.is_finite() || !m.offset.is_finite() {
                 return Err(Error::model(&element, "mimic multiplier and offset must be finite"));
             }
+            if m.offset.abs() > MAX_JOINT_VALUE {
+                return Err(Error::model(
+                    &element,
+                    format!(
+                        "mimic offset {:e} is beyond ±{MAX_JOINT_VALUE:e}, the largest joint value mikp represents",
+                        m.offset
+                    ),
+                ));
+            }
+            if m.multiplier != 0.0 {
+                let (a, b) = preimage(m.multiplier, m.offset, -MAX_JOINT_VALUE, MAX_JOINT_VALUE);
+                range[index] = (range[index].0.max(a), range[index].1.min(b));
+            }
             joints[j].coordinate = Coordinate::Mimic { index, multiplier: m.multiplier, offset: m.offset };
+            bound_leader_by_follower(&mut joints, leader, j, &mut warnings)?;
+        }
+        // Some value within each joint's limits must keep its followers representable too (only
+        // a huge multiplier can break this). The limits themselves stay as they are (a
+        // continuous leader keeps infinite ones); the solvers clamp into both.
+        for (i, &j) in active.iter().enumerate() {
+            let limits = &joints[j].limits;
+            if limits.lower.max(range[i].0) > limits.upper.min(range[i].1) {
+                return Err(Error::model(
+                    format!("joint '{}'", joints[j].name),
+                    format!(
+                        "its mimic followers take values beyond ±{MAX_JOINT_VALUE:e} at every value within its limits"
+                    ),
+                ));
+            }
         }
         let lower = active.iter().map(|&j| joints[j].limits.lower).collect();
         let upper = active.iter().map(|&j| joints[j].limits.upper).collect();
@@ -340,7 +460,19 @@ impl Model {
             postures: Vec::new(),
             link_index,
             joint_index,
+            warnings,
+            range,
+            mass_scale,
         })
+    }
+
+    /// What the model was built with that looks wrong but does not break what mikp computes,
+    /// one message per finding, each starting with the element (`link 'x': ...`): inertia
+    /// tensors that are not physical (mikp does not use them), and joint limits narrowed
+    /// because a mimic follower's limits bound its leader. Empty for a clean model. The
+    /// Python loaders emit each as a `mikp.ModelWarning`.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// The robot's name.
@@ -403,9 +535,24 @@ impl Model {
         self.active.iter().map(|&j| self.joints[j].limits.velocity).collect()
     }
 
-    /// Sum of all link masses \[kg\].
+    /// Sum of all link masses \[kg\] (always finite: [`Model::new`] refuses more).
     pub fn total_mass(&self) -> f64 {
         self.links.iter().map(|l| l.inertial.mass).sum()
+    }
+
+    /// For each configuration index, the values `[lo, hi]` that give the joint and its mimic
+    /// followers values within ±[`MAX_JOINT_VALUE`]: ±`MAX_JOINT_VALUE` itself, narrower for a
+    /// leader with a huge multiplier. [`Model::check_configuration`] refuses values outside,
+    /// and the solvers clamp into it as into the limits.
+    pub fn representable(&self) -> &[(f64, f64)] {
+        &self.range
+    }
+
+    /// The largest link mass \[kg\], or 1 for a massless model: the centre of mass weighs links
+    /// by their mass divided by it, which leaves the CoM unchanged and keeps every sum of
+    /// mass times position finite.
+    pub(crate) fn mass_scale(&self) -> f64 {
+        self.mass_scale
     }
 
     /// The neutral configuration: zeros, clipped into the limits.
@@ -493,7 +640,9 @@ impl Model {
         a
     }
 
-    /// Checks that `q` has length [`Model::dof`] and finite values.
+    /// Checks that `q` has length [`Model::dof`] and finite values that give no joint, mimic
+    /// followers included, a value beyond [`MAX_JOINT_VALUE`] ([`Error::InvalidArgument`]
+    /// naming the joint).
     pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
         if q.len() != self.dof() {
             return Err(Error::DimensionMismatch {
@@ -502,8 +651,14 @@ impl Model {
                 found: format!("{} values", q.len()),
             });
         }
-        match q.iter().find(|v| !v.is_finite()) {
-            Some(v) => Err(Error::NonFinite { what: "q".into(), value: *v }),
+        if let Some(v) = q.iter().find(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { what: "q".into(), value: *v });
+        }
+        match (0..q.len()).find(|&i| q[i] < self.range[i].0 || q[i] > self.range[i].1) {
+            Some(i) => Err(Error::InvalidArgument(format!(
+                "q[{i}] (joint '{}') = {:e} gives a joint value beyond ±{MAX_JOINT_VALUE:e}, the largest mikp represents",
+                self.joints[self.active[i]].name, q[i]
+            ))),
             None => Ok(()),
         }
     }

@@ -45,8 +45,11 @@ impl Model {
         let prepared = prepare(text)?;
         let robot = urdf_rs::read_from_string(&prepared.text).map_err(|e| Error::Urdf(e.to_string()))?;
         let links = robot.links.iter().map(convert_link).collect();
-        let joints =
-            robot.joints.iter().map(|j| convert_joint(j, prepared.limited.contains(&j.name))).collect::<Result<Vec<_>>>()?;
+        let joints = robot
+            .joints
+            .iter()
+            .map(|j| convert_joint(j, prepared.limited.contains(&j.name)))
+            .collect::<Result<Vec<_>>>()?;
         Model::new(robot.name, links, joints)
     }
 }

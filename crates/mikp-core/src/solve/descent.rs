@@ -96,11 +96,12 @@ pub(crate) trait StepRule {
     }
 }
 
-/// Clamps `q` into the model's limits in place.
+/// Clamps `q` into the model's limits, and into the values it represents
+/// ([`crate::Model::representable`]), in place.
 pub(crate) fn clamp(problem: &Problem<'_>, q: &mut [f64]) {
     let m = problem.model;
-    for ((v, &lo), &hi) in q.iter_mut().zip(m.lower()).zip(m.upper()) {
-        *v = v.clamp(lo, hi);
+    for (((v, &lo), &hi), &(rlo, rhi)) in q.iter_mut().zip(m.lower()).zip(m.upper()).zip(m.representable()) {
+        *v = v.clamp(lo.max(rlo), hi.min(rhi));
     }
 }
 

@@ -52,7 +52,7 @@
   <joint name="finger_b_joint" type="prismatic">
     <parent link="wrist"/><child link="finger_b"/>
     <origin xyz="0.03 -0.01 0"/><axis xyz="0 -1 0"/>
-    <limit lower="0" upper="0.04" effort="1" velocity="0.1"/>
+    <limit lower="0" upper="0.061" effort="1" velocity="0.1"/>
     <mimic joint="finger_a_joint" multiplier="1.5" offset="0.001"/>
   </joint>
   <joint name="tool_fixed" type="fixed">
