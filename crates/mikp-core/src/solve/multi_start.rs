@@ -130,13 +130,14 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
     };
     let pick = |a: Checked, b: Checked| -> Checked {
         // Successes beat failures; among successes the selection criterion (then the lower
-        // index), among failures the lower residual.
+        // index), among failures the lower residual. NaN sorts last, so it never wins.
+        let last_if_nan = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
         let key = |c: &Checked| -> f64 {
-            match opts.select {
+            last_if_nan(match opts.select {
                 Select::First => c.index as f64,
                 Select::MinResidual => c.residual,
                 Select::MinChange => c.attempt.q.iter().zip(q0).map(|(x, y)| (x - y) * (x - y)).sum::<f64>(),
-            }
+            })
         };
         let better = match (a.success, b.success) {
             (true, false) => true,
@@ -144,7 +145,10 @@ pub fn solve(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions) -> Result<S
             (true, true) => (key(&a), a.index) <= (key(&b), b.index),
             // Among failures, the one that keeps the supports and constraints (stability) wins,
             // then the smaller residual.
-            (false, false) => (a.broken, a.residual, a.index) <= (b.broken, b.residual, b.index),
+            (false, false) => {
+                let rank = |c: &Checked| (last_if_nan(c.broken), last_if_nan(c.residual), c.index);
+                rank(&a) <= rank(&b)
+            }
         };
         if better { a } else { b }
     };
