@@ -183,6 +183,12 @@ def test_gravity_direction_and_errors(nao: mikp.Robot) -> None:
     np.testing.assert_allclose(tilted, nao.support_polygon(q, FEET))
     side = nao.stability_margin(q, FEET, gravity=[0.0, -1.0, 0.0])
     assert np.isfinite(side)
+    # Huge and tiny gravity vectors are directions like any other (no overflow to zero).
+    reference = nao.stability_margin(q, FEET)
+    for g in ([0.0, 0.0, -1e155], [0.0, 0.0, -1e300], [1e-200, 0.0, -1e-11]):
+        assert nao.stability_margin(q, FEET, gravity=g) == pytest.approx(reference, abs=1e-12)
+        sol = nao.solve([], supports=FEET, q0=q, constraints=[mikp.Stability(0.01, gravity=g)])
+        assert sol.success and sol.margin == pytest.approx(reference, abs=1e-12)
     with pytest.raises(ValueError, match="zero length"):
         nao.stability_margin(q, FEET, gravity=[0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="zero length"):

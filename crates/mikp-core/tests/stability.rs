@@ -108,3 +108,31 @@ fn a_negative_margin_is_measured_from_the_polygon_not_its_edge_lines() {
         }
     }
 }
+
+#[test]
+fn huge_or_tiny_gravity_and_far_contacts_keep_their_direction() {
+    let nao = models::nao();
+    let q = nao.neutral();
+    let feet = [Support::new("l_sole"), Support::new("r_sole")];
+    let margin = |g: Vector3<f64>| stability::analyse(&nao, &q, &Pose::identity(), &feet, g).unwrap().margin;
+    let reference = margin(Vector3::new(0.0, 0.0, -9.81));
+    assert!(reference > 0.01, "{reference}");
+    for g in [
+        Vector3::new(0.0, 0.0, -1e155),
+        Vector3::new(0.0, 0.0, -1e300),
+        Vector3::new(1e-200, 0.0, -1e-11),
+        Vector3::new(-1e-300, 1e-300, -1e155),
+    ] {
+        assert!((margin(g) - reference).abs() < 1e-12, "{g:?}: {} vs {reference}", margin(g));
+        assert!((stability::gravity_direction(g).unwrap().into_inner() + Vector3::z()).norm() < 1e-15, "{g:?}");
+    }
+    assert!(stability::gravity_direction(Vector3::new(0.0, 0.0, 1e-13)).is_err());
+    // Contact points 1e200 m apart: the hull's edge directions do not overflow to zero.
+    let far: Vec<nalgebra::Point3<f64>> = [(-1e200, -1e200), (1e200, -1e200), (1e200, 1e200), (-1e200, 1e200)]
+        .map(|(x, y)| nalgebra::Point3::new(x, y, 0.0))
+        .to_vec();
+    let polygon = stability::SupportPolygon::new(&far, -Vector3::z()).unwrap();
+    for (_, normal) in polygon.half_planes() {
+        assert!((normal.norm() - 1.0).abs() < 1e-12, "{normal:?}");
+    }
+}

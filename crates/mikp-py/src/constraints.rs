@@ -24,7 +24,7 @@ pub(crate) fn gravity_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64
         Some(g) => {
             let v = vector(g, 3, "gravity")?;
             let g = Vector3::new(v[0], v[1], v[2]);
-            if g.norm() == 0.0 {
+            if mikp_core::math::unit_direction(&g).is_none() {
                 return Err(PyValueError::new_err("gravity has zero length"));
             }
             Ok(g)

@@ -23,12 +23,13 @@ pub fn default_gravity() -> Unit<Vector3<f64>> {
     -Vector3::z_axis()
 }
 
-/// A finite, non-zero gravity vector as a unit direction.
+/// A finite gravity vector longer than 1e-12 as a unit direction, without overflow for huge
+/// components (see [`crate::math::unit_direction`]).
 pub fn gravity_direction(g: Vector3<f64>) -> Result<Unit<Vector3<f64>>> {
     if g.iter().any(|v| !v.is_finite()) {
         return Err(Error::InvalidArgument(format!("gravity must be finite, got {g:?}")));
     }
-    Unit::try_new(g, 1e-12).ok_or_else(|| Error::InvalidArgument("gravity has zero length".into()))
+    crate::math::unit_direction(&g).ok_or_else(|| Error::InvalidArgument("gravity has zero length".into()))
 }
 
 /// Stability of one posture: the support polygon of `supports` at `q` (root at `base`), the

@@ -83,13 +83,13 @@ impl SupportPolygon {
             PolygonShape::Polygon => (0..vs.len())
                 .map(|i| {
                     let (a, b) = (vs[i], vs[(i + 1) % vs.len()]);
-                    let d = (b - a).normalize();
+                    let d = direction(b - a);
                     (a, Vector2::new(-d.y, d.x))
                 })
                 .collect(),
             PolygonShape::Segment => {
                 let (a, b) = (vs[0], vs[1]);
-                let d = (b - a).normalize();
+                let d = direction(b - a);
                 let n = Vector2::new(-d.y, d.x);
                 vec![(a, n), (a, -n), (a, d), (b, -d)]
             }
@@ -157,6 +157,12 @@ fn segment_distance(p: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64
     (p - (a + ab * t)).norm()
 }
 
+/// The unit direction of a non-zero plane vector, scaled by its largest component first so that
+/// contact points far apart (1e200 m) do not overflow the norm into a zero "direction".
+fn direction(v: Vector2<f64>) -> Vector2<f64> {
+    (v / v.amax()).normalize()
+}
+
 /// The hull of distinct points: parry for a proper polygon, by hand when all points are
 /// collinear (where parry has no 2-D answer).
 fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape) {
@@ -166,7 +172,7 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape) {
     // Farthest pair along the principal direction decides collinearity.
     let a = points[0];
     let far = points.iter().copied().max_by(|p, q| (p - a).norm().total_cmp(&(q - a).norm())).expect("two points");
-    let d = (far - a).normalize();
+    let d = direction(far - a);
     let spread = points.iter().map(|p| d.perp(&(p - a)).abs()).fold(0.0, f64::max);
     if spread < MERGE {
         let key = |p: &Vector2<f64>| d.dot(&(p - a));
@@ -188,7 +194,7 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape) {
         let n = out.len();
         let on_edge = |i: usize| {
             let (a, b, c) = (out[(i + n - 1) % n], out[i], out[(i + 1) % n]);
-            (c - a).normalize().perp(&(b - a)).abs() < MERGE
+            direction(c - a).perp(&(b - a)).abs() < MERGE
         };
         match (0..n).find(|&i| on_edge(i)) {
             Some(i) => out.remove(i),
