@@ -17,8 +17,10 @@ def plan(nao: mikp.Robot) -> mikp.Plan:
 
 
 def huge_views(q0: np.ndarray) -> list[np.ndarray]:
-    """(10**11, dof) arrays that take no memory: a broadcast and a zero-stride view."""
-    return [np.broadcast_to(q0, (10**11, q0.size)), as_strided(q0, shape=(10**11, q0.size), strides=(0, 8))]
+    """(10**11, dof) arrays that take no memory: a broadcast and a zero-stride view, of float64
+    and of other dtypes (which numpy itself would have to convert)."""
+    views = [np.broadcast_to(q0, (10**11, q0.size)), as_strided(q0, shape=(10**11, q0.size), strides=(0, 8))]
+    return views + [np.broadcast_to(q0.astype(t), (10**11, q0.size)) for t in (np.float32, np.int64)]
 
 
 def test_dense_and_samples_beyond_memory_are_memory_errors(nao: mikp.Robot, plan: mikp.Plan) -> None:
@@ -33,7 +35,7 @@ def test_dense_and_samples_beyond_memory_are_memory_errors(nao: mikp.Robot, plan
 def test_huge_views_are_memory_errors(nao: mikp.Robot, call: str) -> None:
     q0 = nao.postures["stand"]
     for qs in huge_views(q0):
-        with pytest.raises(MemoryError, match=r"(qs|waypoints) would need 18400000000000 bytes"):
+        with pytest.raises(MemoryError, match=r"(qs|waypoints) (would need 18400000000000 bytes|cannot be converted)"):
             if call == "com_batch":
                 nao.com_batch(qs)
             else:

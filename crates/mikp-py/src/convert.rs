@@ -4,7 +4,7 @@ use crate::errors::PyMikpError;
 use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_from_row_major, pose_to_row_major};
 use numpy::{PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyOverflowError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyOverflowError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
@@ -26,9 +26,12 @@ fn as_float_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'p
         ASARRAY.get_or_try_init(py, || -> PyResult<_> { Ok(py.import("numpy")?.getattr("asarray")?.unbind()) })?;
     let kwargs = pyo3::types::PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
-    // numpy's own exception type is kept (ValueError for "abc", TypeError for a dict), with
-    // the argument's name added to the message.
+    // numpy's own exception type is kept (ValueError for "abc", TypeError for a dict,
+    // MemoryError for a view too large to convert), with the argument's name added.
     let arr = asarray.bind(py).call((obj,), Some(&kwargs)).map_err(|e| {
+        if e.is_instance_of::<PyMemoryError>(py) {
+            return PyMemoryError::new_err(format!("{what} cannot be converted to float64: {}", e.value(py)));
+        }
         let msg = format!("{what} must be an array of numbers: {}", e.value(py));
         if e.is_instance_of::<PyTypeError>(py) { PyTypeError::new_err(msg) } else { PyValueError::new_err(msg) }
     })?;
