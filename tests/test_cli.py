@@ -154,9 +154,12 @@ def strict_json(text: str) -> dict[str, object]:
 
 
 def test_solve_json_is_strict_even_with_an_infinite_residual() -> None:
-    # A goal at 1e308 m: the residual overflows to infinity, which JSON cannot hold.
+    # A goal at 1e308 m is refused (double precision cannot resolve it to the tolerance), as one
+    # line on stderr and exit code 2; the JSON writer itself turns non-finite numbers into null.
     r = mikp_cli("solve", "--target", "r_gripper", "1e308", "1e308", "1e308")
-    assert r.returncode == 1, r.stderr
-    out = strict_json(r.stdout)
-    assert out["success"] is False and out["residual"] is None
+    assert r.returncode == 2 and not r.stdout and "double precision" in r.stderr, r.stderr
+    from mikp.__main__ import _finite_or_none
+
+    text = json.dumps(_finite_or_none({"residual": float("inf"), "q": [1.0, float("nan")]}), allow_nan=False)
+    assert strict_json(text) == {"residual": None, "q": [1.0, None]}
     assert "null" in mikp_cli("solve", "--help").stdout

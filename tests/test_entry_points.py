@@ -97,3 +97,36 @@ def test_plan_step_reaches_the_solve_it_runs(nao: mikp.Robot, stability: float |
                 np.testing.assert_allclose(pos, t.goal[:3, 3], atol=1e-6)
         if plan.waypoints.shape[0] == 2:  # no via point: the step's goal is that solve itself
             np.testing.assert_array_equal(plan.waypoints[-1], sol.q)
+
+
+@pytest.mark.parametrize("where", ["target", "base_pose", "offset", "contacts"])
+def test_coordinates_beyond_what_the_tolerance_resolves_are_refused(nao: mikp.Robot, where: str) -> None:
+    """Issue 12.8: at 1e15 m, rounding alone exceeds the tolerance, so a success could hide a
+    support that moved millimetres: every entry point refuses such inputs, naming them."""
+    q0 = nao.postures["stand"]
+    far = np.eye(4)
+    far[0, 3] = 1e15
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
+    targets = [mikp.Target("r_gripper", hand + ([1e15, 0, 0] if where == "target" else 0.0))]
+    if where == "offset":
+        targets = [mikp.Target("r_gripper", hand, offset=far)]
+    supports = [mikp.Support("l_sole", contacts=np.array([[1e15, 0.0, 0.0]])) if where == "contacts" else FEET[0], FEET[1]]
+    base = far if where == "base_pose" else None
+    calls = [
+        lambda: nao.solve(targets, supports=supports, q0=q0, base_pose=base),
+        lambda: nao.solve_batch([targets], supports=supports, q0=q0, base_pose=base),
+        lambda: nao.plan(q0, [mikp.Step(targets, supports)], base_pose=base),
+    ]
+    for call in calls:
+        with pytest.raises(ValueError, match="double precision") as e:
+            call()
+        assert getattr(e.value, "argument", None)
+
+
+def test_errors_carry_their_fields(nao: mikp.Robot) -> None:
+    with pytest.raises(mikp.UnknownLinkError) as e:
+        nao.solve([mikp.Target("r_griper", np.zeros(3))])
+    assert e.value.name == "r_griper" and "r_gripper" in e.value.suggestions  # type: ignore[attr-defined]
+    with pytest.raises(ValueError) as v:
+        nao.solve([], tol=-1.0)
+    assert v.value.argument == "tolerance" and "positive" in v.value.reason  # type: ignore[attr-defined]
