@@ -51,10 +51,10 @@ def test_empty_rows_of_a_robot_without_joints_are_sized_too() -> None:
 
 @pytest.mark.parametrize("m", [-1, 0, 1, 2**63, 2**64, 10**30])
 def test_out_of_range_counts_are_value_errors(nao: mikp.Robot, plan: mikp.Plan, m: int) -> None:
-    with pytest.raises(ValueError, match="m must be an integer >= 2"):
+    with pytest.raises(ValueError, match=r"m must be an integer in \[2, "):
         plan.dense(m)
     if m < 1 or m >= 2**63:
-        with pytest.raises(ValueError, match="samples must be an integer >= 1"):
+        with pytest.raises(ValueError, match=r"samples must be an integer in \[1, "):
             nao.path_metrics(np.tile(nao.postures["stand"], (3, 1)), "r_gripper", samples=m)
 
 

@@ -195,7 +195,7 @@ def test_gravity_direction_and_errors(nao: mikp.Robot) -> None:
         mikp.Stability(0.01, gravity=[0, 0, 0])
     with pytest.raises(ValueError, match="no contact points"):
         nao.stability_margin(q, [mikp.Support("torso")])
-    with pytest.raises(ValueError, match="at least one support"):
+    with pytest.raises(ValueError, match="supports are needed"):
         nao.solve([mikp.Target("r_gripper", np.zeros(3))], constraints=[mikp.Stability(0.01)])
     with pytest.raises(ValueError, match="contacts"):
         mikp.Support("l_sole", contacts=np.zeros((2, 2)))

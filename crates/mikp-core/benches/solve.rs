@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use mikp_core::math::Pose;
 use mikp_core::problem::{SolveOptions, Spec, Support, Target};
-use mikp_core::solve::{Problem, solve};
+use mikp_core::solve::solve;
 use mikp_core::{KinematicsData, Model, models};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
@@ -107,7 +107,7 @@ fn solves(c: &mut Criterion) {
         let sol = solve(&problem, &opts).unwrap();
         assert!(sol.success, "{}: the benchmark problem must be solvable ({:?})", case.name, sol.status);
         eprintln!("{}: {} iterations", case.name, sol.iterations);
-        c.bench_function(&format!("solve/{}", case.name), |b| b.iter(|| solve(&problem, &opts)));
+        c.bench_function(&format!("solve/{}", case.name), |b| b.iter(|| solve(black_box(&problem), &opts)));
     }
 }
 

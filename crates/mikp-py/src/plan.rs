@@ -55,6 +55,10 @@ impl PyStep {
     }
 }
 
+/// A float64 vector and matrix handed to Python.
+type Array1<'py> = Bound<'py, PyArray1<f64>>;
+type Array2<'py> = Bound<'py, PyArray2<f64>>;
+
 /// A planned, timed motion.
 #[pyclass(frozen, module = "mikp._mikp", name = "Plan")]
 pub(crate) struct PyPlan {
@@ -125,7 +129,7 @@ impl PyPlan {
     }
 
     /// `(q, base_pose)` at time `t` \[s\].
-    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Array1<'py>, Array2<'py>)> {
         if !t.is_finite() {
             return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
         }
@@ -141,7 +145,7 @@ impl PyPlan {
         &self,
         py: Python<'py>,
         m: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<(Array2<'py>, Bound<'py, PyArrayDyn<f64>>)> {
         let m = count(m, "m", 2)?;
         crate::errors::guard(|| {
             let model = &self.model;

@@ -123,6 +123,7 @@ impl JointPath {
     /// value of its Bezier (or B-spline) pieces, which bounds the derivative by the convex hull
     /// property. Exact for linear paths; it certifies sampled checks of curved ones
     /// ([`super::certify`]).
+    #[allow(clippy::needless_range_loop)] // joint j of every via point: clearer indexed
     pub fn speed_bound(&self) -> Vec<f64> {
         let p = &self.points;
         let n = p.len();

@@ -88,6 +88,7 @@ pub fn path_metrics(
 
 /// [`path_metrics`] with the base pose a function of the configuration (a base implied by the
 /// support `anchor`, relative to which the Jacobian is then taken).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn path_metrics_anchored(
     model: &Model,
     path: &JointPath,

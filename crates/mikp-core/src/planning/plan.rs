@@ -166,6 +166,9 @@ pub struct PlanMetrics {
     pub feasible: bool,
 }
 
+/// A target point and its straight line: (link, point in the link frame, start, goal).
+type Line = (usize, Point3<f64>, Point3<f64>, Point3<f64>);
+
 /// Per step: how the base is placed and what is checked.
 #[derive(Debug, Clone)]
 struct StepFrame {
@@ -173,7 +176,7 @@ struct StepFrame {
     base: Pose,
     polygon: Option<SupportPolygon>,
     /// The first target's point (link, local point) and its straight line.
-    line: Option<(usize, Point3<f64>, Point3<f64>, Point3<f64>)>,
+    line: Option<Line>,
     /// The further supports: (link, local point, world position at the step's start).
     loops: Vec<(usize, Point3<f64>, Point3<f64>)>,
 }

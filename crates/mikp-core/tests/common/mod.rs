@@ -81,8 +81,8 @@ pub fn fd_columns(model: &Model, q: &[f64], f: impl Fn(&[f64]) -> (Point3<f64>, 
 pub fn assert_close_columns(what: &str, analytic: impl Fn(usize, usize) -> f64, fd: &[[f64; 6]], rows: usize) {
     let scale = fd.iter().flat_map(|c| c.iter().take(rows)).fold(1.0f64, |m, v| m.max(v.abs()));
     for (c, col) in fd.iter().enumerate() {
-        for r in 0..rows {
-            let (a, f) = (analytic(r, c), col[r]);
+        for (r, &f) in col.iter().enumerate().take(rows) {
+            let a = analytic(r, c);
             assert!((a - f).abs() <= 1e-6 * scale, "{what}: J[{r},{c}] = {a}, finite differences {f}");
         }
     }

@@ -63,7 +63,7 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
     if u.flag() {
         let margin = if u.below(4) == 0 { u.float() } else { u.range(-0.05, 0.05) };
         let gravity = if u.flag() { -Vector3::z() } else { u.vector() };
-        let priority = u.flag().then(|| i64::from(u.byte()) - 128).unwrap_or(STABILITY_PRIORITY);
+        let priority = if u.flag() { i64::from(u.byte()) - 128 } else { STABILITY_PRIORITY };
         spec = spec.constraint(ConstraintSpec::Stability(Stability { margin, gravity, priority }));
     }
     let mut objectives: Vec<Arc<dyn Constraint>> = Vec::new();
