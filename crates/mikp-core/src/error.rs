@@ -15,7 +15,7 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
-    /// The caller's [`Interrupt`](crate::solve::Interrupt) stopped a computation that has no
+    /// The caller's [`Interrupt`](crate::problem::Interrupt) stopped a computation that has no
     /// partial result to return (a plan).
     #[error("interrupted")]
     Interrupted,

@@ -96,7 +96,7 @@ pub trait Constraint: fmt::Debug + Send + Sync {
     }
 
     /// Checks that the constraint fits `model` (sizes, weights), before
-    /// [`crate::solve::Problem::with_constraint`] takes it; nothing to check by default.
+    /// [`crate::problem::Spec::build`] takes it; nothing to check by default.
     fn validate(&self, model: &Model) -> Result<()> {
         let _ = model;
         Ok(())

@@ -84,7 +84,7 @@ pub struct SolveOptions {
     /// Record the residual and step norm of every iteration (default true).
     pub history: bool,
     /// The caller's stop request, polled while solving: the solve then ends with
-    /// [`Status::Interrupted`](super::Status::Interrupted) (default none).
+    /// [`Status::Interrupted`](crate::solve::Status::Interrupted) (default none).
     pub interrupt: Option<Interrupt>,
 }
 

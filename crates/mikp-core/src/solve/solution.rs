@@ -15,7 +15,7 @@ pub enum Status {
     Stalled,
     /// The time budget ran out.
     TimedOut,
-    /// The caller's [`Interrupt`](super::Interrupt) asked to stop.
+    /// The caller's [`Interrupt`](crate::problem::Interrupt) asked to stop.
     Interrupted,
     /// Not run (another start had already succeeded, or no time was left).
     Skipped,
