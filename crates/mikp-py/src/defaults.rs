@@ -1,19 +1,10 @@
 //! `mikp._mikp.defaults()`: the core's defaults of every keyword a call leaves out, so that the
 //! stub and the docs can be checked against them (they are defined once, in the core).
 
-use mikp_core::planning::{Interpolation, PlanOptions};
+use mikp_core::planning::PlanOptions;
 use mikp_core::problem::{Objective, SolveOptions, Stability, Target};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-fn interpolation_name(i: Interpolation) -> &'static str {
-    match i {
-        Interpolation::Linear => "linear",
-        Interpolation::CubicSpline => "spline",
-        Interpolation::Bezier2 => "bezier",
-        Interpolation::Bezier3 => "bezier3",
-    }
-}
 
 /// `{"solve": {...}, "plan": {...}, "Target": {...}, "Stability": {...}, "JointChange": {...},
 /// "Posture": {...}}`, keyword -> default value.
@@ -32,7 +23,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     solve.set_item("max_step", s.max_step)?;
     let p = PlanOptions::default();
     let plan = PyDict::new(py);
-    plan.set_item("interpolation", interpolation_name(p.interpolation))?;
+    plan.set_item("interpolation", p.interpolation.name())?;
     plan.set_item("max_deviation", p.max_deviation)?;
     plan.set_item("joint_precision", p.joint_precision)?;
     plan.set_item("support_tolerance", p.support_tolerance)?;

@@ -149,7 +149,7 @@ impl PyPlan {
         let m = count(m, "m", 2)?;
         crate::errors::guard(|| {
             let model = &self.model;
-            let (qs, bases) = py.detach(|| self.inner.dense(model, m)).map_err(PyMikpError::from)?;
+            let (qs, bases) = enter(py, Runs::Here, |_| self.inner.dense(model, m))?;
             Ok((matrix_to_py(py, qs, m, model.dof()), poses_to_py(py, &bases)?))
         })
     }
@@ -165,20 +165,10 @@ impl PyPlan {
     }
 }
 
+/// `interpolation=`, parsed by the core.
 pub(crate) fn interpolation_of(name: &str) -> PyResult<Interpolation> {
-    match name {
-        "linear" | "cartesian" => Ok(Interpolation::Linear),
-        "spline" => Ok(Interpolation::CubicSpline),
-        "bezier" => Ok(Interpolation::Bezier2),
-        "bezier3" => Ok(Interpolation::Bezier3),
-        other => Err(PyValueError::new_err(format!(
-            "interpolation must be 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"
-        ))),
-    }
+    Ok(name.parse::<Interpolation>().map_err(PyMikpError::from)?)
 }
-
-/// The name of the core's default interpolation ([`PlanOptions::default`]), checked by a test.
-pub(crate) const DEFAULT_INTERPOLATION: &str = "linear";
 
 /// The plan's own keywords (besides the solve options).
 pub(crate) struct PlanKeywords<'a> {

@@ -3,6 +3,7 @@
 use crate::convert::IntArg;
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::{PyMikpError, guard, warn_model};
+use crate::signals::{Runs, enter};
 use crate::solve::{PySolution, SolveKeywords, solve_many, solve_one, spec_of};
 use mikp_core::planning::PlanOptions;
 use mikp_core::problem::SolveOptions;
@@ -362,7 +363,7 @@ impl PyRobot {
             let offset = pose(offset, "offset")?;
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = py.detach(|| link_pose_batch(model, &qs, &base, l, &offset)).map_err(PyMikpError::from)?;
+            let out = enter(py, Runs::Here, |_| link_pose_batch(model, &qs, &base, l, &offset))?;
             Ok(array_to_py(py, out, &[rows, 4, 4]))
         })
     }
@@ -381,7 +382,7 @@ impl PyRobot {
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = py.detach(|| jacobian_batch(model, &qs, &base, l, &point)).map_err(PyMikpError::from)?;
+            let out = enter(py, Runs::Here, |_| jacobian_batch(model, &qs, &base, l, &point))?;
             Ok(array_to_py(py, out, &[rows, 6, self.model.dof()]))
         })
     }
@@ -396,7 +397,7 @@ impl PyRobot {
         guard(|| {
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = py.detach(|| com_batch(model, &qs, &base)).map_err(PyMikpError::from)?;
+            let out = enter(py, Runs::Here, |_| com_batch(model, &qs, &base))?;
             Ok(matrix_to_py(py, out, rows, 3))
         })
     }
@@ -544,7 +545,7 @@ impl PyRobot {
     #[pyo3(
         text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=crate::plan::DEFAULT_INTERPOLATION, max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,

@@ -34,6 +34,37 @@ pub enum Interpolation {
     Bezier3,
 }
 
+impl Interpolation {
+    /// The name the interpolation is selected by (`linear`, `spline`, `bezier`, `bezier3`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "linear",
+            Interpolation::CubicSpline => "spline",
+            Interpolation::Bezier2 => "bezier",
+            Interpolation::Bezier3 => "bezier3",
+        }
+    }
+}
+
+impl std::str::FromStr for Interpolation {
+    type Err = Error;
+
+    /// Parses a [`Interpolation::name`]; `cartesian` is the linear plan too (the straight line of
+    /// seed Eq. 7.13 is tracked by IK at the via points).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "linear" | "cartesian" => Ok(Interpolation::Linear),
+            "spline" => Ok(Interpolation::CubicSpline),
+            "bezier" => Ok(Interpolation::Bezier2),
+            "bezier3" => Ok(Interpolation::Bezier3),
+            other => Err(Error::bad_argument(
+                "interpolation",
+                format!("must be 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"),
+            )),
+        }
+    }
+}
+
 /// A joint-space path through via points.
 #[derive(Debug, Clone)]
 pub struct JointPath {
