@@ -100,16 +100,6 @@ pub enum ConstraintSpec {
 }
 
 impl ConstraintSpec {
-    /// A short name (`stability`, `joint_change`, `posture`, or the custom constraint's).
-    pub fn name(&self) -> &str {
-        match self {
-            ConstraintSpec::Stability(_) => "stability",
-            ConstraintSpec::JointChange(_) => "joint_change",
-            ConstraintSpec::Posture { .. } => "posture",
-            ConstraintSpec::Custom(c) => c.name(),
-        }
-    }
-
     /// Checks what can be checked without a model (margins, gravity, weights, finite values).
     pub fn validate(&self) -> Result<()> {
         match self {
@@ -216,10 +206,5 @@ impl Spec {
     pub fn options(mut self, options: SolveOptions) -> Self {
         self.options = options;
         self
-    }
-
-    /// Whether a stability constraint is asked for.
-    pub fn has_stability(&self) -> bool {
-        self.constraints.iter().any(|c| matches!(c, ConstraintSpec::Stability(_)))
     }
 }
