@@ -6,7 +6,7 @@ use crate::errors::PyMikpError;
 use mikp_core::constraints::OBJECTIVE_PRIORITY;
 use mikp_core::problem::{ConstraintSpec, Objective, Stability};
 use nalgebra::Vector3;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 /// Whole-body static stability: the GCoM at least `margin` inside the support polygon.
@@ -16,15 +16,14 @@ pub(crate) struct PyStability {
     pub(crate) inner: Stability,
 }
 
-/// `gravity=`: a finite non-zero (3,) vector, default the core's.
+/// `gravity=`: a finite (3,) vector, default the core's (the core refuses a zero one where it
+/// uses it).
 pub(crate) fn gravity_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
     match obj.filter(|o| !o.is_none()) {
         None => Ok(Stability::default().gravity),
         Some(g) => {
             let v = vector(g, 3, "gravity")?;
-            let g = Vector3::new(v[0], v[1], v[2]);
-            mikp_core::stability::gravity_direction(g).map_err(PyMikpError::from)?;
-            Ok(g)
+            Ok(Vector3::new(v[0], v[1], v[2]))
         }
     }
 }
@@ -171,9 +170,7 @@ pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Constrain
 /// `contacts=` of a support: a (k, 3) array in the link frame.
 pub(crate) fn contacts_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<nalgebra::Point3<f64>>>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
-    let (flat, rows) = matrix_rows(obj, 3, "contacts")?;
-    if rows == 0 {
-        return Err(PyValueError::new_err("contacts must hold at least one point"));
-    }
+    // An empty set is refused by the core's `Support::validate`.
+    let (flat, _) = matrix_rows(obj, 3, "contacts")?;
     Ok(Some(flat.chunks(3).map(|c| nalgebra::Point3::new(c[0], c[1], c[2])).collect()))
 }

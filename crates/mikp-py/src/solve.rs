@@ -381,9 +381,10 @@ fn wrap(model: &Model, sol: Solution) -> PySolution {
 
 /// `Robot.solve`: converts, then solves through the core's [`Spec`].
 pub(crate) fn solve_one(py: Python<'_>, model: &Model, targets: &Bound<'_, PyAny>, spec: Spec) -> PyResult<PySolution> {
-    let spec = Spec { targets: targets_of(targets)?, ..spec };
-    let sol = enter(py, Runs::Here, |stop| {
-        spec.clone().options(SolveOptions { interrupt: Some(stop.interrupt()), ..spec.options.clone() }).solve(model)
+    let mut spec = Spec { targets: targets_of(targets)?, ..spec };
+    let sol = enter(py, Runs::Here, move |stop| {
+        spec.options.interrupt = Some(stop.interrupt());
+        spec.solve(model)
     })?;
     Ok(wrap(model, sol))
 }
@@ -400,8 +401,9 @@ pub(crate) fn solve_many(
         .map_err(|_| PyTypeError::new_err("solve_batch takes a sequence of target lists"))?
         .map(|t| targets_of(&t?))
         .collect::<PyResult<_>>()?;
-    let sols = enter(py, Runs::OnPool, |stop| {
-        let spec = spec.clone().options(SolveOptions { interrupt: Some(stop.interrupt()), ..spec.options.clone() });
+    let mut spec = spec;
+    let sols = enter(py, Runs::OnPool, move |stop| {
+        spec.options.interrupt = Some(stop.interrupt());
         spec.solve_batch(model, &lists)
     })?;
     Ok(sols.into_iter().map(|s| wrap(model, s)).collect())
