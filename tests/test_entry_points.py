@@ -46,8 +46,6 @@ def test_nao_batch_equals_solve_bit_for_bit(nao: mikp.Robot, stability: float | 
         if stability is not None:
             assert b.margin is not None, "the batch must apply the constraints"
             if b.success:  # the promise, re-checked independently of mikp's own report
-                contacts = np.vstack([nao.link_pose(q0, s.link)[:2, 3] for s in FEET])
-                assert contacts.shape == (2, 2)
                 pts = np.vstack([
                     (nao.link_pose(q0, f.link) @ np.c_[nao.contact_points(f.link), np.ones(len(nao.contact_points(f.link)))].T).T[:, :2]
                     for f in FEET
@@ -87,7 +85,7 @@ def test_plan_step_reaches_the_solve_it_runs(nao: mikp.Robot, stability: float |
     for targets in _nao_problems(rng, 6):
         sol = nao.solve(targets, supports=FEET, q0=q0, constraints=constraints, max_iter=100)
         plan = nao.plan(q0, [mikp.Step(targets, FEET)], constraints=constraints, max_iter=100, max_deviation=0.05)
-        assert plan.success == sol.success or not sol.success
+        assert plan.success or not sol.success  # the step's goal is that solve
         if plan.success:
             # The plan's goal is the step's solve warm-started at its last via point: the same
             # question, so it meets the same targets and constraints (within tol).
