@@ -5,11 +5,11 @@
 
 mod common;
 
-use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
-use mikp_core::problem::{Interrupt, Method, SolveOptions, Spec, Support, Target};
+use mikp_core::problem::{ConstraintSpec, Interrupt, Method, Objective, SolveOptions, Spec, Support, Target};
 use mikp_core::solve::{Solution, Status, solve};
+use mikp_core::{Error, Model};
 use nalgebra::{Point3, Vector3};
 use std::time::{Duration, Instant};
 
@@ -77,6 +77,13 @@ fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
         let (sol, took) = timed_solve(&model, "l7", far, &opts);
         eprintln!("{method:?}, timeout 0.02: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
         assert!(!sol.success && took < Duration::from_millis(500), "{method:?}: timeout 0.02 s took {took:?}");
+    }
+    // A posture term has one row per joint: its Jacobians (3 x 200,000 x 200,000 values) cannot
+    // be made, and building the problem says so instead of aborting.
+    let posture = ConstraintSpec::Posture { q: model.neutral(), objective: Objective::default() };
+    match Spec::new(vec![]).constraint(posture).build(&model) {
+        Err(Error::Allocation { bytes, .. }) => assert!(bytes > 900_000_000_000, "{bytes} bytes"),
+        other => panic!("expected an allocation error, got {:?}", other.map(|p| p.rows())),
     }
     // A dof x dof matrix would be 320 GB; the model, the Jacobians and the buffers are far less.
     if let Some(peak) = peak_rss() {

@@ -204,6 +204,7 @@ impl Spec {
             c.validate()?;
             problem = problem.bind(c)?;
         }
+        problem.check_buffers()?;
         Ok(problem)
     }
 }
@@ -268,6 +269,16 @@ impl<'m> Problem<'m> {
         };
         problem.layout();
         Ok(problem)
+    }
+
+    /// Sizes the buffers a [`super::Workspace`] will hold: the stacked Jacobian (rows x dof)
+    /// twice (the current and the candidate iterate) and the widest constraint's rows. A problem
+    /// whose buffers cannot fit in memory (a posture term on a model of 200,000 joints) is then
+    /// an [`Error::Allocation`] here, not an abort when the buffers are made.
+    fn check_buffers(&self) -> Result<()> {
+        let widest = self.constraints.iter().map(|c| c.constraint.dim()).max().unwrap_or(0) as u128;
+        let values = (2 * self.rows as u128 + widest) * self.model.dof() as u128;
+        crate::buffer::with_capacity::<f64>("the problem's Jacobians (rows x dof)", values).map(drop)
     }
 
     /// Binds one constraint specification to the problem's supports and start.
