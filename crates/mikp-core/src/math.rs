@@ -1,7 +1,7 @@
 //! Rigid transforms: conversion from and to row-major 4x4 matrices, with validation.
 
 use crate::error::{Error, Result};
-use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, SVector, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// A rigid transform (rotation and translation) in 3D, in metres.
 pub type Pose = Isometry3<f64>;
@@ -51,7 +51,7 @@ pub fn pose_from_row_major(m: &[f64], what: &str) -> Result<Pose> {
     Ok(Isometry3::from_parts(Translation3::new(mat[(0, 3)], mat[(1, 3)], mat[(2, 3)]), rot))
 }
 
-/// The direction of a finite vector `v`, `None` when its length is 1e-12 or less. `v` is scaled
+/// The direction of a finite vector `v` (of any dimension), `None` when its length is 1e-12 or less. `v` is scaled
 /// by its largest component first, so that a huge vector (`1e300 1e300 0`, or gravity
 /// `0 0 -1e155`, whose norms overflow to infinity) keeps its direction instead of becoming a
 /// zero "unit" vector.
@@ -62,7 +62,7 @@ pub fn pose_from_row_major(m: &[f64], what: &str) -> Result<Pose> {
 /// assert_eq!(d.into_inner(), -Vector3::z());
 /// assert!(mikp_core::math::unit_direction(&Vector3::new(1e-13, 0.0, 0.0)).is_none());
 /// ```
-pub fn unit_direction(v: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+pub fn unit_direction<const D: usize>(v: &SVector<f64, D>) -> Option<Unit<SVector<f64, D>>> {
     let largest = v.amax();
     if largest == 0.0 || !largest.is_finite() {
         return None;

@@ -86,7 +86,8 @@ impl SupportPolygon {
             (Some(convex), _) => vs.iter().zip(convex.normals()).map(|(a, n)| (*a, -Vector2::new(n.x, n.y))).collect(),
             (None, PolygonShape::Segment) => {
                 let (a, b) = (vs[0], vs[1]);
-                let d = direction(b - a);
+                // The ends are distinct (farther apart than MERGE).
+                let d = crate::math::unit_direction(&(b - a)).map_or(Vector2::x(), |u| u.into_inner());
                 let n = Vector2::new(-d.y, d.x);
                 vec![(a, n), (a, -n), (a, d), (b, -d)]
             }
@@ -153,12 +154,6 @@ impl SupportPolygon {
         let vs = &self.vertices;
         (0..vs.len()).map(|i| vs[i].perp(&vs[(i + 1) % vs.len()])).sum::<f64>() / 2.0
     }
-}
-
-/// The unit direction of a non-zero plane vector, scaled by its largest component first so that
-/// contact points far apart (1e200 m) do not overflow the norm into a zero "direction".
-fn direction(v: Vector2<f64>) -> Vector2<f64> {
-    (v / v.amax()).normalize()
 }
 
 /// The hull of `points` (plane coordinates) in O(n log n): a point when all are within
