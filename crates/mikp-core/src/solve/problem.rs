@@ -94,10 +94,10 @@ pub struct Problem<'m> {
     stability: Option<Arc<StabilityConstraint>>,
 }
 
-fn check_pose(pose: &Pose, what: &str) -> Result<()> {
+fn check_pose(pose: &Pose, what: impl Fn() -> String) -> Result<()> {
     let m = pose.to_homogeneous();
     match m.iter().find(|v| !v.is_finite()) {
-        Some(v) => Err(Error::NonFinite { what: what.into(), value: *v }),
+        Some(v) => Err(Error::NonFinite { what: what(), value: *v }),
         None => Ok(()),
     }
 }
@@ -110,11 +110,11 @@ const ROUNDOFF_FACTOR: f64 = 1024.0;
 /// Refuses a coordinate too large for `tol` to mean anything in double precision: at `|x|`
 /// metres, rounding alone is about `|x| * 1024 * 2.2e-16`, so a success at `tol` could hide a
 /// support that moved millimetres.
-fn check_magnitude(value: f64, what: &str, tol: f64) -> Result<()> {
+fn check_magnitude(value: f64, what: impl Fn() -> String, tol: f64) -> Result<()> {
     let limit = tol / (ROUNDOFF_FACTOR * f64::EPSILON);
     if value.abs() > limit {
         return Err(Error::bad_argument(
-            what,
+            &what(),
             format!(
                 "has a coordinate of {value:e} m, beyond the {limit:.1e} m that double precision resolves to the \
                  tolerance {tol:e} (move the world origin closer, or raise tol)"
@@ -124,15 +124,15 @@ fn check_magnitude(value: f64, what: &str, tol: f64) -> Result<()> {
     Ok(())
 }
 
-fn check_translation(pose: &Pose, what: &str, tol: f64) -> Result<()> {
-    pose.translation.vector.iter().try_for_each(|&v| check_magnitude(v, what, tol))
+fn check_translation(pose: &Pose, what: impl Fn() -> String, tol: f64) -> Result<()> {
+    pose.translation.vector.iter().try_for_each(|&v| check_magnitude(v, &what, tol))
 }
 
 impl Target {
     /// Checks what needs no model: a finite rigid goal and offset, a positive finite weight.
     pub fn validate(&self) -> Result<()> {
-        check_pose(&self.pose, &format!("pose of target '{}'", self.link))?;
-        check_pose(&self.offset, &format!("offset of target '{}'", self.link))?;
+        check_pose(&self.pose, || format!("pose of target '{}'", self.link))?;
+        check_pose(&self.offset, || format!("offset of target '{}'", self.link))?;
         if !(self.weight.is_finite() && self.weight > 0.0) {
             return Err(Error::bad_argument(
                 &format!("weight of target '{}'", self.link),
@@ -153,7 +153,7 @@ impl Support {
     /// Checks what needs no model: a finite offset, finite contact points (at least one when
     /// given).
     pub fn validate(&self) -> Result<()> {
-        check_pose(&self.offset, &format!("offset of support '{}'", self.link))?;
+        check_pose(&self.offset, || format!("offset of support '{}'", self.link))?;
         if let Some(contacts) = &self.contacts {
             if contacts.is_empty() {
                 return Err(Error::bad_argument(
@@ -187,17 +187,17 @@ impl Spec {
         let q0 = self.start(model);
         let mut problem = Problem::new(model, &self.targets, &self.supports, &q0, &self.base_pose)?;
         let tol = self.options.tolerance;
-        check_translation(&self.base_pose, "base_pose", tol)?;
+        check_translation(&self.base_pose, || "base_pose".into(), tol)?;
         for t in &self.targets {
-            check_translation(&t.pose, &format!("pose of target '{}'", t.link), tol)?;
-            check_translation(&t.offset, &format!("offset of target '{}'", t.link), tol)?;
+            check_translation(&t.pose, || format!("pose of target '{}'", t.link), tol)?;
+            check_translation(&t.offset, || format!("offset of target '{}'", t.link), tol)?;
         }
         for s in &self.supports {
-            check_translation(&s.offset, &format!("offset of support '{}'", s.link), tol)?;
+            check_translation(&s.offset, || format!("offset of support '{}'", s.link), tol)?;
             for p in s.contacts.iter().flatten() {
                 p.coords
                     .iter()
-                    .try_for_each(|&v| check_magnitude(v, &format!("contacts of support '{}'", s.link), tol))?;
+                    .try_for_each(|&v| check_magnitude(v, || format!("contacts of support '{}'", s.link), tol))?;
             }
         }
         for c in &self.constraints {
@@ -214,7 +214,7 @@ impl<'m> Problem<'m> {
     /// with the root at `base_pose` (with supports, `base_pose` only places the robot at `q0`).
     fn new(model: &'m Model, targets: &[Target], supports: &[Support], q0: &[f64], base_pose: &Pose) -> Result<Self> {
         model.check_configuration(q0)?;
-        check_pose(base_pose, "base_pose")?;
+        check_pose(base_pose, || "base_pose".into())?;
         let mut data = KinematicsData::new(model);
         data.update(model, q0, base_pose)?;
         let mut equations = Vec::new();
