@@ -82,10 +82,6 @@ pub enum Error {
         /// The bytes the buffer would need.
         bytes: u128,
     },
-    /// A request that does not make sense for this model (for example a chain whose tip is
-    /// not below its base).
-    #[error("{0}")]
-    InvalidArgument(String),
     /// An argument out of its domain: `argument` names it, `reason` says what is wrong (the
     /// message reads "`argument` `reason`").
     #[error("{argument} {reason}")]

@@ -213,7 +213,7 @@ mod caller_sizes {
             }
             other => panic!("expected an allocation error, got {:?}", other.map(|d| d.1.len())),
         }
-        assert!(matches!(p.dense(&nao, 1), Err(Error::InvalidArgument(_))));
+        assert!(matches!(p.dense(&nao, 1), Err(Error::BadArgument { .. })));
         let (qs, bases) = p.dense(&nao, 2).unwrap();
         assert_eq!((qs.len(), bases.len()), (2 * nao.dof(), 2));
         let path = JointPath::new(Interpolation::Linear, vec![q0.clone(), q0]).unwrap();

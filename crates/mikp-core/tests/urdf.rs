@@ -364,7 +364,8 @@ fn joint_values_beyond_the_representable_are_refused_and_fk_stays_finite() {
             // Beyond the bound, q is refused instead of giving NaN.
             for q in [1.3e154, -1e101] {
                 match data.update(&model, &[q], &mikp_core::math::Pose::identity()) {
-                    Err(Error::InvalidArgument(m)) => {
+                    Err(e @ Error::BadArgument { .. }) => {
+                        let m = e.to_string();
                         assert!(m.contains("joint 'j'") && m.contains("beyond ±1e100"), "{m}")
                     }
                     other => panic!("{kind} {q}: expected an error, got {other:?}"),
@@ -398,7 +399,9 @@ fn joint_values_beyond_the_representable_are_refused_and_fk_stays_finite() {
     let sol = mikp_core::problem::Spec::new(vec![target]).q0(vec![0.0]).options(opts).solve(&model).unwrap();
     assert!(sol.q[0].abs() <= 1e-100 && sol.residual.is_finite(), "{:?}", sol.q);
     assert!(model.check_configuration(&[1e-101]).is_ok());
-    assert!(matches!(model.check_configuration(&[1.0]), Err(Error::InvalidArgument(m)) if m.contains("joint 'lead'")));
+    assert!(
+        matches!(model.check_configuration(&[1.0]), Err(e @ Error::BadArgument { .. }) if e.to_string().contains("joint 'lead'"))
+    );
     let (element, reason) = model_error(&mimic("1", "1e101"));
     assert_eq!(element, "joint 'spin'");
     assert!(reason.starts_with("mimic offset 1e101 is beyond"), "{reason}");

@@ -110,7 +110,6 @@ impl From<PyMikpError> for PyErr {
                 Error::DimensionMismatch { .. }
                 | Error::NonFinite { .. }
                 | Error::InvalidPose { .. }
-                | Error::InvalidArgument(_)
                 | Error::BadArgument { .. }
                 | Error::NoMass => PyValueError::new_err(msg),
                 Error::Allocation { .. } => PyMemoryError::new_err(msg),

@@ -12,7 +12,7 @@ impl Model {
     /// branch off the path are left out). A mimic joint whose leader is on the path keeps
     /// following it; one whose leader is not becomes an independent joint with its own limits.
     /// `tip_link` must be `base_link` or lie below it in the tree, otherwise
-    /// [`Error::InvalidArgument`].
+    /// [`Error::BadArgument`].
     ///
     /// ```
     /// let nao = mikp_core::models::nao();
@@ -26,9 +26,12 @@ impl Model {
         let mut l = tip;
         while l != base {
             let Some(j) = self.links[l].parent_joint else {
-                return Err(Error::InvalidArgument(format!(
-                    "link '{tip_link}' is not below link '{base_link}' in the kinematic tree; a chain runs from a link down to one of its descendants"
-                )));
+                return Err(Error::bad_argument(
+                    "tip_link",
+                    format!(
+                        "'{tip_link}' is not below link '{base_link}' in the kinematic tree; a chain runs from a link down to one of its descendants"
+                    ),
+                ));
             };
             path.push(j);
             l = self.joints[j].parent;

@@ -595,15 +595,20 @@ impl Model {
     }
 
     /// The model with `postures` added to its library. Each must have `dof` finite values
-    /// within the limits, otherwise [`Error::InvalidArgument`] naming it.
+    /// within the limits, otherwise [`Error::BadArgument`] naming it.
     pub fn with_postures(mut self, postures: Vec<(String, Vec<f64>)>) -> Result<Model> {
         for (name, q) in &postures {
-            self.check_configuration(q).map_err(|e| Error::InvalidArgument(format!("posture '{name}': {e}")))?;
+            let what = format!("posture '{name}'");
+            self.check_configuration(q)
+                .map_err(|e| Error::bad_argument(&what, format!("is not a configuration: {e}")))?;
             if let Some(i) = (0..q.len()).find(|&i| q[i] < self.lower[i] || q[i] > self.upper[i]) {
-                return Err(Error::InvalidArgument(format!(
-                    "posture '{name}': joint '{}' = {} is outside [{}, {}]",
-                    self.joints[self.active[i]].name, q[i], self.lower[i], self.upper[i]
-                )));
+                return Err(Error::bad_argument(
+                    &what,
+                    format!(
+                        "has joint '{}' = {} outside [{}, {}]",
+                        self.joints[self.active[i]].name, q[i], self.lower[i], self.upper[i]
+                    ),
+                ));
             }
         }
         self.postures.extend(postures);
@@ -641,7 +646,7 @@ impl Model {
     }
 
     /// Checks that `q` has length [`Model::dof`] and finite values that give no joint, mimic
-    /// followers included, a value beyond [`MAX_JOINT_VALUE`] ([`Error::InvalidArgument`]
+    /// followers included, a value beyond [`MAX_JOINT_VALUE`] ([`Error::BadArgument`]
     /// naming the joint).
     pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
         if q.len() != self.dof() {
@@ -655,10 +660,10 @@ impl Model {
             return Err(Error::NonFinite { what: "q".into(), value: *v });
         }
         match (0..q.len()).find(|&i| q[i] < self.range[i].0 || q[i] > self.range[i].1) {
-            Some(i) => Err(Error::InvalidArgument(format!(
-                "q[{i}] (joint '{}') = {:e} gives a joint value beyond ±{MAX_JOINT_VALUE:e}, the largest mikp represents",
-                self.joints[self.active[i]].name, q[i]
-            ))),
+            Some(i) => Err(Error::bad_argument(
+                &format!("q[{i}] (joint '{}')", self.joints[self.active[i]].name),
+                format!("= {:e} gives a joint value beyond ±{MAX_JOINT_VALUE:e}, the largest mikp represents", q[i]),
+            )),
             None => Ok(()),
         }
     }

@@ -81,7 +81,7 @@ impl JointPath {
     /// The path of `kind` through `points` (at least one; all of one length, finite).
     pub fn new(kind: Interpolation, points: Vec<Vec<f64>>) -> Result<Self> {
         let Some(first) = points.first() else {
-            return Err(Error::InvalidArgument("a path needs at least one via point".into()));
+            return Err(Error::bad_argument("via points", "must hold at least one: a path needs one"));
         };
         let dof = first.len();
         for (i, p) in points.iter().enumerate() {

@@ -100,7 +100,7 @@ pub(crate) fn path_metrics_anchored(
     base_at: &dyn Fn(&[f64], &mut KinematicsData) -> Pose,
 ) -> Result<PathMetrics> {
     if samples == 0 {
-        return Err(Error::InvalidArgument("path metrics need at least one sample interval".into()));
+        return Err(Error::bad_argument("samples", "must be at least 1 (path metrics need one sample interval)"));
     }
     if path.points()[0].len() != model.dof() {
         return Err(Error::DimensionMismatch {

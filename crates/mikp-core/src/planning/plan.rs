@@ -240,11 +240,11 @@ impl Plan {
     /// `m` samples evenly spaced in time, the first at the start and the last at the end: the
     /// configurations row-major (`m x dof` values) and the base poses.
     ///
-    /// Errors: [`Error::InvalidArgument`] when `m < 2`, [`Error::Allocation`] when `m` samples
+    /// Errors: [`Error::BadArgument`] when `m < 2`, [`Error::Allocation`] when `m` samples
     /// do not fit in memory.
     pub fn dense(&self, model: &Model, m: usize) -> Result<(Vec<f64>, Vec<Pose>)> {
         if m < 2 {
-            return Err(Error::InvalidArgument(format!("m must be at least 2 (the start and the end), got {m}")));
+            return Err(Error::bad_argument("m", format!("must be at least 2 (the start and the end), got {m}")));
         }
         let dof = model.dof();
         let mut qs = crate::buffer::filled("m (samples of the plan)", m as u128 * dof as u128, 0.0)?;

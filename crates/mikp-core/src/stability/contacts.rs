@@ -58,10 +58,10 @@ pub fn world_contacts(
         }
     }
     if out.is_empty() {
-        return Err(Error::InvalidArgument(format!(
-            "support '{}' has no contact points: the model gives none and the link has no primitive collision shape (box, sphere, cylinder, capsule; meshes are not read); pass contacts= explicitly",
-            l.name
-        )));
+        return Err(Error::bad_argument(
+            &format!("support '{}'", l.name),
+            "has no contact points: the model gives none and the link has no primitive collision shape (box, sphere, cylinder, capsule; meshes are not read); pass contacts= explicitly",
+        ));
     }
     Ok(out)
 }

@@ -27,9 +27,9 @@ pub fn default_gravity() -> Unit<Vector3<f64>> {
 /// components (see [`crate::math::unit_direction`]).
 pub fn gravity_direction(g: Vector3<f64>) -> Result<Unit<Vector3<f64>>> {
     if g.iter().any(|v| !v.is_finite()) {
-        return Err(Error::InvalidArgument(format!("gravity must be finite, got {g:?}")));
+        return Err(Error::bad_argument("gravity", format!("must be finite, got {g:?}")));
     }
-    crate::math::unit_direction(&g).ok_or_else(|| Error::InvalidArgument("gravity has zero length".into()))
+    crate::math::unit_direction(&g).ok_or_else(|| Error::bad_argument("gravity", "has zero length"))
 }
 
 /// Stability of one posture: the support polygon of `supports` at `q` (root at `base`), the

@@ -66,7 +66,7 @@ impl SupportPolygon {
             flat.push(Vector2::new(p.coords.dot(&u), p.coords.dot(&v)));
         }
         if flat.is_empty() {
-            return Err(Error::InvalidArgument("the support polygon needs at least one contact point".into()));
+            return Err(Error::bad_argument("contacts", "must hold at least one point for a support polygon"));
         }
         let (vertices, shape, convex) = hull(&flat);
         Ok(SupportPolygon { gravity, u, v, vertices, shape, convex })
