@@ -9,7 +9,21 @@ use nalgebra::Vector3;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-/// Whole-body static stability: the GCoM at least `margin` inside the support polygon.
+/// Whole-body static stability (seed section 6.4): the ground-projected centre of mass at
+/// least ``margin`` [m] inside the support polygon (the convex hull of every support's contact
+/// points projected on the plane normal to ``gravity``).
+///
+/// The seed's inside test (Eq. 6.32-6.33) is the verdict (``Solution.stable``); the solver
+/// uses the smooth form, one half-plane per hull edge. A degenerate polygon (one contact point,
+/// or all collinear) has no inside: its margin is minus the distance to it, so a margin above
+/// the tolerance cannot be met and the solve reports ``success=False`` (inequalities hold to
+/// ``tol``, so ``margin=0`` can succeed on the point or segment itself, with ``stable=False``).
+///
+/// Args:
+///     margin: Required signed distance to the hull boundary [m] (negative tolerates the GCoM
+///         outside by that much).
+///     gravity: Gravity direction (default ``(0, 0, -1)``); only its direction counts.
+///     priority: Priority level (default -1: before the targets' default 0).
 #[pyclass(frozen, module = "mikp._mikp", name = "Stability")]
 #[derive(Clone)]
 pub(crate) struct PyStability {
@@ -83,7 +97,10 @@ impl PyStability {
     }
 }
 
-/// The optimisation term `argmin |q - q0|` (smallest joint change).
+/// Optimisation term ``argmin w |q - q0|^2 / 2`` (seed Eq. 6.3): the answer closest to the
+/// start. Lowest priority by default: with ``"auto"``, ``"hierarchical"`` and
+/// ``"prioritized"`` it only uses the freedom the targets leave; the other methods weigh its
+/// rows against the targets' (least squares), which pulls them off by about ``weight``.
 #[pyclass(frozen, module = "mikp._mikp", name = "JointChange")]
 #[derive(Clone)]
 pub(crate) struct PyJointChange {
@@ -110,7 +127,7 @@ impl PyJointChange {
     }
 }
 
-/// The optimisation term `argmin |q - posture|` (posture regularisation).
+/// Optimisation term ``argmin w |q - q_ref|^2 / 2``: posture regularisation towards ``q``.
 #[pyclass(frozen, module = "mikp._mikp", name = "Posture")]
 #[derive(Clone)]
 pub(crate) struct PyPosture {

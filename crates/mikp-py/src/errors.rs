@@ -11,14 +11,14 @@ pyo3::create_exception!(
     mikp,
     ModelError,
     MikpError,
-    "The robot description is invalid or unreadable: malformed URDF, unsupported joint type, duplicate names, cycles, bad limits, masses or inertias. The message names the element."
+    "The robot description is invalid or unreadable; the message names the element."
 );
 
 pyo3::create_exception!(
     mikp,
     ModelWarning,
     PyUserWarning,
-    "A robot description that loads but looks wrong where mikp does not depend on it (a non-physical inertia tensor), or that mikp reads more strictly than it is written (a leader's limits narrowed by its mimic follower's). The message names the element."
+    "Emitted (``warnings.warn``) by :meth:`Robot.from_urdf` and :meth:`Robot.from_urdf_string`\nfor a description that loads but looks wrong where mikp does not depend on it (an inertia\ntensor that is not symmetric or not positive semi-definite: kinematics and the CoM use only\nthe mass), or that mikp reads more strictly than written (a mimic leader's limits narrowed\nso that its follower stays within its own). The message names the element."
 );
 
 /// Emits each of the model's load warnings as `warnings.warn(message, mikp.ModelWarning)`

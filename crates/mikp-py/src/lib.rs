@@ -55,21 +55,19 @@ mod _mikp {
     #[pymodule_export]
     use crate::errors::ModelWarning;
 
-    /// The built-in NAO H25 V5 (seed Appendix A), RHipYawPitch coupled to LHipYawPitch.
+    /// The built-in NAO, RHipYawPitch coupled to LHipYawPitch (dof 23).
     #[pyfunction]
     fn nao() -> PyRobot {
         PyRobot::new(mikp_core::models::nao())
     }
 
-    /// The built-in NAO with independent hip yaw-pitch joints (as in the seed).
+    /// The built-in NAO with independent hip yaw-pitch joints (dof 24).
     #[pyfunction]
     fn nao_independent_hips() -> PyRobot {
         PyRobot::new(mikp_core::models::nao_independent_hips())
     }
 
-    /// A deliberate panic inside the guard every computing entry point runs behind (on a
-    /// worker thread when `in_thread`): the test hook showing that a bug in mikp reaches Python
-    /// as a `MikpError` and never aborts the interpreter.
+    /// Panics inside mikp's panic guard (a test hook): raises :class:`MikpError`.
     #[pyfunction]
     #[pyo3(signature = (in_thread=false))]
     fn _internal_error_for_tests(in_thread: bool) -> PyResult<()> {
@@ -86,8 +84,10 @@ mod _mikp {
         })
     }
 
-    /// The core's default of every keyword a call leaves out, by call (`solve`, `plan`,
-    /// `Target`, `Stability`, `JointChange`, `Posture`): keyword -> value.
+    /// The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
+    /// options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
+    /// ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    /// defaults are defined once, in the Rust core; these stubs show the same values.
     #[pyfunction]
     fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
         crate::defaults::defaults(py)

@@ -15,7 +15,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 
-/// One step of a plan: targets to reach while the supports stay put.
+/// One step of a plan: ``targets`` to reach while ``supports`` keep their poses at the
+/// step's start.
 #[pyclass(frozen, module = "mikp._mikp", name = "Step")]
 #[derive(Clone)]
 pub(crate) struct PyStep {
@@ -59,7 +60,7 @@ impl PyStep {
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
 type Array2<'py> = Bound<'py, PyArray2<f64>>;
 
-/// A planned, timed motion.
+/// A planned, timed motion (:meth:`Robot.plan`).
 #[pyclass(frozen, module = "mikp._mikp", name = "Plan")]
 pub(crate) struct PyPlan {
     model: Arc<Model>,
@@ -74,17 +75,21 @@ fn poses_to_py<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, PyAr
 
 #[pymethods]
 impl PyPlan {
+    /// (k, dof): the start, then per step its via points (linear plans) or the knots of
+    /// its curve (spline and Bezier plans: the start and goal of each step), its goal last.
     #[getter]
     fn waypoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let dof = self.model.dof();
         matrix_to_py(py, self.inner.waypoints.concat(), self.inner.waypoints.len(), dof)
     }
 
+    /// (k, 4, 4): the root's world pose at each via point (it moves with supports).
     #[getter]
     fn base_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         poses_to_py(py, &self.inner.base_poses)
     }
 
+    /// (k,): the time of each via point [s].
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.inner.times)
@@ -95,11 +100,16 @@ impl PyPlan {
         self.inner.duration()
     }
 
+    /// Every step's goal was reached, every sample is within the joint limits and, when
+    /// stability was asked for, the plan is :attr:`stable`; otherwise the plan holds the
+    /// motion of the steps completed (up to the first one that failed).
     #[getter]
     fn success(&self) -> bool {
         self.inner.success
     }
 
+    /// Stability was asked for and holds at every instant: certified for every interpolation
+    /// (see the docs; a spline or Bezier curve as a whole, by a bound on its joint speeds).
     #[getter]
     fn stable(&self) -> bool {
         self.inner.stable
@@ -110,8 +120,8 @@ impl PyPlan {
         self.inner.steps_reached
     }
 
-    /// The metrics as a dict (D, L, E, min_margin, min_zmp_margin, min_sigma, max_deviation,
-    /// accuracy, feasible).
+    /// ``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
+    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``.
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;
@@ -128,7 +138,7 @@ impl PyPlan {
         Ok(d)
     }
 
-    /// `(q, base_pose)` at time `t` \[s\].
+    /// ``(q, base_pose)`` at time ``t`` [s] (clamped into the plan).
     fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Array1<'py>, Array2<'py>)> {
         if !t.is_finite() {
             return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
@@ -139,8 +149,13 @@ impl PyPlan {
         })
     }
 
-    /// `m >= 2` samples evenly spaced in time, from the start to the end:
-    /// `(qs (m, dof), base_poses (m, 4, 4))`.
+    /// ``m`` samples evenly spaced in time, the first at the start and the last at the end:
+    /// ``(qs (m, dof), base_poses (m, 4, 4))``.
+    ///
+    /// Raises:
+    ///     ValueError: ``m < 2`` or beyond ``2**63 - 1``.
+    ///     TypeError: ``m`` is not an integer (a float, a bool, a string).
+    ///     MemoryError: ``m`` samples do not fit in memory (the message gives the bytes).
     fn dense<'py>(
         &self,
         py: Python<'py>,

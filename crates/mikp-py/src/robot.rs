@@ -21,7 +21,15 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 
-/// A robot model: an immutable kinematic tree (see the stub file for the documented API).
+/// An immutable robot model: a kinematic tree of links and joints.
+///
+/// Configurations ``q`` are converted with ``np.asarray(q, dtype=float)`` and must be 1-D of
+/// length :attr:`dof`, finite, in :attr:`joint_names` order (mimic joints are not in ``q``),
+/// and give no joint (mimic followers included) a value beyond ±1e100 rad or m;
+/// otherwise :class:`ValueError` (or :class:`TypeError` for non-numeric input). ``base_pose``
+/// is a rigid (4, 4) transform placing the root link in the world (default: the identity);
+/// ``offset`` is a rigid (4, 4) transform in the link frame. Poses are (4, 4) homogeneous
+/// matrices in metres.
 #[pyclass(frozen, module = "mikp._mikp", name = "Robot")]
 pub(crate) struct PyRobot {
     pub(crate) model: Arc<Model>,
@@ -90,7 +98,26 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a robot from a URDF file (emitting the model's warnings as `ModelWarning`s).
+    /// Loads a robot from a URDF file.
+    ///
+    /// A mimic follower's limits bound its leader: the leader's limits are narrowed so that
+    /// ``multiplier * leader + offset`` stays within the follower's.
+    ///
+    /// Warns:
+    ///     ModelWarning: for what loads but looks wrong, one warning per finding naming the
+    ///         element: an inertia tensor that is not symmetric or not positive semi-definite
+    ///         (mikp uses only the mass), a leader's limits narrowed by its mimic follower's.
+    ///
+    /// Raises:
+    ///     OSError: the file cannot be opened or read (``FileNotFoundError``,
+    ///         ``PermissionError``, ``IsADirectoryError``), with its ``filename``.
+    ///     ModelError: malformed file (or not UTF-8), unsupported joint type (planar,
+    ///         floating), duplicate link or joint names, a joint whose link is missing, a
+    ///         cycle, a revolute or prismatic joint without ``<limit>`` (as in urdfdom),
+    ///         limits with lower > upper or beyond ±1e100, a negative or NaN velocity or
+    ///         effort limit, a negative or non-finite mass, masses that sum beyond the largest
+    ///         float, a mimic of a missing, fixed or mimic joint, a mimic follower whose limits
+    ///         leave its leader no value.
     #[staticmethod]
     fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         guard(|| {
@@ -100,7 +127,7 @@ impl PyRobot {
         })
     }
 
-    /// Loads a robot from URDF text (emitting the model's warnings as `ModelWarning`s).
+    /// Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`).
     #[staticmethod]
     fn from_urdf_string(py: Python<'_>, xml: &str) -> PyResult<Self> {
         guard(|| {
@@ -110,65 +137,85 @@ impl PyRobot {
         })
     }
 
-    /// The serial sub-model from `base_link` down to `tip_link`.
+    /// The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
+    ///
+    /// The chain is rooted at ``base_link``; links branching off the path are left out. A
+    /// mimic joint whose leader is not on the path becomes independent.
+    ///
+    /// Raises:
+    ///     UnknownLinkError: an unknown link name.
+    ///     ValueError: ``tip_link`` is not below ``base_link``.
     fn chain(&self, base_link: &str, tip_link: &str) -> PyResult<Self> {
         guard(|| Ok(PyRobot::new(self.model.chain(base_link, tip_link).map_err(PyMikpError::from)?)))
     }
 
+    /// The robot's name.
     #[getter]
     fn name(&self) -> &str {
         self.model.name()
     }
 
+    /// Number of coordinates of ``q``.
     #[getter]
     fn dof(&self) -> usize {
         self.model.dof()
     }
 
+    /// Names of the independent joints, in ``q`` order (``len == dof``).
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.model.joint_names().into_iter().map(String::from).collect()
     }
 
+    /// Names of all links, root first.
     #[getter]
     fn link_names(&self) -> Vec<String> {
         self.model.links().iter().map(|l| l.name.clone()).collect()
     }
 
+    /// Name of the root link (the reference frame).
     #[getter]
     fn root_link(&self) -> &str {
         &self.model.root_link().name
     }
 
+    /// Sum of the link masses [kg].
     #[getter]
     fn total_mass(&self) -> f64 {
         self.model.total_mass()
     }
 
+    /// Lower position limits, (dof,) [rad or m]; ``-inf`` for continuous joints.
     #[getter]
     fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.model.lower())
     }
 
+    /// Upper position limits, (dof,) [rad or m]; ``+inf`` for continuous joints.
     #[getter]
     fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.model.upper())
     }
 
+    /// Velocity limits, (dof,) [rad/s or m/s]; ``+inf`` where unknown.
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.model.velocity_limits())
     }
 
+    /// Zeros clipped into the limits, (dof,).
     fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.model.neutral())
     }
 
+    /// The absolute path of the URDF file the robot was loaded from (``None`` otherwise).
     #[getter]
     fn source_path(&self) -> Option<String> {
         self.source.as_ref().map(|p| p.display().to_string())
     }
 
+    /// The kinematic chains (seed 4.1.2): serial runs of joints from the root or a branching
+    /// link to a leaf or the next branching, each as (last link, its joints in ``q`` order).
     #[getter]
     fn chains(&self) -> Vec<(String, Vec<String>)> {
         let names = self.model.joint_names();
@@ -179,13 +226,22 @@ impl PyRobot {
             .collect()
     }
 
+    /// The parent link of each link, in ``link_names`` order (``None`` for the root).
     #[getter]
     fn link_parents(&self) -> Vec<Option<String>> {
         let links = self.model.links();
         (0..links.len()).map(|l| self.model.parent_link(l).map(|p| links[p].name.clone())).collect()
     }
 
-    /// The visual or collision shapes of every link, as dictionaries (see the stub file).
+    /// The URDF ``<visual>`` (or ``<collision>``) shapes of every link.
+    ///
+    /// Each is a dictionary with ``link``, ``origin`` (a (4, 4) pose in the link frame),
+    /// ``type`` (``"box"``, ``"sphere"``, ``"cylinder"``, ``"capsule"`` or ``"mesh"``) and the
+    /// shape's parameters in metres: ``size`` (3 side lengths), ``radius``, ``length`` (along
+    /// z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none.
+    ///
+    /// Raises:
+    ///     ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.
     #[pyo3(signature = (kind="visual"))]
     fn geometries<'py>(&self, py: Python<'py>, kind: &str) -> PyResult<Vec<Bound<'py, PyDict>>> {
         use mikp_core::model::Shape;
@@ -231,7 +287,7 @@ impl PyRobot {
         Ok(out)
     }
 
-    /// Contact points of `link` in its frame, (k, 3) (empty when the model has none).
+    /// Contact points the model data gives for ``link``, (k, 3) in the link frame.
     fn contact_points<'py>(&self, py: Python<'py>, link: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
             let l = &self.model.links()[self.link(link)?];
@@ -240,6 +296,7 @@ impl PyRobot {
         })
     }
 
+    /// World pose (4, 4) of every link, by link name.
     #[pyo3(signature = (q, base_pose=None))]
     fn fk<'py>(
         &self,
@@ -257,6 +314,7 @@ impl PyRobot {
         })
     }
 
+    /// World pose (4, 4) of ``link`` (times ``offset``, a pose in the link frame).
     #[pyo3(signature = (q, link, offset=None, base_pose=None))]
     fn link_pose<'py>(
         &self,
@@ -274,6 +332,8 @@ impl PyRobot {
         })
     }
 
+    /// Geometric Jacobian (6, dof) of the point ``offset`` on ``link``: rows 0-2 linear,
+    /// rows 3-5 angular velocity, world-aligned (seed Eq. 4.1-4.2).
     #[pyo3(signature = (q, link, offset=None, base_pose=None))]
     fn jacobian<'py>(
         &self,
@@ -293,6 +353,9 @@ impl PyRobot {
         })
     }
 
+    /// Jacobian (6, dof) of the target point's pose relative to the support link's frame,
+    /// world-aligned: ``J_target(p) - J_support(p)`` at the target point ``p`` (seed
+    /// Eq. 4.3-4.5). Only joints on the tree path between the two links are non-zero.
     #[pyo3(signature = (q, support, target, target_offset=None, base_pose=None))]
     fn relative_jacobian<'py>(
         &self,
@@ -313,6 +376,11 @@ impl PyRobot {
         })
     }
 
+    /// Centre of mass (3,) in the world of the whole robot (every link, root included), or
+    /// of the links below and including ``subtree`` (seed Eq. 6.14-6.16).
+    ///
+    /// Raises:
+    ///     MikpError: the robot (or subtree) has no mass.
     #[pyo3(signature = (q, base_pose=None, subtree=None))]
     fn com<'py>(
         &self,
@@ -334,6 +402,7 @@ impl PyRobot {
         })
     }
 
+    /// Jacobian (3, dof) of the whole-body centre of mass (zeros for a massless robot).
     #[pyo3(signature = (q, base_pose=None))]
     fn com_jacobian<'py>(
         &self,
@@ -349,6 +418,9 @@ impl PyRobot {
         })
     }
 
+    /// :meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel
+    /// (``MemoryError`` when n rows, or their results, do not fit in memory: a broadcast view
+    /// that costs numpy nothing can stand for more).
     #[pyo3(signature = (qs, link, offset=None, base_pose=None))]
     fn link_pose_batch<'py>(
         &self,
@@ -368,6 +440,8 @@ impl PyRobot {
         })
     }
 
+    /// :meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel
+    /// (``MemoryError`` when n rows, or their results, do not fit in memory).
     #[pyo3(signature = (qs, link, offset=None, base_pose=None))]
     fn jacobian_batch<'py>(
         &self,
@@ -387,6 +461,8 @@ impl PyRobot {
         })
     }
 
+    /// :meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
+    /// for a massless robot; ``MemoryError`` when n rows do not fit in memory).
     #[pyo3(signature = (qs, base_pose=None))]
     fn com_batch<'py>(
         &self,
@@ -402,7 +478,51 @@ impl PyRobot {
         })
     }
 
-    /// Solves the Multiple IKP (see the stub for the documented API).
+    /// Solves the Multiple IKP: every target reaches its goal while every support stays put.
+    ///
+    /// Args:
+    ///     targets: The targets.
+    ///     supports: Links that keep their world pose at ``q0``; with supports the base is free.
+    ///     q0: Start configuration (default :meth:`neutral`).
+    ///     base_pose: The root's world pose at ``q0`` (default identity).
+    ///     method: The solver; ``"auto"`` is ``"damped"`` (Levenberg-Marquardt), or
+    ///         ``"hierarchical"`` when targets have several priority levels. See :data:`METHODS`.
+    ///     tol: Success tolerance on every equation: position [m] and rotation [rad].
+    ///     max_iter: Iterations per start (>= 0).
+    ///     restarts: Extra random starts within the limits, run in parallel (>= 0); with
+    ///         supports they perturb ``q0`` by 10-40% of each joint's range. When every
+    ///         start fails, the answer is the one that best keeps the supports and constraints,
+    ///         then the smallest residual.
+    ///     seed: Seed of the random starts (start i draws from its own stream).
+    ///     timeout: Wall-clock budget [s] for the whole solve.
+    ///     select: Among successes: ``"first"`` (lowest start index, reproducible),
+    ///         ``"min_change"`` (smallest change from ``q0``), ``"min_residual"``.
+    ///     top_k: Joints per iteration for ``method="top_k"``.
+    ///     line_search: Halve steps that raise the cost (non-damped methods).
+    ///     max_step: Largest joint change per step [rad or m] (non-damped methods);
+    ///         ``math.inf`` for the seed's unbounded steps.
+    ///     postures: Extra named start postures for ``"posture_library"`` and ``"mikp_star"``.
+    ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
+    ///         Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
+    ///         ``"auto"`` uses the strict hierarchy (stability, then targets, then
+    ///         objectives). Only the priority-aware methods (``"auto"``, ``"hierarchical"``,
+    ///         ``"prioritized"``) keep objectives from trading off the targets.
+    ///
+    /// Returns:
+    ///     The solution; ``success`` is checked by fresh forward kinematics.
+    ///
+    /// Raises:
+    ///     UnknownLinkError: a target or support names an unknown link.
+    ///     ValueError: bad ``q0``/``base_pose``, ``tol <= 0``, negative counts, an unknown
+    ///         method; stability without supports, without contact points or on a massless
+    ///         robot.
+    ///     KeyboardInterrupt: Ctrl-C while solving (the solve stops within about 20 ms).
+    ///
+    /// An empty target list is a problem like any other: only the supports (and constraints)
+    /// must hold, so it succeeds at once when they do at ``q0``. A target on a support link
+    /// is one more equation: consistent with the support, it is met; otherwise the solve fails
+    /// honestly. ``restarts`` beyond what the time allows are bounded by ``timeout`` (a huge
+    /// count without a timeout runs until a start succeeds).
     #[pyo3(
         text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
@@ -446,7 +566,7 @@ impl PyRobot {
         solve_one(py, &self.model, targets, spec)
     }
 
-    /// Solves one problem per target list, in parallel (same supports, start and options).
+    /// :meth:`solve` for each target list, in parallel (same supports, start and options).
     #[pyo3(
         text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
@@ -490,7 +610,8 @@ impl PyRobot {
         solve_many(py, &self.model, target_lists, spec)
     }
 
-    /// The support polygon of `supports` at `q`: (h, 2) hull vertices, counter-clockwise.
+    /// The support polygon at ``q``: (h, 2) hull vertices, counter-clockwise as seen from
+    /// above, in the plane normal to gravity (for the default ``-z``: world x, y).
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]
     fn support_polygon<'py>(
         &self,
@@ -512,8 +633,8 @@ impl PyRobot {
         })
     }
 
-    /// The signed distance \[m\] of the GCoM to the support polygon's boundary at `q` (positive
-    /// inside).
+    /// Signed distance [m] of the ground-projected CoM to the support polygon's boundary at
+    /// ``q`` (positive inside; a GCoM on the boundary is 0 and unstable).
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]
     fn stability_margin(
         &self,
@@ -525,7 +646,7 @@ impl PyRobot {
         guard(|| Ok(self.stability(q, supports, base_pose, gravity)?.margin))
     }
 
-    /// The ground-projected centre of mass at `q` in the support polygon's plane coordinates.
+    /// The ground-projected CoM (2,) in the support polygon's plane coordinates.
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]
     fn gcom<'py>(
         &self,
@@ -541,7 +662,42 @@ impl PyRobot {
         })
     }
 
-    /// Plans through `steps` from `q0` (see the stub for the documented API).
+    /// Plans a motion through ``steps`` (seed chapter 7).
+    ///
+    /// Each step's goal posture is solved by IK from the previous one; between them, via points
+    /// along the straight Cartesian line of the step's first target (Algorithm 13) keep the
+    /// robot stable (with :class:`Stability`) and that target point within ``max_deviation``
+    /// [m] of the line; each linear segment is certified at every instant by a bound on how
+    /// fast the CoM and the point can move. The motion is timed by a minimum-jerk law within
+    /// the joints' velocity limits and slowed where the ZMP (cart-table model) would leave the
+    /// support polygon's margin.
+    ///
+    /// Args:
+    ///     q0: Start configuration.
+    ///     steps: The steps, in order.
+    ///     base_pose: The root's world pose at ``q0``.
+    ///     constraints: :class:`Stability` (kept, and certified, at every instant of the
+    ///         motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
+    ///         shape every IK solve of the plan).
+    ///     interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
+    ///         is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
+    ///         points), ``"spline"`` (monotone cubic, no overshoot), ``"bezier"`` (quadratic,
+    ///         the seed's) or ``"bezier3"``.
+    ///     max_deviation: Largest distance of the first target point from its line [m].
+    ///     joint_precision: Joint precision for the accuracy metric [rad].
+    ///     support_tolerance: Largest drift [m] of a further support between via points
+    ///         (linear joint motion between two postures that close a loop opens it slightly).
+    ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
+    ///         Options of the IK solves, as in :meth:`solve`.
+    ///     timeout: Time budget [s] of each IK solve (default none).
+    ///     progress: Called with ``(steps done, steps)`` after each step; an exception it
+    ///         raises stops the plan and propagates.
+    ///
+    /// Returns:
+    ///     The plan; an unreachable step gives ``success=False`` and the plan up to there.
+    ///
+    /// Raises:
+    ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
         text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
@@ -589,7 +745,15 @@ impl PyRobot {
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }
 
-    /// Seed 7.1 metrics of the joint path through `waypoints` (k, dof) for a point on `link`.
+    /// Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
+    /// ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
+    /// ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
+    /// from ``samples`` intervals (``None``: 400).
+    ///
+    /// Raises:
+    ///     ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
+    ///     TypeError: ``samples`` is not an integer.
+    ///     MemoryError: ``samples`` or the rows of ``waypoints`` do not fit in memory.
     #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=None, joint_precision=1e-3))]
     #[allow(clippy::too_many_arguments)]
     fn path_metrics<'py>(
@@ -628,7 +792,7 @@ impl PyRobot {
         })
     }
 
-    /// The model's named postures (start-point library), by name.
+    /// The model's named start postures (seed Algorithm 2's library).
     #[getter]
     fn postures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);

@@ -13,7 +13,23 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-/// A point on a link that must reach a world pose (or position).
+/// A point on a link that must reach a world pose (seed section 4.1.2).
+///
+/// Args:
+///     link: The link name.
+///     goal: A (4, 4) world pose (full pose by default) or a (3,) world position
+///         (position only by default) [m].
+///     offset: The point (and frame) on the link, a (4, 4) pose in the link frame.
+///     mask: Which error components count, in world axes: ``"position"``, ``"orientation"``,
+///         ``"full"`` (also ``"pose"``), or 6 booleans (x, y, z, rx, ry, rz). Default from
+///         ``goal``'s shape.
+///     weight: Scale of the target's rows in the least squares (> 0).
+///     priority: Priority level, 0 the highest (used by ``method="prioritized"``,
+///         ``"hierarchical"`` and ``"auto"``).
+///
+/// Raises:
+///     ValueError: a goal of another shape, a non-rigid or non-finite pose, a weight <= 0,
+///         a negative priority, a mask that constrains nothing.
 #[pyclass(frozen, module = "mikp._mikp", name = "Target")]
 #[derive(Clone)]
 pub(crate) struct PyTarget {
@@ -82,6 +98,7 @@ impl PyTarget {
         &self.inner.link
     }
 
+    /// The goal as a (4, 4) pose.
     #[getter]
     fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         pose_to_py(py, &self.inner.pose)
@@ -123,7 +140,17 @@ impl PyTarget {
     }
 }
 
-/// A link that stays where it is at `q0`.
+/// A link that stays where it is at ``q0`` (a foot on the floor, a hand on a table).
+///
+/// With supports the reference frame is free: the solver moves the base so that every support
+/// keeps its world pose, and the solution reports the implied ``base_pose``.
+///
+/// Args:
+/// link: The link name.
+/// offset: The support frame, a (4, 4) pose in the link frame.
+/// contacts: (k, 3) contact points in the link frame for the support polygon; by
+///     default the model's own (the NAO's sole outline) or the corners and rims of the
+///     link's primitive collision shapes.
 #[pyclass(frozen, module = "mikp._mikp", name = "Support")]
 #[derive(Clone)]
 pub(crate) struct PySupport {
@@ -164,7 +191,8 @@ impl PySupport {
     }
 }
 
-/// The answer of a solve.
+/// The answer of :meth:`Robot.solve`. An unreachable target is ``success=False``, not an
+/// exception.
 #[pyclass(frozen, module = "mikp._mikp", name = "Solution")]
 pub(crate) struct PySolution {
     inner: Solution,
@@ -173,58 +201,73 @@ pub(crate) struct PySolution {
 
 #[pymethods]
 impl PySolution {
+    /// The configuration (dof,), always within the joint limits.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.inner.q)
     }
 
+    /// The root's (4, 4) world pose: implied by the supports, or the given base pose.
     #[getter]
     fn base_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         pose_to_py(py, &self.inner.base_pose)
     }
 
+    /// True only when a fresh forward-kinematics check finds every target and support within
+    /// ``tol`` (the seed's soundness theorem).
     #[getter]
     fn success(&self) -> bool {
         self.inner.success
     }
 
+    /// ``converged``, ``max_iterations``, ``stalled``, ``timed_out``, ``interrupted`` (Ctrl-C:
+    /// :meth:`Robot.solve` then raises ``KeyboardInterrupt`` instead) or ``skipped``.
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.name()
     }
 
+    /// Iterations of the returned start (at most ``max_iter``).
     #[getter]
     fn iterations(&self) -> usize {
         self.inner.iterations
     }
 
+    /// Iterations of the repair pass that restored a failed start's supports and constraints
+    /// (a short hierarchical descent on them alone; 0 when it did not run or did not help).
     #[getter]
     fn repair_iterations(&self) -> usize {
         self.inner.repair_iterations
     }
 
+    /// Norm of the unweighted errors of all equations [m and rad] (fresh check).
     #[getter]
     fn residual(&self) -> f64 {
         self.inner.residual
     }
 
+    /// (equations, 2): position [m] and rotation [rad] error per equation: the supports
+    /// after the first, then the targets (fresh check).
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.errors.iter().flat_map(|&(p, r)| [p, r]).collect();
         matrix_to_py(py, flat, self.inner.errors.len(), 2)
     }
 
+    /// (iterations, 2): residual before and RMS step of each iteration.
     #[getter]
     fn history<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.history.iter().flat_map(|h| [h.residual, h.step]).collect();
         matrix_to_py(py, flat, self.inner.history.len(), 2)
     }
 
+    /// The method that produced the answer (``auto`` resolved).
     #[getter]
     fn method(&self) -> &'static str {
         self.inner.method.name()
     }
 
+    /// Which start produced the answer (0 is ``q0``).
     #[getter]
     fn start_index(&self) -> usize {
         self.inner.start_index
@@ -235,6 +278,7 @@ impl PySolution {
         self.inner.starts_run
     }
 
+    /// Wall-clock time of the solve [s].
     #[getter]
     fn time(&self) -> f64 {
         self.inner.time
@@ -245,11 +289,15 @@ impl PySolution {
         self.joint_names.clone()
     }
 
+    /// With :class:`Stability`: the GCoM's signed distance at ``q`` [m] (positive inside) to
+    /// the boundary of the support polygon of the solve, the supports' contacts where they were
+    /// at ``q0`` (where they must stay; a failed solve restores them when it can); else None.
     #[getter]
     fn margin(&self) -> Option<f64> {
         self.inner.margin
     }
 
+    /// With :class:`Stability`: the seed's inside test at ``q``; else None.
     #[getter]
     fn stable(&self) -> Option<bool> {
         self.inner.stable
