@@ -128,3 +128,14 @@ def test_errors_carry_their_fields(nao: mikp.Robot) -> None:
     with pytest.raises(ValueError) as v:
         nao.solve([], tol=-1.0)
     assert v.value.argument == "tolerance" and "positive" in v.value.reason  # type: ignore[attr-defined]
+
+
+def test_a_plan_cannot_start_outside_the_limits(nao: mikp.Robot) -> None:
+    q0 = nao.postures["stand"].copy()
+    i = nao.joint_names.index("LKneePitch")
+    q0[i] = nao.upper[i] + 0.1
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
+    with pytest.raises(ValueError, match="outside its limits") as e:
+        nao.plan(q0, [mikp.Step([mikp.Target("r_gripper", hand)], FEET)])
+    err = e.value
+    assert (err.argument, err.joint, err.value, err.upper) == ("q0", "LKneePitch", q0[i], nao.upper[i])  # type: ignore[attr-defined]

@@ -511,6 +511,9 @@ class Robot:
             The plan; an unreachable step gives ``success=False`` and the plan up to there.
 
         Raises:
+            ValueError: a ``q0`` outside the joint limits (a plan keeps them at every instant;
+                the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
+                options or constraint parameters.
             KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
         """
     def path_metrics(

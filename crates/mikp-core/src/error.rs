@@ -91,6 +91,21 @@ pub enum Error {
         /// What is wrong with it, with the value given.
         reason: String,
     },
+    /// A configuration that must lie within the joint limits does not (a plan's start, a
+    /// library posture).
+    #[error("{what}: joint '{joint}' = {value} is outside its limits [{lower}, {upper}]")]
+    JointLimit {
+        /// Which configuration (`q0`, `posture 'stand'`).
+        what: String,
+        /// The first joint outside its limits.
+        joint: String,
+        /// Its value.
+        value: f64,
+        /// Its lower limit.
+        lower: f64,
+        /// Its upper limit.
+        upper: f64,
+    },
     /// Stability (or anything built on the centre of mass) asked of a robot without mass.
     #[error("stability needs mass: the robot's total mass is zero")]
     NoMass,

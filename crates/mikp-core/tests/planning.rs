@@ -246,3 +246,18 @@ fn plans_and_metrics_on_a_robot_without_joints() {
         assert!(m.feasible && m.length == 0.0 && m.min_sigma == 0.0);
     }
 }
+
+/// A plan keeps the joint limits at every instant, so it cannot start outside them.
+#[test]
+fn a_plan_cannot_start_outside_the_limits() {
+    use mikp_core::Error;
+    use mikp_core::math::Pose;
+    use mikp_core::planning::{PlanOptions, plan};
+    let nao = mikp_core::models::nao();
+    let mut q0 = nao.neutral();
+    q0[0] = nao.upper()[0] + 0.1;
+    match plan(&nao, &q0, &Pose::identity(), &[], &PlanOptions::default(), &mut |_, _| {}) {
+        Err(Error::JointLimit { what, value, upper, .. }) => assert!(what == "q0" && value > upper),
+        other => panic!("expected a joint limit error, got {other:?}"),
+    }
+}

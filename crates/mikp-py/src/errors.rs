@@ -111,6 +111,7 @@ impl From<PyMikpError> for PyErr {
                 | Error::NonFinite { .. }
                 | Error::InvalidPose { .. }
                 | Error::BadArgument { .. }
+                | Error::JointLimit { .. }
                 | Error::NoMass => PyValueError::new_err(msg),
                 Error::Allocation { .. } => PyMemoryError::new_err(msg),
                 _ => MikpError::new_err(msg),
@@ -148,6 +149,13 @@ fn attach_fields(py: Python<'_>, err: &PyErr, e: &Error) -> PyResult<()> {
         Error::InvalidPose { what, reason } | Error::BadArgument { argument: what, reason } => {
             v.setattr("argument", what)?;
             v.setattr("reason", reason)?;
+        }
+        Error::JointLimit { what, joint, value, lower, upper } => {
+            v.setattr("argument", what)?;
+            v.setattr("joint", joint)?;
+            v.setattr("value", *value)?;
+            v.setattr("lower", *lower)?;
+            v.setattr("upper", *upper)?;
         }
         _ => {}
     }

@@ -697,6 +697,9 @@ impl PyRobot {
     ///     The plan; an unreachable step gives ``success=False`` and the plan up to there.
     ///
     /// Raises:
+    ///     ValueError: a ``q0`` outside the joint limits (a plan keeps them at every instant;
+    ///         the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
+    ///         options or constraint parameters.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
         text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"

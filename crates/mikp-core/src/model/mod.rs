@@ -601,15 +601,7 @@ impl Model {
             let what = format!("posture '{name}'");
             self.check_configuration(q)
                 .map_err(|e| Error::bad_argument(&what, format!("is not a configuration: {e}")))?;
-            if let Some(i) = (0..q.len()).find(|&i| q[i] < self.lower[i] || q[i] > self.upper[i]) {
-                return Err(Error::bad_argument(
-                    &what,
-                    format!(
-                        "has joint '{}' = {} outside [{}, {}]",
-                        self.joints[self.active[i]].name, q[i], self.lower[i], self.upper[i]
-                    ),
-                ));
-            }
+            self.check_within_limits(q, &what)?;
         }
         self.postures.extend(postures);
         Ok(self)
@@ -643,6 +635,22 @@ impl Model {
             b = self.parent_link(b).expect("links of one tree meet at the root");
         }
         a
+    }
+
+    /// Checks that every value of the configuration `q` (of length [`Model::dof`]) lies within
+    /// its joint's limits: [`Error::JointLimit`] naming `what`, the first joint outside, its
+    /// value and its limits.
+    pub fn check_within_limits(&self, q: &[f64], what: &str) -> Result<()> {
+        match (0..q.len()).find(|&i| q[i] < self.lower[i] || q[i] > self.upper[i]) {
+            Some(i) => Err(Error::JointLimit {
+                what: what.into(),
+                joint: self.joints[self.active[i]].name.clone(),
+                value: q[i],
+                lower: self.lower[i],
+                upper: self.upper[i],
+            }),
+            None => Ok(()),
+        }
     }
 
     /// Checks that `q` has length [`Model::dof`] and finite values that give no joint, mimic

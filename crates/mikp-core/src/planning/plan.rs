@@ -367,7 +367,8 @@ fn segment_distance(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
 /// step ends the plan there: `success` is false and the plan holds what was reached.
 /// `progress` is called after each step with (steps done, steps).
 ///
-/// Errors: bad input, and [`Error::Interrupted`] when `opts.solve.interrupt` stops a solve.
+/// Errors: bad input (a `q0` outside the joint limits is [`Error::JointLimit`]), and
+/// [`Error::Interrupted`] when `opts.solve.interrupt` stops a solve.
 pub fn plan(
     model: &Model,
     q0: &[f64],
@@ -377,6 +378,8 @@ pub fn plan(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Plan> {
     model.check_configuration(q0)?;
+    // A plan keeps the limits at every instant: it cannot start outside them.
+    model.check_within_limits(q0, "q0")?;
     opts.validate()?;
     let mut checker = Checker { model, bounds: SpeedBounds::new(model), opts, data: KinematicsData::new(model) };
     let mut out = Plan {
