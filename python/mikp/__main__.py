@@ -167,15 +167,16 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("name", choices=list(demos.DEMOS), help="which experiment")
     demo.add_argument("--out", metavar="DIR", help="write the plots as PNG files here (needs mikp[viz])")
     demo.add_argument("--methods", metavar="M,M", help="comma-separated methods (default: all)")
+    core = mikp._mikp.defaults()["solve"]  # the core's defaults, not copies of them
     solve = sub.add_parser("solve", help="solve one IK problem and print the answer")
     solve.add_argument("--urdf", help="a URDF file (default: the built-in NAO)")
     solve.add_argument("--target", nargs=4, action="append", required=True, metavar=("LINK", "X", "Y", "Z"),
                        help="a link that must reach world position X Y Z [m] (repeatable)")
     solve.add_argument("--support", action="append", default=[], metavar="LINK", help="a link that stays put (repeatable)")
-    solve.add_argument("--method", default="auto", choices=mikp.METHODS)
+    solve.add_argument("--method", default=core["method"], choices=mikp.METHODS)
     solve.add_argument("--stability", type=float, metavar="MARGIN", help="keep the GCoM this far inside the support polygon [m]")
-    solve.add_argument("--tol", type=float, default=1e-6, help="tolerance [m, rad] (default 1e-6)")
-    solve.add_argument("--restarts", type=int, default=0, help="random restarts after the first start")
+    solve.add_argument("--tol", type=float, default=core["tol"], help=f"tolerance [m, rad] (default {core['tol']})")
+    solve.add_argument("--restarts", type=int, default=core["restarts"], help="random restarts after the first start")
     solve.add_argument("--timeout", type=float, help="time budget [s]")
     solve.add_argument("--format", choices=["json", "table"], default="json",
                        help="json (default): one object on stdout, strictly valid JSON: a non-finite number "
