@@ -52,6 +52,21 @@ fn elbow_motion_and_limits() {
     assert!(path_metrics(&arm, &beyond, tip, &Point3::origin(), &Pose::identity(), 0, 0.0).is_err());
 }
 
+#[test]
+fn a_jacobian_that_overflows_has_no_smallest_singular_value() {
+    // Found by the `sizes` fuzz target: a point ~1e308 m off the tip makes the Jacobian infinite,
+    // and nalgebra's SVD panicked on the NaN singular values.
+    let arm = planar();
+    let tip = arm.link_id("tip").unwrap();
+    let path = JointPath::new(Interpolation::Linear, vec![vec![0.0, 0.5], vec![0.5, 0.5]]).unwrap();
+    for point in [Point3::new(f64::MAX, f64::MAX, 0.0), Point3::new(-f64::MAX, f64::MAX, 1.0)] {
+        let m = path_metrics(&arm, &path, tip, &point, &Pose::identity(), 4, 1e-3).unwrap();
+        assert!(m.min_sigma.is_nan(), "{point:?}: {m:?}");
+    }
+    let m = path_metrics(&arm, &path, tip, &Point3::origin(), &Pose::identity(), 4, 1e-3).unwrap();
+    assert!(m.min_sigma.is_finite() && m.min_sigma > 0.0);
+}
+
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};

@@ -31,7 +31,8 @@ pub struct PathMetrics {
     pub joint_motion: f64,
     /// Whether every sample is within the joint limits.
     pub feasible: bool,
-    /// Smallest singular value of the effector position Jacobian along the path [m/rad].
+    /// Smallest singular value of the effector position Jacobian along the path [m/rad]; NaN
+    /// when the Jacobian overflowed somewhere (a point or base pose too large for f64).
     pub min_sigma: f64,
     /// Worst effector position error propagated from the joint precision \[m\].
     pub accuracy: f64,
@@ -135,13 +136,16 @@ pub(crate) fn path_metrics_anchored(
         }
         let jv: Matrix3xX<f64> = jac.fixed_rows::<3>(0).into_owned();
         // Without joints nothing moves the point: the smallest singular value is 0 (nalgebra
-        // has no SVD of a 3x0 matrix).
+        // has no SVD of a 3x0 matrix). A Jacobian that overflowed (a point or base too large
+        // for f64) has none either (nalgebra's SVD panics on NaN): NaN, kept along the path.
         let smallest = if jv.ncols() == 0 {
             0.0
+        } else if !jv.iter().all(|v| v.is_finite()) {
+            f64::NAN
         } else {
             jv.clone().singular_values().iter().copied().fold(f64::INFINITY, f64::min)
         };
-        min_sigma = min_sigma.min(smallest);
+        min_sigma = if smallest.is_nan() || min_sigma.is_nan() { f64::NAN } else { min_sigma.min(smallest) };
         accuracy = accuracy.max(sigma * jv.norm());
     }
     let (a, b) = (positions[0], positions[samples]);
