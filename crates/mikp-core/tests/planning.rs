@@ -67,6 +67,21 @@ fn a_jacobian_that_overflows_has_no_smallest_singular_value() {
     assert!(m.min_sigma.is_finite() && m.min_sigma > 0.0);
 }
 
+#[test]
+fn any_number_of_via_points_is_a_bound() {
+    // `max_via_points + 1` overflowed for usize::MAX (a panic with overflow checks, no via point
+    // at all without).
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::problem::Target;
+    let arm = planar();
+    let step = Step { targets: vec![Target::position("tip", nalgebra::Vector3::new(1.2, 0.8, 0.0))], supports: vec![] };
+    for max_via_points in [usize::MAX, usize::MAX - 1, 64] {
+        let opts = PlanOptions { max_via_points, ..PlanOptions::default() };
+        let p = plan(&arm, &[0.3, 0.3], &Pose::identity(), std::slice::from_ref(&step), &opts, &mut |_, _| {}).unwrap();
+        assert!(p.success, "max_via_points {max_via_points}");
+    }
+}
+
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};

@@ -426,7 +426,7 @@ pub fn plan(
         let mut done = 0.0f64;
         let mut current = q.clone();
         let mut reached = false;
-        while vias.len() <= opts.max_via_points + 1 {
+        while vias.len() <= opts.max_via_points.saturating_add(1) {
             // The goal as seen from here: the IK answer warm-started at the current via point
             // (a redundant robot has many; the nearest keeps the last segment short).
             let near = solve_step(&problem, &current, opts)?;
