@@ -24,7 +24,7 @@ seconds=${FUZZ_SECONDS:-60}
 timeout=${FUZZ_TIMEOUT:-10}
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    targets=(urdf urdf_structured dh solve)
+    targets=(urdf urdf_structured dh solve sizes)
 fi
 export RUSTC_BOOTSTRAP=1
 # One build for all targets; optimised with debug assertions (cargo-fuzz's default).

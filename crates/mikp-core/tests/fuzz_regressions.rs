@@ -2,9 +2,10 @@
 //! code (`tests/fuzzing`, which asserts the targets' invariants), and checks each one's
 //! expected outcome. A file without an entry in [`EXPECTED`] fails the test: say what it must do.
 //!
-//! The binary inputs of the generator targets (`urdf_structured`, `dh`, `solve`) decode through
-//! the generators as they are now; if a generator changes, they replay as other inputs, so
-//! the behaviour each one found is also pinned by a direct test below.
+//! The binary inputs of the generator targets (`urdf_structured`, `dh`, `solve`, `sizes`)
+//! decode through the generators as they are now; if a generator changes, they replay as other
+//! inputs, so the behaviour each one found is also pinned by a direct test (below, or with the
+//! tests of the part it broke).
 
 mod common;
 mod fuzzing;
@@ -59,6 +60,15 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer: a posture objective shorter than the dof panicked in the solve; it
     // is now refused by `Problem::with_constraint`, and the target gives up on the input.
     ("solve", "posture-wrong-length", |o| matches!(o, Ok(false))),
+    // Seeds of the sizes target. No input: a robot of one link and no joint, on which every
+    // count and magnitude is still tried (nothing to succeed at).
+    ("sizes", "empty", |o| matches!(o, Ok(false))),
+    ("sizes", "random-built", |o| model_error(o, "effort limit -1 is negative")),
+    ("sizes", "random-long", |o| model_error(o, "origin rotation is not finite")),
+    ("sizes", "random-urdf", |o| model_error(o, "beyond ±1e100")),
+    // Found by the fuzzer: path metrics at a point whose Jacobian overflows (NaN entries)
+    // panicked in nalgebra's SVD; the smallest singular value is now NaN, and the rest runs.
+    ("sizes", "path-metrics-overflowing-jacobian", |o| matches!(o, Ok(false))),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {
@@ -67,6 +77,7 @@ fn replay(target: &str, data: &[u8]) -> Outcome {
         "urdf_structured" => fuzzing::urdf::structured(data).map(|_| true),
         "dh" => fuzzing::dh::load(data).map(|_| true),
         "solve" => fuzzing::solve::run(data).map(|s| s.is_some()),
+        "sizes" => fuzzing::sizes::run(data),
         other => panic!("no fuzz target '{other}'"),
     }
 }
@@ -75,7 +86,7 @@ fn replay(target: &str, data: &[u8]) -> Outcome {
 fn every_saved_input_replays_with_its_expected_outcome() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz");
     let mut seen = 0;
-    for target in ["urdf", "urdf_structured", "dh", "solve"] {
+    for target in ["urdf", "urdf_structured", "dh", "solve", "sizes"] {
         let Ok(dir) = std::fs::read_dir(root.join(target)) else { continue };
         let mut files: Vec<_> = dir.map(|e| e.expect("a readable directory").path()).collect();
         files.sort();

@@ -6,5 +6,6 @@
 pub mod check;
 pub mod dh;
 pub mod input;
+pub mod sizes;
 pub mod solve;
 pub mod urdf;
