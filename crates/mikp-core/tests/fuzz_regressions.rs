@@ -69,6 +69,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer: path metrics at a point whose Jacobian overflows (NaN entries)
     // panicked in nalgebra's SVD; the smallest singular value is now NaN, and the rest runs.
     ("sizes", "path-metrics-overflowing-jacobian", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer (a timeout): a URDF origin whose norm overflows hung the planner's
+    // speed bounds, which took an infinite distance for a link not yet reached.
+    ("sizes", "speed-bounds-infinite-origin", |o| matches!(o, Ok(false))),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {

@@ -82,6 +82,34 @@ fn any_number_of_via_points_is_a_bound() {
     }
 }
 
+#[test]
+fn origins_whose_norms_overflow_do_not_hang_the_planner() {
+    // Found by the `sizes` fuzz target: each origin is finite but its norm is not, and the
+    // planner's speed bounds took an infinite distance for an unvisited link, walking the edge
+    // back and forth forever.
+    use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+    use mikp_core::planning::certify::SpeedBounds;
+    use nalgebra::Vector3;
+    let body = |name: &str| Link::new(name, Inertial::point(1.0, Vector3::zeros()));
+    let joint = |name: &str, parent: &str, child: &str, x: f64| JointSpec {
+        name: name.into(),
+        kind: JointKind::Revolute,
+        parent: parent.into(),
+        child: child.into(),
+        origin: Pose::new(Vector3::new(x, x, 0.0), Vector3::zeros()),
+        axis: Vector3::z(),
+        limits: Limits::position(-1.0, 1.0),
+        mimic: None,
+    };
+    let links = vec![body("base"), body("mid"), body("tip")];
+    let joints = vec![joint("j1", "base", "mid", 0.1), joint("j2", "mid", "tip", f64::MAX)];
+    let model = Model::new("far", links, joints).expect("finite origins load");
+    let bounds = SpeedBounds::new(&model);
+    // The tip is infinitely far from the first axis and the base from the second: no finite
+    // bound, which certifies no motion.
+    assert_eq!(bounds.com_speed(&[1.0, 1.0]), f64::INFINITY);
+}
+
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};

@@ -40,14 +40,18 @@ impl SpeedBounds {
             adjacency[j.parent].push((j.child, w));
             adjacency[j.child].push((j.parent, w));
         }
+        // Visited links are marked apart from their distance: a distance may itself be infinite
+        // (finite origins whose norms overflow), and taking infinity for "not yet reached"
+        // walked such an edge back and forth forever.
         let dist_from = |start: usize| -> Vec<f64> {
             let mut d = vec![f64::INFINITY; n];
-            d[start] = 0.0;
+            let mut seen = vec![false; n];
+            (d[start], seen[start]) = (0.0, true);
             let mut stack = vec![start];
             while let Some(l) = stack.pop() {
                 for &(m, w) in &adjacency[l] {
-                    if d[m].is_infinite() {
-                        d[m] = d[l] + w;
+                    if !seen[m] {
+                        (d[m], seen[m]) = (d[l] + w, true);
                         stack.push(m);
                     }
                 }
