@@ -52,6 +52,64 @@ fn elbow_motion_and_limits() {
     assert!(path_metrics(&arm, &beyond, tip, &Point3::origin(), &Pose::identity(), 0, 0.0).is_err());
 }
 
+#[test]
+fn a_jacobian_that_overflows_has_no_smallest_singular_value() {
+    // Found by the `sizes` fuzz target: a point ~1e308 m off the tip makes the Jacobian infinite,
+    // and nalgebra's SVD panicked on the NaN singular values.
+    let arm = planar();
+    let tip = arm.link_id("tip").unwrap();
+    let path = JointPath::new(Interpolation::Linear, vec![vec![0.0, 0.5], vec![0.5, 0.5]]).unwrap();
+    for point in [Point3::new(f64::MAX, f64::MAX, 0.0), Point3::new(-f64::MAX, f64::MAX, 1.0)] {
+        let m = path_metrics(&arm, &path, tip, &point, &Pose::identity(), 4, 1e-3).unwrap();
+        assert!(m.min_sigma.is_nan(), "{point:?}: {m:?}");
+    }
+    let m = path_metrics(&arm, &path, tip, &Point3::origin(), &Pose::identity(), 4, 1e-3).unwrap();
+    assert!(m.min_sigma.is_finite() && m.min_sigma > 0.0);
+}
+
+#[test]
+fn any_number_of_via_points_is_a_bound() {
+    // `max_via_points + 1` overflowed for usize::MAX (a panic with overflow checks, no via point
+    // at all without).
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::problem::Target;
+    let arm = planar();
+    let step = Step { targets: vec![Target::position("tip", nalgebra::Vector3::new(1.2, 0.8, 0.0))], supports: vec![] };
+    for max_via_points in [usize::MAX, usize::MAX - 1, 64] {
+        let opts = PlanOptions { max_via_points, ..PlanOptions::default() };
+        let p = plan(&arm, &[0.3, 0.3], &Pose::identity(), std::slice::from_ref(&step), &opts, &mut |_, _| {}).unwrap();
+        assert!(p.success, "max_via_points {max_via_points}");
+    }
+}
+
+#[test]
+fn origins_whose_norms_overflow_do_not_hang_the_planner() {
+    // Found by the `sizes` fuzz target: each origin is finite but its norm is not, and the
+    // planner's speed bounds took an infinite distance for an unvisited link, walking the edge
+    // back and forth forever.
+    use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+    use mikp_core::planning::certify::SpeedBounds;
+    use nalgebra::Vector3;
+    let body = |name: &str| Link::new(name, Inertial::point(1.0, Vector3::zeros()));
+    let joint = |name: &str, parent: &str, child: &str, x: f64| JointSpec {
+        name: name.into(),
+        kind: JointKind::Revolute,
+        parent: parent.into(),
+        child: child.into(),
+        origin: Pose::new(Vector3::new(x, x, 0.0), Vector3::zeros()),
+        axis: Vector3::z(),
+        limits: Limits::position(-1.0, 1.0),
+        mimic: None,
+    };
+    let links = vec![body("base"), body("mid"), body("tip")];
+    let joints = vec![joint("j1", "base", "mid", 0.1), joint("j2", "mid", "tip", f64::MAX)];
+    let model = Model::new("far", links, joints).expect("finite origins load");
+    let bounds = SpeedBounds::new(&model);
+    // The tip is infinitely far from the first axis and the base from the second: no finite
+    // bound, which certifies no motion.
+    assert_eq!(bounds.com_speed(&[1.0, 1.0]), f64::INFINITY);
+}
+
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};
