@@ -415,7 +415,7 @@ fn plans(u: &mut Input<'_>, model: &Model) -> bool {
                 }
             }
         }
-        Err(Error::InvalidArgument(_)) => assert!(m < 2, "dense refused m = {m}"),
+        Err(Error::BadArgument { .. }) => assert!(m < 2, "dense refused m = {m}"),
         Err(Error::Allocation { .. }) => assert!(m >= ABSURD, "dense could not allocate m = {m}"),
         Err(e) => panic!("dense({m}): {e}"),
     }
