@@ -95,6 +95,35 @@ fn run_start(
     }
 }
 
+/// Runs `work` on the thread pool while this thread keeps asking `interrupt` (whose hook runs
+/// only on the thread that made it, the caller's): without this, the caller would sit blocked
+/// for a whole wave of starts (seconds on a large model) before it could see Ctrl-C. A true
+/// answer sticks, and the starts on the pool stop at their next iteration.
+///
+/// On a pool thread (a solve of a batch) it just runs `work`: blocking a worker to poll could
+/// starve the pool, and there the hook cannot run anyway (the batch's caller watches instead).
+fn polling<T: Send>(interrupt: Option<&Interrupt>, work: impl FnOnce() -> T + Send) -> T {
+    let Some(interrupt) = interrupt.filter(|_| rayon::current_thread_index().is_none()) else { return work() };
+    let mut out = None;
+    rayon::in_place_scope(|s| {
+        let (tx, rx) = std::sync::mpsc::channel();
+        s.spawn(move |_| {
+            // The receiver waits for this send or for the job's panic (which the scope re-raises).
+            let _ = tx.send(work());
+        });
+        loop {
+            match rx.recv_timeout(Interrupt::PERIOD) {
+                Ok(v) => break out = Some(v),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    interrupt.requested();
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+        }
+    });
+    out.expect("the wave sent its results or its panic was re-raised")
+}
+
 /// The method `auto` stands for: the strict hierarchy when targets and constraints have
 /// several priority levels (stability, targets, objectives), damped least squares otherwise.
 fn resolve(method: Method, problem: &Problem<'_>) -> Method {
@@ -187,8 +216,10 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
     let mut wave = rayon::current_num_threads().max(1);
     while next < starts && !done(&best) && !stopped() {
         let end = next.saturating_add(wave).min(starts);
-        let results: Vec<Checked> =
-            (next..end).into_par_iter().map_init(|| Workspace::new(problem), |ws, i| run(i, ws)).flatten().collect();
+        let wave_of = || -> Vec<Checked> {
+            (next..end).into_par_iter().map_init(|| Workspace::new(problem), |ws, i| run(i, ws)).flatten().collect()
+        };
+        let results = polling(interrupt, wave_of);
         for c in results {
             best = Some(match best.take() {
                 Some(b) => pick(b, c),
