@@ -72,6 +72,10 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer (a timeout): a URDF origin whose norm overflows hung the planner's
     // speed bounds, which took an infinite distance for a link not yet reached.
     ("sizes", "speed-bounds-infinite-origin", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer: a step redone for blocked joints or active rows could be NaN (the
+    // first step of an iteration was checked, the redone ones not), and a plan's solve panicked
+    // on the NaN configuration; such a step now stalls the descent like the first.
+    ("sizes", "solver-nan", |o| matches!(o, Ok(false))),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {

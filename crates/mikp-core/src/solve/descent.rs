@@ -229,6 +229,11 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
                 }
             }
         }
+        // The steps redone above (blocked joints, active rows) can overflow as the first can:
+        // a step that is not finite is never taken.
+        if dq.iter().any(|v| !v.is_finite()) {
+            break Status::Stalled;
+        }
         if let Some(s) = ctx.cancel.check() {
             break s;
         }
