@@ -76,6 +76,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // first step of an iteration was checked, the redone ones not), and a plan's solve panicked
     // on the NaN configuration; such a step now stalls the descent like the first.
     ("sizes", "solver-nan", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer: a velocity limit of 1e-310 made a segment last forever, and the
+    // "successful" plan's dense samples were NaN; such a plan is now an InvalidArgument error.
+    ("sizes", "dense-nan", |o| matches!(o, Ok(false))),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {
@@ -192,4 +195,51 @@ fn objectives_that_do_not_fit_the_model_are_refused() {
     }
     let fine = PostureRegularization::new(q0.clone(), 1e-3);
     assert!(problem(Arc::new(fine)).is_ok());
+}
+
+#[test]
+fn a_stability_residual_that_overflows_stalls_the_solve_without_a_nan() {
+    // The `solver-nan` input: a link's centre of mass at 1e300 m makes the stability rows
+    // overflow; a step redone for the active rows was NaN and the plan's solve panicked.
+    use mikp_core::model::{JointKind, JointSpec};
+    use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};
+    use mikp_core::problem::{SolveOptions, Stability, Support, Target};
+    use nalgebra::{Matrix3, Point3, Vector3};
+    let inertial = |mass, com| Inertial { mass, com, inertia: Matrix3::from_diagonal_element(0.01) };
+    let links = vec![
+        Link::new("l0", inertial(1e16, Vector3::new(0.036, 1e155, 1e300))),
+        Link::new("l1", inertial(0.0, Vector3::new(-0.52, 0.89, 0.18))),
+        Link::new("l2", inertial(0.32, Vector3::new(-0.79, -0.79, -0.79))),
+    ];
+    let origin = Pose::new(Vector3::new(-0.236, -0.236, -0.236), Vector3::new(1.0, -0.5, 1.0));
+    let joint = |name: &str, child: &str, axis, lower, upper| JointSpec {
+        name: name.into(),
+        kind: JointKind::Prismatic,
+        parent: "l0".into(),
+        child: child.into(),
+        origin,
+        axis,
+        limits: Limits::position(lower, upper),
+        mimic: None,
+    };
+    let joints = vec![
+        joint("j1", "l1", Vector3::new(-1.0, -1.0, -1.0), -2.68, -2.36),
+        joint("j2", "l2", Vector3::new(-9e-156, 3.7e-156, 1.0), -1.48, -1.36),
+    ];
+    let model = Model::new("far-com", links, joints).expect("finite values load");
+    let goal = Target::position("l1", Vector3::new(-1.0 / 3.0, -1.0 / 3.0, -1.0 / 3.0));
+    let support =
+        Support { contacts: Some(vec![Point3::new(-1.0 / 3.0, -1.0 / 3.0, -1.0 / 3.0)]), ..Support::new("l1") };
+    let step = Step { targets: vec![goal.clone(), goal], supports: vec![support] };
+    let solve = SolveOptions { max_iterations: 6, restarts: 0, timeout: Some(0.01), ..SolveOptions::default() };
+    let opts = PlanOptions {
+        interpolation: Interpolation::CubicSpline,
+        constraints: vec![ConstraintSpec::Stability(Stability { margin: 0.05, ..Stability::default() })],
+        solve,
+        max_via_points: 5,
+        ..PlanOptions::default()
+    };
+    let base = Pose::new(Vector3::new(0.5, 0.5, -0.17), Vector3::new(-1.5, -1.5, -1.5));
+    let plan = plan(&model, &[-2.36, -1.36], &base, &[step], &opts, &mut |_, _| {}).expect("a plan");
+    assert!(!plan.success);
 }

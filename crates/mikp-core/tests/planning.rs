@@ -110,6 +110,49 @@ fn origins_whose_norms_overflow_do_not_hang_the_planner() {
     assert_eq!(bounds.com_speed(&[1.0, 1.0]), f64::INFINITY);
 }
 
+#[test]
+fn a_motion_too_slow_for_f64_is_an_error_not_an_infinite_plan() {
+    // Found by the `sizes` fuzz target: a velocity limit of 1e-310 m/s made a segment last
+    // forever, and a "successful" plan's dense samples were NaN.
+    use mikp_core::Error;
+    use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::problem::Target;
+    use nalgebra::Vector3;
+    let arm = |velocity| {
+        let links =
+            vec![Link::new("base", Inertial::massless()), Link::new("tip", Inertial::point(1.0, Vector3::zeros()))];
+        let joint = JointSpec {
+            name: "j".into(),
+            kind: JointKind::Prismatic,
+            parent: "base".into(),
+            child: "tip".into(),
+            origin: Pose::identity(),
+            axis: Vector3::x(),
+            limits: Limits { velocity, ..Limits::position(-3.0, 3.0) },
+            mimic: None,
+        };
+        Model::new("arm", links, vec![joint]).unwrap()
+    };
+    let step = Step { targets: vec![Target::position("tip", Vector3::new(0.5, 0.0, 0.0))], supports: vec![] };
+    let run = |model: &Model, opts: &PlanOptions| {
+        plan(model, &[0.0], &Pose::identity(), std::slice::from_ref(&step), opts, &mut |_, _| {})
+    };
+    match run(&arm(1e-310), &PlanOptions::default()) {
+        Err(Error::InvalidArgument(m)) => assert!(m.contains("cannot be timed"), "{m}"),
+        other => panic!("expected an error, got {other:?}"),
+    }
+    // The longest time f64 holds is a plan; its dense samples (k/(m-1) of it) are finite.
+    let slow = run(&arm(1.0), &PlanOptions { min_segment_time: f64::MAX, ..PlanOptions::default() }).unwrap();
+    assert!(slow.success && slow.duration() == f64::MAX);
+    let (qs, _) = slow.dense(&arm(1.0), 5).unwrap();
+    assert!(qs.iter().all(|v| v.is_finite()) && (qs[4] - 0.5).abs() < 1e-6, "{qs:?}");
+    let fine = run(&arm(1.0), &PlanOptions::default()).unwrap();
+    assert!(fine.success && fine.duration().is_finite());
+    let (qs, _) = fine.dense(&arm(1.0), 5).unwrap();
+    assert!(qs.iter().all(|v| v.is_finite()));
+}
+
 mod nao_plans {
     use mikp_core::math::Pose;
     use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};

@@ -251,10 +251,25 @@ impl Plan {
         let mut bases = crate::buffer::with_capacity("m (samples of the plan)", m as u128)?;
         let mut data = KinematicsData::new(model);
         for k in 0..m {
-            let t = self.duration() * k as f64 / (m - 1) as f64;
+            // The fraction first: duration * k would overflow for a duration near f64::MAX.
+            let t = self.duration() * (k as f64 / (m - 1) as f64);
             bases.push(self.sample_into(model, t, &mut qs[k * dof..(k + 1) * dof], &mut data));
         }
         Ok((qs, bases))
+    }
+}
+
+/// Checks that the plan's time still fits in f64 after step `step`: a velocity limit so small
+/// (1e-310 rad/s) or a `min_segment_time` so large that the motion would last beyond f64 is an
+/// error, never an infinite duration whose samples are NaN.
+fn check_timing(segments: &[Segment], step: usize) -> Result<()> {
+    match segments.last() {
+        Some(s) if !(s.start + s.duration).is_finite() => Err(Error::InvalidArgument(format!(
+            "step {step} cannot be timed: within the velocity limits and min_segment_time its motion \
+             would last longer than {:e} s",
+            f64::MAX
+        ))),
+        _ => Ok(()),
     }
 }
 
@@ -490,6 +505,7 @@ pub fn plan(
             let start = out.segments.last().map_or(0.0, |s: &Segment| s.start + s.duration);
             out.segments.push(Segment { path, start, duration, step: k });
         }
+        check_timing(&out.segments, k)?;
         out.frames.push(frame);
         let frame = out.frames.last().expect("just pushed").clone();
         // ZMP: slow the step's time law until the ZMP keeps the margin (at most 15 times).
@@ -540,6 +556,7 @@ pub fn plan(
         if let Some((_, _, a, b)) = frame.line {
             out.metrics.distance += (b - a).norm();
         }
+        check_timing(&out.segments, k)?;
         for seg in &out.segments[first_segment..] {
             let t = seg.start + seg.duration;
             let qe = seg.path.sample(1.0);
