@@ -78,6 +78,9 @@ pub fn assert_solution(
     // Rounding of long compositions with large coordinates, relative to their size.
     let size = data.link_poses.iter().chain(&start.link_poses).map(|p| p.translation.vector.norm()).fold(0.0, f64::max);
     let size = targets.iter().map(|t| t.pose.translation.vector.norm()).fold(size, f64::max);
+    // Offsets too: a target or support offset of 1e16 m puts the compared point that far out.
+    let offsets = targets.iter().map(|t| &t.offset).chain(supports.iter().map(|s| &s.offset));
+    let size = offsets.map(|o| o.translation.vector.norm()).fold(size, f64::max);
     let slack = 1e-9 * (1.0 + size);
     // Fresh errors in the solution's order (the supports after the anchor, then the targets).
     let mut fresh = Vec::new();
