@@ -41,6 +41,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer: the norm of (1e300, 1e300, 0) overflowed and the axis became zero.
     ("urdf", "huge-axis.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "infinite-limits.urdf", |o| model_error(o, "limits [inf, inf] hold no finite position")),
+    // Found by the fuzzer in the check: a link 1e308 m out loads, but a goal there is refused
+    // (beyond what double precision resolves); the check now only solves for nearer links.
+    ("urdf", "far-link-goal.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "inverted-limits.urdf", |o| model_error(o, "lower limit 2 is above upper limit 1")),
     ("urdf", "mimic-loop.urdf", |o| model_error(o, "itself a mimic")),
     ("urdf", "missing-parent.urdf", |o| model_error(o, "parent link 'ghost' does not exist")),

@@ -42,9 +42,10 @@ pub fn exercise(model: &Model) {
     let sub = model.chain(&model.root_link().name, &tip).expect("the path from the root to any link is a chain");
     assert_eq!(sub.links().len(), model.depth(n - 1) + 1);
     // A short solve on the loaded model: the last link moved by a few centimetres (when its
-    // position is finite: huge origins may add up beyond f64).
+    // position is finite, and near enough for double precision to resolve the tolerance: huge
+    // origins may add up beyond f64, and a goal 1e308 m out is refused by the problem).
     let goal = data.link_poses[n - 1].translation.vector + Vector3::new(0.02, -0.01, 0.03);
-    if !goal.iter().all(|v| v.is_finite()) {
+    if !goal.iter().all(|v| v.is_finite() && v.abs() < 1e6) {
         return;
     }
     let targets = [Target::position(tip, goal)];
@@ -109,8 +110,11 @@ pub fn assert_solution(
     }
     let tol = opts.tolerance;
     for ((what, dp, dr), &(p, r)) in fresh.iter().zip(&sol.errors) {
-        if !(dp.is_finite() && dr.is_finite()) {
-            continue; // FK overflowed (huge origins or goals): nothing to compare
+        // FK overflowed (huge origins or goals), here or anywhere in the scene (an infinite
+        // size: the solver's own compositions may then give NaN where this one gives 0):
+        // nothing to compare.
+        if !(dp.is_finite() && dr.is_finite() && slack.is_finite()) {
+            continue;
         }
         assert!(
             (dp - p).abs() <= slack && (dr - r).abs() <= 1e-9,
