@@ -85,6 +85,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer, in the check rather than the core: a target offset of 1e16 m puts
     // the compared point that far out, and the re-check's rounding slack did not count offsets.
     ("sizes", "offset-1e16-rounding", |o| o.is_ok()),
+    // Found by the fuzzer, in the check: origins whose sum overflows f64 made the solver report
+    // a NaN support error where a fresh FK gave 0; the check compares nothing in such a scene.
+    ("sizes", "support-error-overflow", |o| o.is_ok()),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {
