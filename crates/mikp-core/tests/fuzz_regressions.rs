@@ -88,6 +88,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer, in the check: origins whose sum overflows f64 made the solver report
     // a NaN support error where a fresh FK gave 0; the check compares nothing in such a scene.
     ("sizes", "support-error-overflow", |o| o.is_ok()),
+    // Found by the fuzzer: a two-point support polygon whose segment has a zero squared length
+    // in f64 tripped parry's assertion in the signed distance; it is measured as a point now.
+    ("sizes", "segment-polygon-tiny", |o| o.is_ok()),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {

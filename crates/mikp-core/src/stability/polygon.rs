@@ -115,6 +115,9 @@ impl SupportPolygon {
                     .fold(f64::INFINITY, f64::min);
                 if inside >= 0.0 { inside } else { -convex.distance_to_local_point(at, true) }
             }
+            // parry asserts a segment's squared length is not zero, which ends 1e-170 apart (or
+            // at coordinates so small that they are subnormal) break: then it is a point.
+            (None, PolygonShape::Segment) if (vs[1] - vs[0]).norm_squared() == 0.0 => -(p - vs[0]).norm(),
             (None, PolygonShape::Segment) => {
                 -Segment::new(PlanePoint::new(vs[0].x, vs[0].y), PlanePoint::new(vs[1].x, vs[1].y))
                     .distance_to_local_point(at, true)
