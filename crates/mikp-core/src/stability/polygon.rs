@@ -222,6 +222,24 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<Con
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_segment_of_zero_squared_length_is_measured_as_a_point() {
+        // Found by the `sizes` fuzz target: hull() made a segment of two equal ends at 1e154 m
+        // (the norm of their difference from another contact overflowed), and parry asserted
+        // on its zero squared length.
+        let a = Vector2::new(3.7e154, 2.7e154);
+        let s = SupportPolygon {
+            gravity: -Vector3::z_axis(),
+            u: Vector3::x(),
+            v: Vector3::y(),
+            vertices: vec![a, a],
+            shape: PolygonShape::Segment,
+            convex: None,
+        };
+        assert!((s.signed_distance(&(a + Vector2::new(3e153, 4e153))) + 5e153).abs() < 1e140);
+        assert!(s.signed_distance(&Vector2::new(f64::INFINITY, 0.0)) <= 0.0);
+    }
+
     fn square() -> SupportPolygon {
         let pts: Vec<Point3<f64>> = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.5)]
             .iter()
