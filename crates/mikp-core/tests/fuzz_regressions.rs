@@ -41,6 +41,9 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer: the norm of (1e300, 1e300, 0) overflowed and the axis became zero.
     ("urdf", "huge-axis.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "infinite-limits.urdf", |o| model_error(o, "limits [inf, inf] hold no finite position")),
+    // Found by the fuzzer in the check: a link 1e308 m out loads, but a goal there is refused
+    // (beyond what double precision resolves); the check now only solves for nearer links.
+    ("urdf", "far-link-goal.urdf", |o| matches!(o, Ok(true))),
     ("urdf", "inverted-limits.urdf", |o| model_error(o, "lower limit 2 is above upper limit 1")),
     ("urdf", "mimic-loop.urdf", |o| model_error(o, "itself a mimic")),
     ("urdf", "missing-parent.urdf", |o| model_error(o, "parent link 'ghost' does not exist")),
@@ -72,6 +75,22 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // Found by the fuzzer (a timeout): a URDF origin whose norm overflows hung the planner's
     // speed bounds, which took an infinite distance for a link not yet reached.
     ("sizes", "speed-bounds-infinite-origin", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer: a step redone for blocked joints or active rows could be NaN (the
+    // first step of an iteration was checked, the redone ones not), and a plan's solve panicked
+    // on the NaN configuration; such a step now stalls the descent like the first.
+    ("sizes", "solver-nan", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer: a velocity limit of 1e-310 made a segment last forever, and the
+    // "successful" plan's dense samples were NaN; such a plan is now an InvalidArgument error.
+    ("sizes", "dense-nan", |o| matches!(o, Ok(false))),
+    // Found by the fuzzer, in the check rather than the core: a target offset of 1e16 m puts
+    // the compared point that far out, and the re-check's rounding slack did not count offsets.
+    ("sizes", "offset-1e16-rounding", |o| o.is_ok()),
+    // Found by the fuzzer, in the check: origins whose sum overflows f64 made the solver report
+    // a NaN support error where a fresh FK gave 0; the check compares nothing in such a scene.
+    ("sizes", "support-error-overflow", |o| o.is_ok()),
+    // Found by the fuzzer: a two-point support polygon whose segment has a zero squared length
+    // in f64 tripped parry's assertion in the signed distance; it is measured as a point now.
+    ("sizes", "segment-polygon-tiny", |o| o.is_ok()),
 ];
 
 fn replay(target: &str, data: &[u8]) -> Outcome {
@@ -188,4 +207,51 @@ fn objectives_that_do_not_fit_the_model_are_refused() {
     }
     let fine = PostureRegularization::new(q0.clone(), 1e-3);
     assert!(problem(Arc::new(fine)).is_ok());
+}
+
+#[test]
+fn a_stability_residual_that_overflows_stalls_the_solve_without_a_nan() {
+    // The `solver-nan` input: a link's centre of mass at 1e300 m makes the stability rows
+    // overflow; a step redone for the active rows was NaN and the plan's solve panicked.
+    use mikp_core::model::{JointKind, JointSpec};
+    use mikp_core::planning::{Interpolation, PlanOptions, Step, plan};
+    use mikp_core::problem::{SolveOptions, Stability, Support, Target};
+    use nalgebra::{Matrix3, Point3, Vector3};
+    let inertial = |mass, com| Inertial { mass, com, inertia: Matrix3::from_diagonal_element(0.01) };
+    let links = vec![
+        Link::new("l0", inertial(1e16, Vector3::new(0.036, 1e155, 1e300))),
+        Link::new("l1", inertial(0.0, Vector3::new(-0.52, 0.89, 0.18))),
+        Link::new("l2", inertial(0.32, Vector3::new(-0.79, -0.79, -0.79))),
+    ];
+    let origin = Pose::new(Vector3::new(-0.236, -0.236, -0.236), Vector3::new(1.0, -0.5, 1.0));
+    let joint = |name: &str, child: &str, axis, lower, upper| JointSpec {
+        name: name.into(),
+        kind: JointKind::Prismatic,
+        parent: "l0".into(),
+        child: child.into(),
+        origin,
+        axis,
+        limits: Limits::position(lower, upper),
+        mimic: None,
+    };
+    let joints = vec![
+        joint("j1", "l1", Vector3::new(-1.0, -1.0, -1.0), -2.68, -2.36),
+        joint("j2", "l2", Vector3::new(-9e-156, 3.7e-156, 1.0), -1.48, -1.36),
+    ];
+    let model = Model::new("far-com", links, joints).expect("finite values load");
+    let goal = Target::position("l1", Vector3::new(-1.0 / 3.0, -1.0 / 3.0, -1.0 / 3.0));
+    let support =
+        Support { contacts: Some(vec![Point3::new(-1.0 / 3.0, -1.0 / 3.0, -1.0 / 3.0)]), ..Support::new("l1") };
+    let step = Step { targets: vec![goal.clone(), goal], supports: vec![support] };
+    let solve = SolveOptions { max_iterations: 6, restarts: 0, timeout: Some(0.01), ..SolveOptions::default() };
+    let opts = PlanOptions {
+        interpolation: Interpolation::CubicSpline,
+        constraints: vec![ConstraintSpec::Stability(Stability { margin: 0.05, ..Stability::default() })],
+        solve,
+        max_via_points: 5,
+        ..PlanOptions::default()
+    };
+    let base = Pose::new(Vector3::new(0.5, 0.5, -0.17), Vector3::new(-1.5, -1.5, -1.5));
+    let plan = plan(&model, &[-2.36, -1.36], &base, &[step], &opts, &mut |_, _| {}).expect("a plan");
+    assert!(!plan.success);
 }

@@ -42,9 +42,10 @@ pub fn exercise(model: &Model) {
     let sub = model.chain(&model.root_link().name, &tip).expect("the path from the root to any link is a chain");
     assert_eq!(sub.links().len(), model.depth(n - 1) + 1);
     // A short solve on the loaded model: the last link moved by a few centimetres (when its
-    // position is finite: huge origins may add up beyond f64).
+    // position is finite, and near enough for double precision to resolve the tolerance: huge
+    // origins may add up beyond f64, and a goal 1e308 m out is refused by the problem).
     let goal = data.link_poses[n - 1].translation.vector + Vector3::new(0.02, -0.01, 0.03);
-    if !goal.iter().all(|v| v.is_finite()) {
+    if !goal.iter().all(|v| v.is_finite() && v.abs() < 1e6) {
         return;
     }
     let targets = [Target::position(tip, goal)];
@@ -78,6 +79,9 @@ pub fn assert_solution(
     // Rounding of long compositions with large coordinates, relative to their size.
     let size = data.link_poses.iter().chain(&start.link_poses).map(|p| p.translation.vector.norm()).fold(0.0, f64::max);
     let size = targets.iter().map(|t| t.pose.translation.vector.norm()).fold(size, f64::max);
+    // Offsets too: a target or support offset of 1e16 m puts the compared point that far out.
+    let offsets = targets.iter().map(|t| &t.offset).chain(supports.iter().map(|s| &s.offset));
+    let size = offsets.map(|o| o.translation.vector.norm()).fold(size, f64::max);
     let slack = 1e-9 * (1.0 + size);
     // Fresh errors in the solution's order (the supports after the anchor, then the targets).
     let mut fresh = Vec::new();
@@ -106,8 +110,11 @@ pub fn assert_solution(
     }
     let tol = opts.tolerance;
     for ((what, dp, dr), &(p, r)) in fresh.iter().zip(&sol.errors) {
-        if !(dp.is_finite() && dr.is_finite()) {
-            continue; // FK overflowed (huge origins or goals): nothing to compare
+        // FK overflowed (huge origins or goals), here or anywhere in the scene (an infinite
+        // size: the solver's own compositions may then give NaN where this one gives 0):
+        // nothing to compare.
+        if !(dp.is_finite() && dr.is_finite() && slack.is_finite()) {
+            continue;
         }
         assert!(
             (dp - p).abs() <= slack && (dr - r).abs() <= 1e-9,
