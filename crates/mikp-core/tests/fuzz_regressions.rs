@@ -80,7 +80,7 @@ const EXPECTED: &[(&str, &str, Expectation)] = &[
     // on the NaN configuration; such a step now stalls the descent like the first.
     ("sizes", "solver-nan", |o| matches!(o, Ok(false))),
     // Found by the fuzzer: a velocity limit of 1e-310 made a segment last forever, and the
-    // "successful" plan's dense samples were NaN; such a plan is now an InvalidArgument error.
+    // "successful" plan's dense samples were NaN; such a plan is now a BadArgument error.
     ("sizes", "dense-nan", |o| matches!(o, Ok(false))),
     // Found by the fuzzer, in the check rather than the core: a target offset of 1e16 m puts
     // the compared point that far out, and the re-check's rounding slack did not count offsets.

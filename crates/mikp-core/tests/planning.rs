@@ -139,7 +139,7 @@ fn a_motion_too_slow_for_f64_is_an_error_not_an_infinite_plan() {
         plan(model, &[0.0], &Pose::identity(), std::slice::from_ref(&step), opts, &mut |_, _| {})
     };
     match run(&arm(1e-310), &PlanOptions::default()) {
-        Err(Error::InvalidArgument(m)) => assert!(m.contains("cannot be timed"), "{m}"),
+        Err(e @ Error::BadArgument { .. }) => assert!(e.to_string().contains("cannot be timed"), "{e}"),
         other => panic!("expected an error, got {other:?}"),
     }
     // The longest time f64 holds is a plan; its dense samples (k/(m-1) of it) are finite.

@@ -264,11 +264,14 @@ impl Plan {
 /// error, never an infinite duration whose samples are NaN.
 fn check_timing(segments: &[Segment], step: usize) -> Result<()> {
     match segments.last() {
-        Some(s) if !(s.start + s.duration).is_finite() => Err(Error::InvalidArgument(format!(
-            "step {step} cannot be timed: within the velocity limits and min_segment_time its motion \
-             would last longer than {:e} s",
-            f64::MAX
-        ))),
+        Some(s) if !(s.start + s.duration).is_finite() => Err(Error::bad_argument(
+            &format!("step {step}"),
+            format!(
+                "cannot be timed: within the velocity limits and min_segment_time its motion would last longer \
+                 than {:e} s",
+                f64::MAX
+            ),
+        )),
         _ => Ok(()),
     }
 }
