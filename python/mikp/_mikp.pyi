@@ -297,16 +297,27 @@ class Robot:
     """
 
     @staticmethod
-    def from_urdf(path: str | PathLike[str]) -> Robot:
-        """Loads a robot from a URDF file.
+    def from_urdf(path: str | PathLike[str], srdf: str | PathLike[str] | None = None) -> Robot:
+        """Loads a robot from a URDF file, and optionally its SRDF.
 
         A mimic follower's limits bound its leader: the leader's limits are narrowed so that
         ``multiplier * leader + offset`` stays within the follower's.
 
+        With ``srdf``, every ``<group_state>`` becomes a named posture of
+        :attr:`postures` (joints the state does not name take their neutral value, values
+        beyond the limits are clamped), so Algorithm 2's posture library works on real robots;
+        every ``<disable_collisions>`` pair is recorded as exempt from collision checks. Other
+        SRDF elements are ignored::
+
+            talos = mikp.Robot.from_urdf(robots / "talos_data/robots/talos_reduced.urdf",
+                                         srdf=robots / "talos_data/srdf/talos.srdf")
+            q = talos.postures["half_sitting"]
+
         Warns:
             ModelWarning: for what loads but looks wrong, one warning per finding naming the
                 element: an inertia tensor that is not symmetric or not positive semi-definite
-                (mikp uses only the mass), a leader's limits narrowed by its mimic follower's.
+                (mikp uses only the mass), a leader's limits narrowed by its mimic follower's,
+                SRDF joints or links the model does not have, SRDF values clamped to limits.
 
         Raises:
             OSError: the file cannot be opened or read (``FileNotFoundError``,
@@ -317,7 +328,8 @@ class Robot:
                 limits with lower > upper or beyond ±1e100, a negative or NaN velocity or
                 effort limit, a negative or non-finite mass, masses that sum beyond the largest
                 float, a mimic of a missing, fixed or mimic joint, a mimic follower whose limits
-                leave its leader no value.
+                leave its leader no value; a malformed SRDF, or a ``group_state`` value that
+                is not a number.
         """
     @staticmethod
     def from_urdf_string(xml: str) -> Robot:
@@ -539,7 +551,12 @@ class Robot:
         """
     @property
     def postures(self) -> dict[str, _FloatArray]:
-        """The model's named start postures (seed Algorithm 2's library)."""
+        """The model's named start postures (seed Algorithm 2's library; the built-in NAO's, or
+        an SRDF's ``group_state`` elements, see :meth:`from_urdf`)."""
+    @property
+    def disabled_collisions(self) -> list[tuple[str, str]]:
+        """Link pairs an SRDF exempts from collision checks (``<disable_collisions>``), as
+        ``(link1, link2)`` names in link order; empty without an SRDF."""
     def solve(
         self,
         targets: Target | Sequence[Target],

@@ -98,15 +98,26 @@ impl PyRobot {
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a robot from a URDF file.
+    /// Loads a robot from a URDF file, and optionally its SRDF.
     ///
     /// A mimic follower's limits bound its leader: the leader's limits are narrowed so that
     /// ``multiplier * leader + offset`` stays within the follower's.
     ///
+    /// With ``srdf``, every ``<group_state>`` becomes a named posture of
+    /// :attr:`postures` (joints the state does not name take their neutral value, values
+    /// beyond the limits are clamped), so Algorithm 2's posture library works on real robots;
+    /// every ``<disable_collisions>`` pair is recorded as exempt from collision checks. Other
+    /// SRDF elements are ignored::
+    ///
+    ///     talos = mikp.Robot.from_urdf(robots / "talos_data/robots/talos_reduced.urdf",
+    ///                                  srdf=robots / "talos_data/srdf/talos.srdf")
+    ///     q = talos.postures["half_sitting"]
+    ///
     /// Warns:
     ///     ModelWarning: for what loads but looks wrong, one warning per finding naming the
     ///         element: an inertia tensor that is not symmetric or not positive semi-definite
-    ///         (mikp uses only the mass), a leader's limits narrowed by its mimic follower's.
+    ///         (mikp uses only the mass), a leader's limits narrowed by its mimic follower's,
+    ///         SRDF joints or links the model does not have, SRDF values clamped to limits.
     ///
     /// Raises:
     ///     OSError: the file cannot be opened or read (``FileNotFoundError``,
@@ -117,11 +128,17 @@ impl PyRobot {
     ///         limits with lower > upper or beyond ±1e100, a negative or NaN velocity or
     ///         effort limit, a negative or non-finite mass, masses that sum beyond the largest
     ///         float, a mimic of a missing, fixed or mimic joint, a mimic follower whose limits
-    ///         leave its leader no value.
+    ///         leave its leader no value; a malformed SRDF, or a ``group_state`` value that
+    ///         is not a number.
     #[staticmethod]
-    fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, srdf = None), text_signature = "(path, srdf=None)")]
+    fn from_urdf(py: Python<'_>, path: std::path::PathBuf, srdf: Option<std::path::PathBuf>) -> PyResult<Self> {
         guard(|| {
-            let model = Model::from_urdf_file(&path).map_err(PyMikpError::from)?;
+            let mut model = Model::from_urdf_file(&path).map_err(PyMikpError::from)?;
+            if let Some(srdf) = srdf {
+                let srdf = mikp_core::model::Srdf::from_file(&srdf).map_err(PyMikpError::from)?;
+                model = model.with_srdf(&srdf).map_err(PyMikpError::from)?;
+            }
             warn_model(py, &model)?;
             Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok() })
         })
@@ -795,7 +812,8 @@ impl PyRobot {
         })
     }
 
-    /// The model's named start postures (seed Algorithm 2's library).
+    /// The model's named start postures (seed Algorithm 2's library; the built-in NAO's, or
+    /// an SRDF's ``group_state`` elements, see :meth:`from_urdf`).
     #[getter]
     fn postures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
@@ -803,6 +821,14 @@ impl PyRobot {
             out.set_item(name, PyArray1::from_slice(py, q))?;
         }
         Ok(out)
+    }
+
+    /// Link pairs an SRDF exempts from collision checks (``<disable_collisions>``), as
+    /// ``(link1, link2)`` names in link order; empty without an SRDF.
+    #[getter]
+    fn disabled_collisions(&self) -> Vec<(String, String)> {
+        let links = self.model.links();
+        self.model.disabled_collisions().iter().map(|&(a, b)| (links[a].name.clone(), links[b].name.clone())).collect()
     }
 
     fn __repr__(&self) -> String {

@@ -9,10 +9,12 @@ mod chain;
 pub mod dh;
 mod joint;
 mod link;
+mod srdf;
 mod urdf;
 
 pub use joint::{Coordinate, Joint, JointKind, JointSpec, Limits, Mimic};
 pub use link::{Geometry, Inertial, Link, Shape};
+pub use srdf::{DisabledPair, GroupState, Srdf};
 
 use crate::error::{Error, Result, close_matches};
 use crate::math::unit_direction;
@@ -53,6 +55,8 @@ pub struct Model {
     /// The largest link mass (1 for a massless model): the CoM sums masses divided by it, so
     /// that mass times position cannot overflow.
     mass_scale: f64,
+    /// Link pairs an SRDF exempts from collision checks (see [`Model::disabled_collisions`]).
+    disabled_collisions: Vec<(usize, usize)>,
 }
 
 fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
@@ -461,6 +465,7 @@ impl Model {
             link_index,
             joint_index,
             warnings,
+            disabled_collisions: Vec::new(),
             range,
             mass_scale,
         })
