@@ -129,11 +129,17 @@ fn huge_or_tiny_gravity_and_far_contacts_keep_their_direction() {
         assert!((stability::gravity_direction(g).unwrap().into_inner() + Vector3::z()).norm() < 1e-15, "{g:?}");
     }
     assert!(stability::gravity_direction(Vector3::new(0.0, 0.0, 1e-13)).is_err());
-    // Contact points 1e200 m apart: the hull's edge directions do not overflow to zero.
-    let far: Vec<nalgebra::Point3<f64>> = [(-1e200, -1e200), (1e200, -1e200), (1e200, 1e200), (-1e200, 1e200)]
-        .map(|(x, y)| nalgebra::Point3::new(x, y, 0.0))
-        .to_vec();
-    let polygon = stability::SupportPolygon::new(&far, -Vector3::z()).unwrap();
+    // Contact points far apart: up to MAX_CONTACT_COORDINATE the hull's lengths and edge
+    // directions stay finite; beyond it (where their squares overflow) the points are refused.
+    let square = |m: f64| -> Vec<nalgebra::Point3<f64>> {
+        [(-m, -m), (m, -m), (m, m), (-m, m)].map(|(x, y)| nalgebra::Point3::new(x, y, 0.0)).to_vec()
+    };
+    assert!(matches!(
+        stability::SupportPolygon::new(&square(1e200), -Vector3::z()),
+        Err(mikp_core::Error::BadArgument { ref argument, .. }) if argument == "contacts"
+    ));
+    let polygon = stability::SupportPolygon::new(&square(stability::MAX_CONTACT_COORDINATE), -Vector3::z()).unwrap();
+    assert_eq!(polygon.vertices.len(), 4);
     for (_, normal) in polygon.half_planes() {
         assert!((normal.norm() - 1.0).abs() < 1e-12, "{normal:?}");
     }

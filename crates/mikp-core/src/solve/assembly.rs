@@ -42,10 +42,11 @@ pub struct Evaluation {
 
 impl Evaluation {
     pub(crate) fn new(problem: &Problem<'_>) -> Self {
-        let (rows, dof) = (problem.rows, problem.model.dof());
+        let rows = problem.rows;
         Evaluation {
             e: vec![0.0; rows],
-            jacobian: Mat::zeros(rows, dof),
+            // Sized by the first evaluation that fills it (see `Workspace::size_jacobians`).
+            jacobian: Mat::zeros(rows, 0),
             cost: 0.0,
             group_costs: vec![0.0; problem.groups],
             errors: vec![(0.0, 0.0); problem.equations.len()],
@@ -73,6 +74,10 @@ impl Problem<'_> {
     /// (when `jacobian`) the Jacobian at `q`.
     pub(crate) fn evaluate(&self, q: &[f64], ws: &mut Workspace, candidate: bool, jacobian: bool) {
         let model = self.model;
+        let anchored_com = self.anchor.is_some() && self.constraints.iter().any(|c| c.constraint.needs_com());
+        if jacobian || anchored_com {
+            ws.size_jacobians(model.dof(), jacobian.then_some(candidate));
+        }
         match &self.anchor {
             // Root at the origin first, then moved so that the anchor sits at its world pose.
             Some(anchor) => {
@@ -196,9 +201,19 @@ impl Problem<'_> {
     /// A fresh, independent check of `q` (new kinematics buffers): the seed's soundness test
     /// (section 4.3.1). Returns the evaluation (errors, violations, residual, base pose).
     pub fn verify(&self, q: &[f64]) -> Result<Evaluation> {
-        self.model.check_configuration(q)?;
         let mut ws = Workspace::new(self);
-        self.evaluate(q, &mut ws, false, false);
+        self.verify_in(q, &mut ws)?;
         Ok(ws.current)
+    }
+
+    /// [`Problem::verify`] in the buffers of `ws`, without allocating: the evaluation is
+    /// recomputed from `q` alone (kinematics from scratch; nothing `ws` held is read), so it is
+    /// as independent of the solver's own evaluations as a new workspace. Leaves the kinematics
+    /// of `q` in `ws.data`. On a model of 200,000 joints the allocation this saves cost as much as
+    /// the FK pass itself.
+    pub(crate) fn verify_in<'w>(&self, q: &[f64], ws: &'w mut Workspace) -> Result<&'w Evaluation> {
+        self.model.check_configuration(q)?;
+        self.evaluate(q, ws, false, false);
+        Ok(&ws.current)
     }
 }

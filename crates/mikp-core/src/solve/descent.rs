@@ -170,6 +170,11 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
     let n = problem.model.dof();
     let mut q = q0.to_vec();
     clamp(problem, &mut q);
+    // Out of time (or interrupted) before the first pass: the start is returned as it is, and
+    // the fresh check that follows is the solve's one pass over the model.
+    if let Some(status) = ctx.cancel.check() {
+        return Attempt { q, status, iterations: 0, history: Vec::new() };
+    }
     problem.evaluate(&q, ws, false, true);
     let mut history = Vec::new();
     let mut dq = vec![0.0; n];

@@ -35,8 +35,29 @@ struct Checked {
     broken: f64,
     errors: Vec<(f64, f64)>,
     base_pose: crate::math::Pose,
+    /// The stability report of the answer (see [`Problem::stability_report`]), from the fresh
+    /// check's kinematics.
+    report: Option<(f64, bool)>,
     /// Iterations of the repair pass (0 when it did not run or did not help).
     repair_iterations: usize,
+}
+
+/// What the fresh check of a configuration says, read out of the workspace it ran in.
+struct Verdict {
+    success: bool,
+    residual: f64,
+    broken: f64,
+    errors: Vec<(f64, f64)>,
+    base: crate::math::Pose,
+    report: Option<(f64, bool)>,
+}
+
+fn verdict(problem: &Problem<'_>, q: &[f64], tolerance: f64, ws: &mut Workspace) -> Verdict {
+    let check = problem.verify_in(q, ws).expect("a solver returns a configuration of the model's size");
+    let (success, residual, broken) =
+        (check.satisfied(tolerance), check.residual(), problem.hard_violation(check, tolerance));
+    let (errors, base) = (check.errors.clone(), check.base);
+    Verdict { success, residual, broken, errors, base, report: problem.stability_report_of(&mut ws.data) }
 }
 
 fn run_start(
@@ -66,18 +87,19 @@ fn run_start(
     };
     let ctx = Ctx { problem, opts, cancel };
     let mut attempt = methods::run(method, &ctx, &start, ws);
-    let mut check = problem.verify(&attempt.q).expect("a solver returns a configuration of the model's size");
+    let mut check = verdict(problem, &attempt.q, opts.tolerance, ws);
     let mut repair_iterations = 0;
     // A failed start may have traded the supports or the stability for the targets: restore
     // them first (a short hierarchical descent on the hard part alone, from where it ended),
-    // so that a failure still leaves the feet where they were.
-    if !check.satisfied(opts.tolerance) && problem.hard_violation(&check, opts.tolerance) > 0.0 {
+    // so that a failure still leaves the feet where they were (not when the budget is spent:
+    // the repair would stop before its first step, after a pass for nothing).
+    if !check.success && check.broken > 0.0 && cancel.check().is_none() {
         let hard = problem.hard_part();
         let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
         let ctx = Ctx { problem: &hard, opts: &repair, cancel };
         let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
-        let fixed_check = problem.verify(&fixed.q).expect("same model");
-        if problem.hard_violation(&fixed_check, opts.tolerance) < problem.hard_violation(&check, opts.tolerance) {
+        let fixed_check = verdict(problem, &fixed.q, opts.tolerance, ws);
+        if fixed_check.broken < check.broken {
             repair_iterations = fixed.iterations;
             attempt.q = fixed.q;
             check = fixed_check;
@@ -85,11 +107,12 @@ fn run_start(
     }
     Checked {
         index,
-        success: check.satisfied(opts.tolerance),
-        residual: check.residual(),
-        broken: problem.hard_violation(&check, opts.tolerance),
-        errors: check.errors.clone(),
+        success: check.success,
+        residual: check.residual,
+        broken: check.broken,
+        errors: check.errors,
         base_pose: check.base,
+        report: check.report,
         repair_iterations,
         attempt,
     }
@@ -240,10 +263,9 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
     } else if status == Status::Converged {
         status = Status::Stalled; // met by the solver's own test but not by the fresh check
     }
-    let report = problem.stability_report(&best.attempt.q, &best.base_pose);
     Ok(Solution {
-        margin: report.map(|r| r.0),
-        stable: report.map(|r| r.1),
+        margin: best.report.map(|r| r.0),
+        stable: best.report.map(|r| r.1),
         q: best.attempt.q,
         base_pose: best.base_pose,
         success: best.success,

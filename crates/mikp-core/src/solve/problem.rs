@@ -470,9 +470,15 @@ impl<'m> Problem<'m> {
     /// The stability report at `q` when the problem has a stability constraint: the signed
     /// distance of the GCoM to the support polygon's boundary \[m\] and the seed's inside verdict.
     pub fn stability_report(&self, q: &[f64], base: &Pose) -> Option<(f64, bool)> {
-        let s = self.stability.as_ref()?;
+        self.stability.as_ref()?;
         let mut data = KinematicsData::new(self.model);
         data.update_unchecked(self.model, q, base);
+        self.stability_report_of(&mut data)
+    }
+
+    /// [`Problem::stability_report`] of the configuration whose kinematics `data` holds.
+    pub(crate) fn stability_report_of(&self, data: &mut KinematicsData) -> Option<(f64, bool)> {
+        let s = self.stability.as_ref()?;
         let g = s.polygon.project(&data.com(self.model)?);
         Some((s.polygon.signed_distance(&g), s.polygon.contains_seed(&g)))
     }

@@ -13,7 +13,7 @@ pub mod contacts;
 mod polygon;
 
 pub use constraint::StabilityConstraint;
-pub use polygon::{PolygonShape, SupportPolygon};
+pub use polygon::{MAX_CONTACT_COORDINATE, PolygonShape, SupportPolygon};
 
 use crate::error::{Error, Result};
 use nalgebra::{Unit, Vector3};

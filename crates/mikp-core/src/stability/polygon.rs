@@ -45,9 +45,15 @@ pub struct SupportPolygon {
 /// line a segment.
 const MERGE: f64 = 1e-9;
 
+/// The largest contact coordinate \[m\] a polygon takes (in magnitude, along either plane
+/// axis). Within it, differences of points and their squares stay finite, so every length and
+/// direction of the hull is a number; beyond it [`SupportPolygon::new`] refuses the point.
+pub const MAX_CONTACT_COORDINATE: f64 = 1e100;
+
 impl SupportPolygon {
-    /// The polygon of `points` (world) under `gravity`. Errors when there is no point or the
-    /// gravity is zero or not finite.
+    /// The polygon of `points` (world) under `gravity`. Errors when there is no point, a point
+    /// is not finite or lies beyond [`MAX_CONTACT_COORDINATE`] in the plane, or the gravity is
+    /// zero or not finite.
     pub fn new(points: &[Point3<f64>], gravity: Vector3<f64>) -> Result<Self> {
         let gravity = gravity_direction(gravity)?;
         let up = -gravity.into_inner();
@@ -63,7 +69,17 @@ impl SupportPolygon {
             if p.coords.iter().any(|c| !c.is_finite()) {
                 return Err(Error::NonFinite { what: "contact point".into(), value: f64::NAN });
             }
-            flat.push(Vector2::new(p.coords.dot(&u), p.coords.dot(&v)));
+            let x = Vector2::new(p.coords.dot(&u), p.coords.dot(&v));
+            if !(x.amax() <= MAX_CONTACT_COORDINATE) {
+                return Err(Error::bad_argument(
+                    "contacts",
+                    format!(
+                        "point ({}, {}, {}) lies beyond {MAX_CONTACT_COORDINATE:e} m, where a polygon's lengths overflow",
+                        p.x, p.y, p.z
+                    ),
+                ));
+            }
+            flat.push(x);
         }
         if flat.is_empty() {
             return Err(Error::bad_argument("contacts", "must hold at least one point for a support polygon"));
@@ -170,10 +186,10 @@ impl SupportPolygon {
 fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<ConvexPolygon>) {
     let a = points[0];
     let far = points.iter().copied().max_by(|p, q| (p - a).norm().total_cmp(&(q - a).norm())).expect("a point");
-    if (far - a).norm() < MERGE {
+    // Coordinates within MAX_CONTACT_COORDINATE keep these norms finite.
+    let Some(d) = crate::math::unit_direction(&(far - a)).filter(|_| (far - a).norm() >= MERGE) else {
         return (vec![a], PolygonShape::Point, None);
-    }
-    let d = (far - a).normalize();
+    };
     let along = |p: &Vector2<f64>| d.dot(&(p - a));
     let segment = || {
         let lo = points.iter().copied().min_by(|p, q| along(p).total_cmp(&along(q))).expect("points");
@@ -193,7 +209,7 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<Con
     }
     let on_line = |a: PlanePoint, b: PlanePoint, c: PlanePoint| {
         let (a, b, c) = (Vector2::new(a.x, a.y), Vector2::new(b.x, b.y), Vector2::new(c.x, c.y));
-        (c - a).normalize().perp(&(b - a)).abs() < MERGE
+        crate::math::unit_direction(&(c - a)).is_none_or(|d| d.perp(&(b - a)).abs() < MERGE)
     };
     let mut kept: Vec<PlanePoint> = Vec::with_capacity(ring.len());
     for p in ring {
@@ -221,6 +237,22 @@ fn hull(points: &[Vector2<f64>]) -> (Vec<Vector2<f64>>, PolygonShape, Option<Con
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn contacts_beyond_the_largest_coordinate_are_refused_and_those_within_give_finite_hulls() {
+        for far in [1e154, 1e300, -2e100] {
+            let pts = [Point3::new(far, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0), Point3::new(0.0, -1.0, 0.0)];
+            assert!(matches!(SupportPolygon::new(&pts, -Vector3::z()), Err(Error::BadArgument { .. })), "{far}");
+        }
+        // At the bound, opposite corners: every difference and square stays finite.
+        let m = MAX_CONTACT_COORDINATE;
+        let pts = [Point3::new(-m, -m, 0.0), Point3::new(m, -m, 0.0), Point3::new(m, m, 0.0), Point3::new(-m, m, 0.0)];
+        let s = SupportPolygon::new(&pts, -Vector3::z()).unwrap();
+        assert_eq!(s.vertices.len(), 4);
+        assert!(s.half_planes().iter().all(|(_, n)| (n.norm() - 1.0).abs() < 1e-12));
+        assert!((s.signed_distance(&Vector2::zeros()) - m).abs() < m * 1e-12);
+        assert!((s.signed_distance(&Vector2::new(3.0 * m, 0.0)) + 2.0 * m).abs() < m * 1e-12);
+    }
 
     #[test]
     fn a_segment_of_zero_squared_length_is_measured_as_a_point() {
