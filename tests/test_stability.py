@@ -177,6 +177,30 @@ def test_degenerate_polygons(nao: mikp.Robot) -> None:
     assert not sol.success and sol.stable is False and sol.margin is not None and sol.margin < 0.001
 
 
+@pytest.mark.parametrize("far", [1e101, 1e154, 1e300])
+def test_contacts_beyond_the_largest_coordinate_are_value_errors_everywhere(nao: mikp.Robot, far: float) -> None:
+    q = nao.postures["stand"]
+    sole = np.array([[0.05, 0.02, 0.0], [-0.03, 0.02, 0.0], [-0.03, -0.02, 0.0], [far, -0.02, 0.0]])
+    feet = [mikp.Support("l_sole", contacts=sole), mikp.Support("r_sole")]
+    target = [mikp.Target("r_gripper", nao.link_pose(q, "r_gripper")[:3, 3])]
+    calls = {
+        "support_polygon": lambda: nao.support_polygon(q, feet),
+        "stability_margin": lambda: nao.stability_margin(q, feet),
+        "solve": lambda: nao.solve(target, supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
+        "solve_batch": lambda: nao.solve_batch([target], supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
+        "plan": lambda: nao.plan([target], supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
+    }
+    # Queries meet the polygon's bound; solves refuse such contacts earlier, as beyond what the
+    # tolerance resolves.
+    for name, call in calls.items():
+        with pytest.raises(ValueError, match="contacts") as info:
+            call()
+        assert ("1e100" if name in ("support_polygon", "stability_margin") else "resolves") in str(info.value), name
+    # Just inside the bound, a point is a point like any other.
+    sole[3, 0] = 1e99
+    assert np.isfinite(nao.stability_margin(q, feet))
+
+
 def test_gravity_direction_and_errors(nao: mikp.Robot) -> None:
     q = nao.postures["stand"]
     tilted = nao.support_polygon(q, FEET, gravity=[0.0, 0.0, -9.81])
