@@ -188,7 +188,7 @@ def test_contacts_beyond_the_largest_coordinate_are_value_errors_everywhere(nao:
         "stability_margin": lambda: nao.stability_margin(q, feet),
         "solve": lambda: nao.solve(target, supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
         "solve_batch": lambda: nao.solve_batch([target], supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
-        "plan": lambda: nao.plan([target], supports=feet, q0=q, constraints=[mikp.Stability(0.01)]),
+        "plan": lambda: nao.plan(q, [mikp.Step(target, feet)], constraints=[mikp.Stability(0.01)]),
     }
     # Queries meet the polygon's bound; solves refuse such contacts earlier, as beyond what the
     # tolerance resolves.
