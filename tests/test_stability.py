@@ -198,7 +198,7 @@ def test_contacts_beyond_the_largest_coordinate_are_value_errors_everywhere(nao:
         assert ("1e100" if name in ("support_polygon", "stability_margin") else "resolves") in str(info.value), name
     # Just inside the bound, a point is a point like any other.
     sole[3, 0] = 1e99
-    assert np.isfinite(nao.stability_margin(q, feet))
+    assert np.isfinite(nao.stability_margin(q, [mikp.Support("l_sole", contacts=sole), mikp.Support("r_sole")]))
 
 
 def test_gravity_direction_and_errors(nao: mikp.Robot) -> None:

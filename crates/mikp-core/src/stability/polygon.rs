@@ -74,7 +74,7 @@ impl SupportPolygon {
                 return Err(Error::bad_argument(
                     "contacts",
                     format!(
-                        "point ({}, {}, {}) lies beyond {MAX_CONTACT_COORDINATE:e} m, where a polygon's lengths overflow",
+                        "point ({:e}, {:e}, {:e}) lies beyond {MAX_CONTACT_COORDINATE:e} m, where a polygon's lengths overflow",
                         p.x, p.y, p.z
                     ),
                 ));
