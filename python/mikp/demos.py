@@ -94,11 +94,20 @@ def iterations_for(method: str) -> int:
     return 50_000 if method.startswith("single_variable") or method == "top_k" else 300
 
 
+def method_order() -> list[str]:
+    """Every method in the order the demo tables show them: ``auto`` and the methods it resolves
+    to (``damped``, ``hierarchical``) first, then the other full-Jacobian methods, those that
+    choose their start, and last the one-joint-at-a-time ones (Algorithms 4-6, the slowest)."""
+    first = ["auto", "damped", "hierarchical", "prioritized", "basic", "posture_library", "mikp_star", "interval_init", "per_chain"]
+    last = ["top_k"] + [m for m in mikp.METHODS if m.startswith("single_variable")]
+    return [m for m in first if m in mikp.METHODS] + [m for m in mikp.METHODS if m not in first and m not in last] + last
+
+
 def run(robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None) -> list[DemoRow]:
-    """Solves ``demo`` with each method (all by default), without then with
-    ``mikp.Stability(demo.margin)``."""
+    """Solves ``demo`` with each method (all by default, in :func:`method_order`), without then
+    with ``mikp.Stability(demo.margin)``."""
     rows = []
-    for method in methods if methods is not None else mikp.METHODS:
+    for method in methods if methods is not None else method_order():
         for stable in (False, True):
             sol = robot.solve(
                 demo.targets,
@@ -113,15 +122,28 @@ def run(robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None) -> 
     return rows
 
 
+#: The marker of a row that succeeded without the stability constraint at a posture whose GCoM
+#: is outside the support polygon (negative margin): solved, but the robot would tip over.
+TIPS_OVER = "<- tips over"
+
+
 def table(rows: Sequence[DemoRow]) -> str:
-    """The rows as a fixed-width text table."""
-    head = f"{'method':<27} {'stability':>9} {'success':>7} {'iterations':>10} {'residual':>9} {'margin [m]':>10} {'time [ms]':>9}"
-    lines = [head]
+    """The rows as a fixed-width text table, columns separated by at least two spaces: ``auto``
+    shows the method it resolved to (``auto (damped)``), ``status`` is the solver's, and a row
+    solved at a posture that would tip over (negative margin) ends in :data:`TIPS_OVER`, which
+    a last line explains."""
+    cells = [("method", "stability", "success", "status", "iterations", "residual", "margin [m]", "time [ms]", "")]
     for r in rows:
-        lines.append(
-            f"{r.method:<27} {'yes' if r.stability else 'no':>9} {str(r.success):>7} {r.iterations:>10} "
-            f"{r.residual:>9.2e} {r.margin:>+10.4f} {r.time * 1e3:>9.3f}"
-        )
+        method = r.method if r.method == r.solution.method else f"{r.method} ({r.solution.method})"
+        marker = TIPS_OVER if r.success and r.margin < 0 else ""
+        cells.append((method, "yes" if r.stability else "no", str(r.success), r.solution.status, str(r.iterations),
+                      f"{r.residual:.2e}", f"{r.margin:+.4f}", f"{r.time * 1e3:.3f}", marker))
+    widths = [max(len(c[i]) for c in cells) for i in range(len(cells[0]))]
+    lines = ["  ".join(c.ljust(w) if i in (0, 3, 8) else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths))).rstrip()
+             for row in cells]
+    if any(TIPS_OVER in line for line in lines[1:]):
+        lines.append(f"{TIPS_OVER}: solved, but the centre of mass projects outside the support polygon "
+                     "(negative margin): the robot would fall; solve with stability to keep it standing")
     return "\n".join(lines)
 
 
