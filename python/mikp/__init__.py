@@ -16,7 +16,7 @@ Example:
     True
 """
 
-from mikp import models
+from mikp import interop, models
 from mikp._mikp import METHODS, JointChange, Plan, Posture, Robot, Solution, Stability, Step, Support, Target, __version__
 from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
 
@@ -37,5 +37,6 @@ __all__ = [
     "UnknownJointError",
     "UnknownLinkError",
     "__version__",
+    "interop",
     "models",
 ]

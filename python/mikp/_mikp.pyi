@@ -27,6 +27,8 @@ _Method: TypeAlias = Literal[
 ]
 _Select: TypeAlias = Literal["first", "min_change", "min_residual"]
 _ConstraintSpec: TypeAlias = "Stability | JointChange | Posture"
+# A support: a Support, or a link name (``"l_sole"`` is ``Support("l_sole")``).
+_SupportSpec: TypeAlias = "Support | str"
 _MaskSpec: TypeAlias = Literal["position", "orientation", "full", "pose"] | Sequence[bool]
 
 _FloatArray: TypeAlias = npt.NDArray[np.float64]
@@ -45,7 +47,8 @@ class ModelWarning(UserWarning):
     so that its follower stays within its own). The message names the element."""
 
 class UnknownLinkError(MikpError, KeyError):
-    """A link name the robot does not have; the message lists close matches."""
+    """A link name the robot does not have; the message lists close matches (for the built-in
+    NAO also the links Aldebaran's names stand for: ``RHand`` suggests ``r_gripper``)."""
 
 class UnknownJointError(MikpError, KeyError):
     """A joint name the robot does not have; the message lists close matches."""
@@ -202,7 +205,12 @@ class Solution:
     @property
     def errors(self) -> _FloatArray:
         """(equations, 2): position [m] and rotation [rad] error per equation: the supports
-        after the first, then the targets (fresh check)."""
+        after the first, then the targets (fresh check); :attr:`equations` names the rows."""
+    @property
+    def equations(self) -> list[str]:
+        """The name of each row of :attr:`errors`: ``"support i (link)"`` for the supports after
+        the first (which anchors the base), then ``"target i (link)"``, ``i`` the index in the
+        ``supports`` or ``targets`` list of the call."""
     @property
     def history(self) -> _FloatArray:
         """(iterations, 2): residual before and RMS step of each iteration."""
@@ -234,7 +242,7 @@ class Step:
     """One step of a plan: ``targets`` to reach while ``supports`` keep their poses at the
     step's start."""
 
-    def __new__(cls, targets: Target | Sequence[Target], supports: Support | Sequence[Support] | None = None) -> Step: ...
+    def __new__(cls, targets: Target | Sequence[Target], supports: _SupportSpec | Sequence[_SupportSpec] | None = None) -> Step: ...
     @property
     def targets(self) -> list[Target]: ...
     @property
@@ -396,6 +404,10 @@ class Robot:
         Raises:
             ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.
         """
+    def joint_values(self, q: npt.ArrayLike) -> dict[str, float]:
+        """The value of every movable joint at ``q``, mimic followers included (``multiplier *
+        leader + offset``), by joint name in the URDF's joint order: what Pinocchio, which keeps
+        mimic joints as coordinates of their own, needs (see :mod:`mikp.interop`)."""
     def fk(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> dict[str, _FloatArray]:
         """World pose (4, 4) of every link, by link name."""
     def link_pose(
@@ -441,7 +453,7 @@ class Robot:
     def support_polygon(
         self,
         q: npt.ArrayLike,
-        supports: Support | Sequence[Support],
+        supports: _SupportSpec | Sequence[_SupportSpec],
         base_pose: npt.ArrayLike | None = None,
         gravity: npt.ArrayLike | None = None,
     ) -> _FloatArray:
@@ -450,7 +462,7 @@ class Robot:
     def stability_margin(
         self,
         q: npt.ArrayLike,
-        supports: Support | Sequence[Support],
+        supports: _SupportSpec | Sequence[_SupportSpec],
         base_pose: npt.ArrayLike | None = None,
         gravity: npt.ArrayLike | None = None,
     ) -> float:
@@ -459,7 +471,7 @@ class Robot:
     def gcom(
         self,
         q: npt.ArrayLike,
-        supports: Support | Sequence[Support],
+        supports: _SupportSpec | Sequence[_SupportSpec],
         base_pose: npt.ArrayLike | None = None,
         gravity: npt.ArrayLike | None = None,
     ) -> _FloatArray:
@@ -561,7 +573,7 @@ class Robot:
         self,
         targets: Target | Sequence[Target],
         *,
-        supports: Support | Sequence[Support] | None = None,
+        supports: _SupportSpec | Sequence[_SupportSpec] | None = None,
         q0: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
         constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
@@ -582,6 +594,7 @@ class Robot:
         Args:
             targets: The targets.
             supports: Links that keep their world pose at ``q0``; with supports the base is free.
+                A plain link name is a :class:`Support` with its defaults (``["l_sole", "r_sole"]``).
             q0: Start configuration (default :meth:`neutral`).
             base_pose: The root's world pose at ``q0`` (default identity).
             method: The solver; ``"auto"`` is ``"damped"`` (Levenberg-Marquardt), or
@@ -627,7 +640,7 @@ class Robot:
         self,
         target_lists: Sequence[Target | Sequence[Target]],
         *,
-        supports: Support | Sequence[Support] | None = None,
+        supports: _SupportSpec | Sequence[_SupportSpec] | None = None,
         q0: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
         constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,

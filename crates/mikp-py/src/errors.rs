@@ -55,7 +55,8 @@ pub(crate) fn unknown_link_error(py: Python<'_>) -> PyResult<&Bound<'_, PyType>>
             key_error_class(
                 py,
                 "UnknownLinkError",
-                "A link name the robot does not have; the message lists close matches.",
+                "A link name the robot does not have; the message lists close matches (for the built-in\n\
+                 NAO also the links Aldebaran's names stand for: ``RHand`` suggests ``r_gripper``).",
             )
         })
         .map(|t| t.bind(py))

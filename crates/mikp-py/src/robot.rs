@@ -313,6 +313,20 @@ impl PyRobot {
         })
     }
 
+    /// The value of every movable joint at ``q``, mimic followers included (``multiplier *
+    /// leader + offset``), by joint name in the URDF's joint order: what Pinocchio, which keeps
+    /// mimic joints as coordinates of their own, needs (see :mod:`mikp.interop`).
+    fn joint_values<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let q = vector(q, self.model.dof(), "q")?;
+            let out = PyDict::new(py);
+            for (name, v) in self.model.joint_values(&q).map_err(PyMikpError::from)? {
+                out.set_item(name, v)?;
+            }
+            Ok(out)
+        })
+    }
+
     /// World pose (4, 4) of every link, by link name.
     #[pyo3(signature = (q, base_pose=None))]
     fn fk<'py>(
@@ -500,6 +514,7 @@ impl PyRobot {
     /// Args:
     ///     targets: The targets.
     ///     supports: Links that keep their world pose at ``q0``; with supports the base is free.
+    ///         A plain link name is a :class:`Support` with its defaults (``["l_sole", "r_sole"]``).
     ///     q0: Start configuration (default :meth:`neutral`).
     ///     base_pose: The root's world pose at ``q0`` (default identity).
     ///     method: The solver; ``"auto"`` is ``"damped"`` (Levenberg-Marquardt), or

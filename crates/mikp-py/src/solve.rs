@@ -247,11 +247,19 @@ impl PySolution {
     }
 
     /// (equations, 2): position [m] and rotation [rad] error per equation: the supports
-    /// after the first, then the targets (fresh check).
+    /// after the first, then the targets (fresh check); :attr:`equations` names the rows.
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.errors.iter().flat_map(|&(p, r)| [p, r]).collect();
         matrix_to_py(py, flat, self.inner.errors.len(), 2)
+    }
+
+    /// The name of each row of :attr:`errors`: ``"support i (link)"`` for the supports after
+    /// the first (which anchors the base), then ``"target i (link)"``, ``i`` the index in the
+    /// ``supports`` or ``targets`` list of the call.
+    #[getter]
+    fn equations(&self) -> Vec<String> {
+        self.inner.equations.clone()
     }
 
     /// (iterations, 2): residual before and RMS step of each iteration.
@@ -385,19 +393,37 @@ fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {
     Ok(out)
 }
 
+/// One support: a `mikp.Support`, or a link name (a plain string: `Support(link)`).
+fn support_of(item: &Bound<'_, PyAny>) -> PyResult<Option<Support>> {
+    if let Ok(s) = item.cast::<PySupport>() {
+        return Ok(Some(s.get().inner.clone()));
+    }
+    if let Ok(link) = item.cast::<PyString>() {
+        return Ok(Some(Support::new(link.to_str()?)));
+    }
+    Ok(None)
+}
+
+/// The supports of every call that takes them (`solve`, `solve_batch`, `plan`'s `Step`, the
+/// stability queries): a `Support`, a link name, or a sequence of either.
 pub(crate) fn supports_of(supports: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Support>> {
     let Some(supports) = supports.filter(|s| !s.is_none()) else { return Ok(Vec::new()) };
-    if let Ok(s) = supports.cast::<PySupport>() {
-        return Ok(vec![s.get().inner.clone()]);
+    if let Some(s) = support_of(supports)? {
+        return Ok(vec![s]);
     }
     let mut out = Vec::new();
-    for item in
-        supports.try_iter().map_err(|_| PyTypeError::new_err("supports must be a Support or a sequence of Support"))?
+    for item in supports
+        .try_iter()
+        .map_err(|_| PyTypeError::new_err("supports must be a Support, a link name or a sequence of them"))?
     {
         let item = item?;
-        let s =
-            item.cast::<PySupport>().map_err(|_| PyTypeError::new_err("supports must hold mikp.Support objects"))?;
-        out.push(s.get().inner.clone());
+        let s = support_of(&item)?.ok_or_else(|| {
+            PyTypeError::new_err(format!(
+                "supports must hold mikp.Support objects or link names, got {}",
+                item.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
+        out.push(s);
     }
     Ok(out)
 }

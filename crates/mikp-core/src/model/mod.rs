@@ -57,6 +57,8 @@ pub struct Model {
     mass_scale: f64,
     /// Link pairs an SRDF exempts from collision checks (see [`Model::disabled_collisions`]).
     disabled_collisions: Vec<(usize, usize)>,
+    /// Other names users know links by (see [`Model::with_link_aliases`]): alias, link index.
+    link_aliases: Vec<(String, usize)>,
 }
 
 fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
@@ -466,6 +468,7 @@ impl Model {
             joint_index,
             warnings,
             disabled_collisions: Vec::new(),
+            link_aliases: Vec::new(),
             range,
             mass_scale,
         })
@@ -565,12 +568,57 @@ impl Model {
         self.lower.iter().zip(&self.upper).map(|(&lo, &hi)| 0.0f64.clamp(lo, hi)).collect()
     }
 
-    /// Index of the link called `name`, or [`Error::UnknownLink`] with close matches.
+    /// Index of the link called `name`, or [`Error::UnknownLink`] with close matches: first the
+    /// links of the aliases closest to `name` (see [`Model::with_link_aliases`]: the built-in
+    /// NAO's `RHand` suggests `r_gripper`), then the link names closest to it.
     pub fn link_id(&self, name: &str) -> Result<usize> {
-        self.link_index.get(name).copied().ok_or_else(|| Error::UnknownLink {
-            name: name.to_string(),
-            suggestions: close_matches(name, self.links.iter().map(|l| l.name.as_str())),
+        self.link_index.get(name).copied().ok_or_else(|| {
+            // An alias written as is (whatever the case) names its link alone; else the closest.
+            let exact: Vec<String> =
+                self.link_aliases.iter().filter(|(a, _)| a.eq_ignore_ascii_case(name)).map(|(a, _)| a.clone()).collect();
+            let aliases = if exact.is_empty() {
+                close_matches(name, self.link_aliases.iter().map(|(a, _)| a.as_str()))
+            } else {
+                exact
+            };
+            let mut suggestions: Vec<String> = aliases
+                .iter()
+                .filter_map(|a| self.link_aliases.iter().find(|(b, _)| b == a))
+                .map(|&(_, l)| self.links[l].name.clone())
+                .collect();
+            suggestions.extend(close_matches(name, self.links.iter().map(|l| l.name.as_str())));
+            let mut seen = std::collections::HashSet::new();
+            suggestions.retain(|s| seen.insert(s.clone()));
+            suggestions.truncate(3);
+            Error::UnknownLink { name: name.to_string(), suggestions }
         })
+    }
+
+    /// The model with other names for its links (alias, link name), such as a vendor's names
+    /// for its effectors. Aliases are hints only: [`Model::link_id`] does not resolve them but
+    /// suggests their link when a name is unknown, so every link keeps one name. An alias of a
+    /// link the model does not have is [`Error::UnknownLink`]; an alias that is itself a link
+    /// name is [`Error::BadArgument`].
+    pub fn with_link_aliases<'a>(mut self, aliases: impl IntoIterator<Item = (&'a str, &'a str)>) -> Result<Model> {
+        for (alias, link) in aliases {
+            if self.link_index.contains_key(alias) {
+                return Err(Error::bad_argument("link alias", format!("'{alias}' is already a link name")));
+            }
+            let id = self.link_id(link)?;
+            self.link_aliases.push((alias.to_string(), id));
+        }
+        Ok(self)
+    }
+
+    /// The value of every movable joint at `q`, mimic followers included (`multiplier *
+    /// leader + offset`), as (joint name, value) in joint order: what a library that keeps
+    /// mimic joints as coordinates of its own (Pinocchio) needs. `q` must have `dof` values
+    /// ([`Error::BadArgument`] otherwise).
+    pub fn joint_values(&self, q: &[f64]) -> Result<Vec<(&str, f64)>> {
+        if q.len() != self.dof() {
+            return Err(Error::bad_argument("q", format!("must have {} values, got {}", self.dof(), q.len())));
+        }
+        Ok(self.joints.iter().filter(|j| j.kind.is_movable()).map(|j| (j.name.as_str(), j.value(q))).collect())
     }
 
     /// Index of the joint called `name`, or [`Error::UnknownJoint`] with close matches.

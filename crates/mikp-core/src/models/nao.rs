@@ -483,8 +483,26 @@ fn build(coupled: bool) -> Model {
     };
     let model = Model::from_dh(&robot).expect("the built-in NAO tables are valid");
     let library = POSTURES.iter().map(|(name, values)| ((*name).to_string(), posture(&model, values))).collect();
-    model.with_postures(library).expect("the built-in NAO postures lie within the limits")
+    let model = model.with_postures(library).expect("the built-in NAO postures lie within the limits");
+    model.with_link_aliases(ALDEBARAN_NAMES.iter().copied()).expect("the aliases name links of the NAO")
 }
+
+/// Aldebaran's (NAOqi's) effector and chain names for the NAO's links, as hints for an unknown
+/// link name (`RHand` suggests `r_gripper`).
+const ALDEBARAN_NAMES: &[(&str, &str)] = &[
+    ("RHand", "r_gripper"),
+    ("LHand", "l_gripper"),
+    ("RArm", "r_gripper"),
+    ("LArm", "l_gripper"),
+    ("RFoot", "r_sole"),
+    ("LFoot", "l_sole"),
+    ("RLeg", "r_sole"),
+    ("LLeg", "l_sole"),
+    ("RWrist", "r_wrist"),
+    ("LWrist", "l_wrist"),
+    ("RAnkle", "r_ankle"),
+    ("LAnkle", "l_ankle"),
+];
 
 /// Some joint values of a posture, by joint name \[rad\].
 type Values = &'static [(&'static str, f64)];

@@ -38,6 +38,15 @@ pub(crate) struct Equation {
     pub(crate) group: usize,
     /// First row in the stacked residual.
     pub(crate) row: usize,
+    /// Which support or target of the spec it is.
+    pub(crate) origin: EquationOf,
+}
+
+/// What an equation stands for: the support or the target at this index of the spec's lists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum EquationOf {
+    Support(usize),
+    Target(usize),
 }
 
 /// A constraint of the problem with its place in the stacked system.
@@ -210,6 +219,22 @@ impl Spec {
 }
 
 impl<'m> Problem<'m> {
+    /// A name for each pose equation, in the order of [`Solution::errors`](super::Solution):
+    /// `support i (link)` for the further supports (the first anchors the base and has no
+    /// equation), then `target i (link)`, `i` the index in the spec's list.
+    pub fn equation_names(&self) -> Vec<String> {
+        self.equations
+            .iter()
+            .map(|e| {
+                let (kind, i) = match e.origin {
+                    EquationOf::Support(i) => ("support", i),
+                    EquationOf::Target(i) => ("target", i),
+                };
+                format!("{kind} {i} ({})", self.model.links()[e.link].name)
+            })
+            .collect()
+    }
+
     /// The equations of `targets` and `supports`, with the supports' world poses taken at `q0`
     /// with the root at `base_pose` (with supports, `base_pose` only places the robot at `q0`).
     fn new(model: &'m Model, targets: &[Target], supports: &[Support], q0: &[f64], base_pose: &Pose) -> Result<Self> {
@@ -219,7 +244,7 @@ impl<'m> Problem<'m> {
         data.update(model, q0, base_pose)?;
         let mut equations = Vec::new();
         let mut placed = Vec::new();
-        for s in supports {
+        for (index, s) in supports.iter().enumerate() {
             s.validate()?;
             let link = model.link_id(&s.link)?;
             let goal = data.link_poses[link] * s.offset;
@@ -233,6 +258,7 @@ impl<'m> Problem<'m> {
                 priority: i64::MIN,
                 group: 0,
                 row: 0,
+                origin: EquationOf::Support(index),
             });
         }
         // The anchor's own equation is an identity: drop it, keep the others as loop closures.
@@ -241,7 +267,7 @@ impl<'m> Problem<'m> {
             offset: e.offset,
             world: e.goal,
         });
-        for t in targets {
+        for (index, t) in targets.iter().enumerate() {
             t.validate()?;
             let link = model.link_id(&t.link)?;
             equations.push(Equation {
@@ -253,6 +279,7 @@ impl<'m> Problem<'m> {
                 priority: i64::from(t.priority),
                 group: 0,
                 row: 0,
+                origin: EquationOf::Target(index),
             });
         }
         let mut problem = Problem {

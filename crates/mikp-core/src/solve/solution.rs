@@ -66,6 +66,10 @@ pub struct Solution {
     /// Per equation (further supports first, then targets), position \[m\] and rotation \[rad\]
     /// errors at `q` (fresh check).
     pub errors: Vec<(f64, f64)>,
+    /// The name of each row of [`Solution::errors`]: `support i (link)` or `target i (link)`,
+    /// `i` the index in the spec's supports or targets (the first support anchors the base and
+    /// has no row).
+    pub equations: Vec<String>,
     /// With stability asked for: the signed distance of the GCoM to the support polygon's
     /// boundary at `q` \[m\] (positive inside).
     pub margin: Option<f64>,
