@@ -61,7 +61,7 @@ def test_demo_writes_its_plots(name: str, tmp_path: Path) -> None:
     assert stable["success"] == "True" and float(stable["margin"]) >= 0.01 - 1e-6
     if name != "raise-hand":  # these two tip over without the constraint
         assert float(free["margin"]) < 0
-    expected = {f"{name}-{kind}.png" for kind in ("posture-with-stability", "posture-without-stability", "convergence", "gcom-path", "via-points")}
+    expected = {f"{name}-{kind}.png" for kind in ("posture-with-stability", "posture-without-stability", "convergence-with-stability", "convergence-without-stability", "gcom-path", "via-points")}
     assert {p.name for p in tmp_path.iterdir()} == expected
     for png in tmp_path.iterdir():
         image = imread(png)

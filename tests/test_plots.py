@@ -3,6 +3,7 @@ and the solver history say."""
 
 from __future__ import annotations
 
+import matplotlib.colors
 import numpy as np
 import pytest
 
@@ -79,3 +80,49 @@ def test_plan_metrics_draws_the_given_values() -> None:
         np.testing.assert_allclose(line.get_xydata(), [[1, metrics["linear"][0][key]], [3, metrics["linear"][1][key]]])
     with pytest.raises(ValueError, match="2 entries for 3"):
         mikp.viz.plan_metrics([1, 2, 3], metrics)
+
+
+def test_convergence_uses_log_iterations_an_outside_legend_and_distinct_neighbours(nao: mikp.Robot) -> None:
+    demo = demos.raise_hand(nao)
+    methods = demos.method_order()
+    sols = {m: nao.solve(demo.targets, supports=demo.supports, q0=demo.q0, method=m, max_iter=demos.iterations_for(m)) for m in methods}  # type: ignore[arg-type]
+    fig = mikp.viz.convergence(sols)
+    fig.draw_without_rendering()
+    for ax in fig.axes:
+        assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+        assert ax.get_legend() is None  # the one legend is the figure's, outside the panels
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == [m for m in methods if len(sols[m].history)]
+    box = legend.get_window_extent()
+    for ax in fig.axes:
+        assert not box.overlaps(ax.get_window_extent()), "the legend covers no curve"
+    lines = [line for line in fig.axes[0].get_lines()]
+    colours = [np.array(matplotlib.colors.to_rgb(line.get_color())) for line in lines]
+    assert all(np.linalg.norm(a - b) > 0.25 for a, b in zip(colours, colours[1:])), "neighbouring methods differ"
+    styles = {(tuple(c), line.get_marker()) for c, line in zip(colours, lines)}
+    assert len(styles) == len(lines)
+
+
+def test_plan_metrics_ticks_are_integers_without_offsets() -> None:
+    counts = [0, 1, 2, 3, 4, 5, 6, 7, 8]
+    flat = 1.163622684e-1
+    rows = [{"L": flat + 1e-13 * k, "E": 1.0 + 1e-14 * k, "accuracy": 1e-7 * k} for k in counts]
+    fig = mikp.viz.plan_metrics(counts, {"linear": rows})
+    fig.draw_without_rendering()
+    for ax in fig.axes:
+        ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t <= ax.get_xlim()[1]]
+        assert ticks and all(float(t).is_integer() for t in ticks)
+        assert ax.yaxis.get_major_formatter().get_offset() == ""
+        assert ax.xaxis.get_major_formatter().get_offset() == ""
+    low, high = fig.axes[0].get_ylim()
+    assert low < flat < high and high - low >= 0.01 * flat * 0.99  # the flat metric shows its value
+    labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    assert any(label.startswith("0.11") for label in labels), labels
+
+
+def test_plots_take_link_names_as_supports(nao: mikp.Robot) -> None:
+    q = nao.postures["stand"]
+    by_name = mikp.viz.posture(nao, q, supports=["l_sole", "r_sole"])
+    np.testing.assert_allclose(by_name.axes[0].patches[0].get_xy()[:-1][: len(nao.support_polygon(q, FEET))], nao.support_polygon(q, FEET))
+    track = mikp.viz.gcom_path(nao, np.array([q, q]), ["l_sole", "r_sole"])
+    np.testing.assert_allclose(track.axes[0].get_lines()[0].get_xydata()[0], nao.gcom(q, FEET))

@@ -100,8 +100,12 @@ def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow],
             targets=demo.targets,
             title=f"{demo.title}\n{label} stability: margin {row.margin:+.4f} m, success {row.success}",
         )
-    free = {r.method: r.solution for r in rows if not r.stability}
-    figures[f"{demo.name}-convergence.png"] = viz.convergence(free, title=f"{demo.title}: convergence without stability")
+    for stable in (False, True):
+        label = "with" if stable else "without"
+        runs = {r.method: r.solution for r in rows if r.stability == stable}
+        figures[f"{demo.name}-convergence-{label}-stability.png"] = viz.convergence(
+            runs, title=f"{demo.title}: convergence {label} stability"
+        )
     plan = robot.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
     figures[f"{demo.name}-gcom-path.png"] = viz.gcom_path(
         robot, plan, demo.supports, title=f"{demo.title}: planned motion with stability (success {plan.success})"

@@ -14,6 +14,7 @@ import numpy.typing as npt
 from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, MaxNLocator
 
 import mikp
 
@@ -35,6 +36,24 @@ def _bones(robot: mikp.Robot, poses: Mapping[str, _FloatArray]) -> list[tuple[_F
     return out
 
 
+def _as_supports(supports: Sequence[mikp.Support | str]) -> list[mikp.Support]:
+    """Supports as :class:`mikp.Support` objects (a link name is ``Support(name)``)."""
+    return [mikp.Support(s) if isinstance(s, str) else s for s in supports]
+
+
+def palette(n: int) -> list[tuple[float, float, float, float]]:
+    """``n`` colours whose neighbours are easy to tell apart: matplotlib's ``tab20`` with its
+    ten dark hues first and their light partners after (``tab20`` itself pairs a dark and a
+    light shade of one hue side by side), repeated beyond 20."""
+    cmap = colormaps["tab20"]
+    order = list(range(0, 20, 2)) + list(range(1, 20, 2))
+    return [cmap(order[k % 20] / 19) for k in range(n)]
+
+
+#: Markers cycled with :func:`palette` so that curves of similar colours differ in shape too.
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h")
+
+
 def _closed(hull: _FloatArray) -> _FloatArray:
     return np.vstack([hull, hull[:1]])
 
@@ -44,7 +63,7 @@ def posture(
     q: npt.ArrayLike,
     *,
     base_pose: npt.ArrayLike | None = None,
-    supports: Sequence[mikp.Support] = (),
+    supports: Sequence[mikp.Support | str] = (),
     targets: Sequence[mikp.Target] = (),
     title: str | None = None,
 ) -> Figure:
@@ -59,6 +78,7 @@ def posture(
     3
     """
     q = np.asarray(q, dtype=float)
+    supports = _as_supports(supports)
     poses = robot.fk(q, base_pose=base_pose)
     bones = _bones(robot, poses)
     com = robot.com(q, base_pose=base_pose) if robot.total_mass > 0 else None
@@ -95,9 +115,12 @@ def posture(
 
 
 def _finish(fig: Figure, title: str | None) -> Figure:
+    """Adds the title and lays the figure out now, unless it was made with a layout engine of
+    its own (the constrained layout a legend outside the axes needs runs at drawing time)."""
     if title:
         fig.suptitle(textwrap.fill(title, width=int(fig.get_figwidth() * 11)), fontsize="medium")
-    fig.tight_layout()
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
     return fig
 
 
@@ -110,7 +133,9 @@ def _legend_once(ax: Axes) -> None:
 
 def convergence(solutions: Mapping[str, mikp.Solution], *, title: str | None = None) -> Figure:
     """Residual and step size per iteration for each solve (the seed's Figures 8-8 to 8-14),
-    from :attr:`mikp.Solution.history`, on log scales; keys label the curves.
+    from :attr:`mikp.Solution.history`, on log scales (iterations too: runs of 5 and of 20,000
+    iterations share the axis); keys label the curves, in the legend right of the panels, each
+    curve in a colour (:func:`palette`) and marker of its own.
 
     >>> import mikp, mikp.viz
     >>> nao = mikp.models.nao()
@@ -119,32 +144,32 @@ def convergence(solutions: Mapping[str, mikp.Solution], *, title: str | None = N
     >>> [ax.get_ylabel() for ax in mikp.viz.convergence(sols).axes]
     ['residual [m, rad]', 'RMS step [rad, m]']
     """
-    fig = Figure(figsize=(11, 4))
+    fig = Figure(figsize=(12, 4.2), layout="constrained")
     res_ax, step_ax = fig.subplots(1, 2)
-    cmap = colormaps["tab20"]  # the whole method family stays distinguishable
-    colors = [cmap(k / 19) for k in range(20)]
-    for ax in (res_ax, step_ax):
-        ax.set_prop_cycle(color=colors)
-    for name, sol in solutions.items():
+    colors = palette(len(solutions))
+    for k, (name, sol) in enumerate(solutions.items()):
         h = sol.history
         if len(h) == 0:
             continue
         it = np.arange(1, len(h) + 1)
-        res_ax.semilogy(it, np.maximum(h[:, 0], 1e-17), marker=".", label=name)
-        step_ax.semilogy(it, np.maximum(h[:, 1], 1e-17), marker=".", label=name)
+        # markers at about 12 points per decade of iterations, so long runs stay readable
+        every = np.unique(np.geomspace(1, len(h), num=max(2, int(12 * np.log10(len(h) + 1)))).astype(int) - 1)
+        style = {"color": colors[k], "marker": MARKERS[k % len(MARKERS)], "markevery": list(every), "ms": 4, "lw": 1.4}
+        res_ax.loglog(it, np.maximum(h[:, 0], 1e-17), label=name, **style)
+        step_ax.loglog(it, np.maximum(h[:, 1], 1e-17), label=name, **style)
     for ax, label in ((res_ax, "residual [m, rad]"), (step_ax, "RMS step [rad, m]")):
         ax.set_xlabel("iteration")
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
     if solutions:
-        res_ax.legend(fontsize="small")
+        fig.legend(*res_ax.get_legend_handles_labels(), loc="outside right center", fontsize="small")
     return _finish(fig, title)
 
 
 def gcom_path(
     robot: mikp.Robot,
     path: mikp.Plan | npt.ArrayLike,
-    supports: Sequence[mikp.Support],
+    supports: Sequence[mikp.Support | str],
     *,
     base_poses: npt.ArrayLike | None = None,
     samples: int = 200,
@@ -162,6 +187,7 @@ def gcom_path(
     >>> mikp.viz.gcom_path(nao, qs, feet).axes[0].get_title()
     'GCoM path and support polygon'
     """
+    supports = _as_supports(supports)
     if isinstance(path, mikp.Plan):
         qs, bases = path.dense(samples)
     else:
@@ -184,6 +210,16 @@ def gcom_path(
     ax.legend(fontsize="small")
     ax.set_title("GCoM path and support polygon")
     return _finish(fig, title)
+
+
+def _at_least_visible_span(ax: Axes) -> None:
+    """Widens the y range of a metric that hardly changes (say 1e-13 over 0.116) to 1% of its
+    size, so that the tick labels show its value rather than an offset or rounding noise."""
+    lo, hi = ax.get_ylim()
+    middle, span = (lo + hi) / 2, hi - lo
+    least = max(abs(middle) * 0.01, 1e-9)
+    if span < least:
+        ax.set_ylim(middle - least / 2, middle + least / 2)
 
 
 #: The metrics :func:`plan_metrics` draws: (key of :meth:`mikp.Robot.path_metrics`, label).
@@ -211,6 +247,9 @@ def plan_metrics(
         ax.set_xlabel("number of via points")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.6g}"))  # no offset, no multiplier
+        _at_least_visible_span(ax)
     if metrics:
         fig.axes[0].legend(fontsize="small")
     return _finish(fig, title)
