@@ -5,6 +5,7 @@ real browser draws from the exported HTML (headless Chromium, screenshot, robot-
 from __future__ import annotations
 
 import importlib
+import re
 import shutil
 import subprocess
 import sys
@@ -277,7 +278,7 @@ def test_chromium_draws_the_nao_stick_figure_of_a_plan(
 
 
 def test_chromium_draws_the_panda_meshes(chromium: str, tmp_path: Path, panda: mikp.Robot) -> None:
-    html = mikp.viz.export_html(panda, panda.neutral(), tmp_path / "panda.html")
+    html = mikp.viz.export_html(panda, panda.neutral(), tmp_path / "panda.html", color=ROBOT_COLOR)
     assert_robot_drawn(screenshot(chromium, html))
 
 
@@ -288,3 +289,125 @@ def test_a_page_without_the_robot_fails_the_check(chromium: str, tmp_path: Path,
     fig.write_html(html, include_plotlyjs=True)
     with pytest.raises(AssertionError, match="robot-coloured pixels"):
         assert_robot_drawn(screenshot(chromium, html))
+
+
+def urdf_material_rgb(urdf: Path) -> dict[str, tuple[float, float, float]]:
+    """Each link's visual colour as the URDF file says (links with one coloured visual only),
+    read here on its own: the material's rgba, or the rgba of the material of that name."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(urdf).getroot()
+    named = {}
+    for m in root.iter("material"):
+        c = m.find("color")
+        if c is not None and m.get("name"):
+            named[m.get("name")] = tuple(float(v) for v in c.get("rgba", "").split()[:3])
+    out = {}
+    for link in root.findall("link"):
+        visuals = link.findall("visual")
+        if len(visuals) != 1 or visuals[0].find("material") is None:
+            continue
+        m = visuals[0].find("material")
+        c = m.find("color")
+        rgb = tuple(float(v) for v in c.get("rgba", "").split()[:3]) if c is not None else named.get(m.get("name"))
+        if rgb is not None:
+            out[str(link.get("name"))] = rgb
+    return out
+
+
+@pytest.fixture(scope="module")
+def talos() -> mikp.Robot:
+    return mikp.Robot.from_urdf(urdf_path("talos"))
+
+
+def test_meshes_wear_their_urdf_material_colours(talos: mikp.Robot) -> None:
+    fig = mikp.viz.figure(talos, talos.neutral(), max_faces=6000)
+    robot = trace(fig, "robot")
+    face_link = np.asarray(robot.hovertext)[np.asarray(robot.i)]
+    colours = np.array([[float(v) for v in c.removeprefix("rgb(").removesuffix(")").split(",")] for c in robot.facecolor]) / 255
+    expected = urdf_material_rgb(urdf_path("talos"))
+    checked = 0
+    for link, rgb in expected.items():
+        faces = face_link == link
+        if faces.any():
+            np.testing.assert_allclose(colours[faces], np.tile(rgb, (faces.sum(), 1)), atol=1 / 255, err_msg=link)
+            checked += 1
+    assert checked > 20 and len({tuple(c) for c in np.round(colours, 3)}) >= 2, "several colours, every link its own"
+    one = trace(mikp.viz.figure(talos, talos.neutral(), max_faces=6000, color="#ff0000"), "robot")
+    assert one.facecolor is None and one.color == "#ff0000"  # color= paints the whole robot
+
+
+def test_ground_plane_sits_under_the_supports_or_the_robot(nao: mikp.Robot, panda: mikp.Robot) -> None:
+    q = nao.postures["stand"]
+    fig = mikp.viz.figure(nao, q, supports=FEET)
+    ground = trace(fig, "ground")
+    sole = min(nao.link_pose(q, f)[2, 3] for f in ("l_sole", "r_sole"))
+    assert np.allclose(ground.z, sole - 0.002)  # just under the support polygon, which stays visible
+    np.testing.assert_allclose(sorted(set(ground.x)), fig.layout.scene.xaxis.range)
+    np.testing.assert_allclose(sorted(set(ground.y)), fig.layout.scene.yaxis.range)
+    arm = mikp.viz.figure(panda, panda.neutral())
+    lowest = np.nanmin(np.asarray(trace(arm, "robot").z, dtype=float))
+    assert np.allclose(trace(arm, "ground").z, lowest - 0.002, atol=1e-6)
+    assert "ground" not in [t.name for t in mikp.viz.figure(nao, q, ground=False).data]
+
+
+def test_link_frames_are_each_links_axes(nao: mikp.Robot) -> None:
+    rng = np.random.default_rng(2)
+    q, base = random_configurations(nao, 1, rng)[0], random_rigid(rng)
+    fig = mikp.viz.figure(nao, q, base_pose=base, link_frames=True)
+    poses = nao.fk(q, base)
+    for axis, name in enumerate("xyz"):
+        runs = segments(points(trace(fig, f"link {name} axes")))
+        assert len(runs) == len(poses)
+        for run, pose in zip(runs, poses.values()):
+            np.testing.assert_allclose(run[0], pose[:3, 3], atol=1e-6)
+            direction = (run[1] - run[0]) / np.linalg.norm(run[1] - run[0])
+            np.testing.assert_allclose(direction, pose[:3, axis], atol=1e-5)
+    assert not [t for t in mikp.viz.figure(nao, q).data if "axes" in str(t.name)]
+
+
+def test_view_without_a_browser_warns_with_the_page(nao: mikp.Robot, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    import webbrowser
+
+    opened: list[str] = []
+    monkeypatch.setattr(webbrowser, "open", lambda url, *a, **k: False)
+    with pytest.warns(UserWarning, match="no browser could be opened; the page is (.+html)") as record:
+        mikp.viz.view(nao, nao.postures["stand"], supports=FEET)
+    page = Path(str(record[0].message).rsplit(" ", 1)[-1])
+    assert page.is_file() and page.stat().st_size > 1_000_000 and "plotly" in page.read_text()[:100_000]
+    monkeypatch.setattr(webbrowser, "open", lambda url, *a, **k: opened.append(url) or True)
+    mikp.viz.view(nao, nao.postures["stand"], path=tmp_path / "here.html", plotlyjs="cdn")
+    assert opened == [(tmp_path / "here.html").as_uri()]
+    assert f"opened {tmp_path / 'here.html'}" in capsys.readouterr().err
+
+
+def test_a_small_page_loads_plotly_from_a_url(chromium: str, tmp_path: Path, nao: mikp.Robot, sit: tuple[mikp.Plan, list[mikp.Target]]) -> None:
+    import plotly
+
+    big = mikp.viz.export_html(nao, sit[0], tmp_path / "big.html", supports=FEET, frames=20)
+    cdn = mikp.viz.export_html(nao, sit[0], tmp_path / "cdn.html", supports=FEET, frames=20, plotlyjs="cdn")
+    assert re.search(r'<script [^>]*src="https://cdn\.plot\.ly/plotly-[\d.]+\.min\.js"', cdn.read_text()) and cdn.stat().st_size < big.stat().st_size / 5
+    # a page pointing at a plotly.js file (here a local copy, as a web server or CDN would hold it)
+    local = tmp_path / "plotly.min.js"
+    shutil.copy(Path(plotly.__file__).parent / "package_data" / "plotly.min.js", local)
+    small = mikp.viz.export_html(nao, sit[0], tmp_path / "small.html", supports=FEET, frames=20, plotlyjs="plotly.min.js")
+    assert small.stat().st_size < 1_000_000 and re.search(r'<script [^>]*src="plotly\.min\.js"', small.read_text())
+    assert_robot_drawn(screenshot(chromium, small))
+    with pytest.raises(ValueError, match="plotlyjs"):
+        mikp.viz.export_html(nao, nao.neutral(), tmp_path / "x.html", plotlyjs="somewhere")
+
+
+def colour_pixels(image: np.ndarray, rgb: tuple[float, float, float], tol: float = 0.06) -> int:
+    return int((np.abs(image - np.array(rgb)).max(axis=-1) < tol).sum())
+
+
+def test_chromium_draws_talos_in_its_colours_on_a_ground_plane(chromium: str, tmp_path: Path, talos: mikp.Robot) -> None:
+    sole = np.array([[-0.1, -0.05, 0.0], [0.1, -0.05, 0.0], [0.1, 0.05, 0.0], [-0.1, 0.05, 0.0]])  # Talos's foot
+    feet = [mikp.Support(link, contacts=sole) for link in ("left_sole_link", "right_sole_link")]
+    html = mikp.viz.export_html(talos, talos.neutral(), tmp_path / "talos.html", supports=feet, max_faces=8000)
+    image = screenshot(chromium, html)
+    assert robot_pixels(image).sum() < 200, "Talos wears its own colours, not the default one"
+    shades = np.asarray(mcolors.rgb_to_hsv(image))[..., 2]
+    assert (shades[:, 200:] < 0.35).sum() > 1500, "Talos's dark parts are drawn"
+    ground = mcolors.to_rgb("#ced4da")
+    assert colour_pixels(image, tuple(0.5 * np.array(ground) + 0.5)) + colour_pixels(image, ground) > 2000, "the ground is drawn"

@@ -34,6 +34,9 @@ class LinkMesh:
     vertices: _FloatArray
     #: (m, 3) vertex indices of each triangle.
     faces: _IntArray
+    #: (m, 3) RGB in [0, 1] of each triangle: its visual's URDF material, else its mesh file's
+    #: own colour; NaN where neither gives one.
+    face_colors: _FloatArray
 
 
 def resolve_mesh_path(filename: str, urdf: Path | None) -> Path | None:
@@ -107,6 +110,55 @@ def _z_up(path: Path) -> _FloatArray:
     return _TO_Z_UP["Y_UP"]
 
 
+def urdf_colors(urdf: Path) -> dict[str, list[_FloatArray | None]]:
+    """The RGB colour of each ``<visual>`` of each link of a URDF file, in file order: its
+    ``<material>``'s ``<color rgba>``, or that of the material of the same name defined
+    elsewhere in the file (at the top level or in another visual); ``None`` for a visual
+    without one. A file that cannot be parsed gives no colours.
+
+    Example:
+        >>> import tempfile, pathlib
+        >>> f = pathlib.Path(tempfile.mkdtemp()) / "r.urdf"
+        >>> _ = f.write_text('<robot name="r"><material name="red"><color rgba="1 0 0 1"/></material>'
+        ...     '<link name="a"><visual><geometry><box size="1 1 1"/></geometry><material name="red"/></visual></link></robot>')
+        >>> urdf_colors(f)["a"][0].tolist()
+        [1.0, 0.0, 0.0]
+    """
+    try:
+        root = ElementTree.parse(urdf).getroot()
+    except (OSError, ElementTree.ParseError):
+        return {}
+
+    def rgb(material: ElementTree.Element) -> _FloatArray | None:
+        color = material.find("color")
+        try:
+            values = [float(v) for v in (color.get("rgba", "") if color is not None else "").split()]
+        except ValueError:
+            return None
+        return np.clip(np.array(values[:3]), 0.0, 1.0) if len(values) >= 3 else None
+
+    named = {m.get("name"): c for m in root.iter("material") if (c := rgb(m)) is not None}
+    out: dict[str, list[_FloatArray | None]] = {}
+    for link in root.findall("link"):
+        colors: list[_FloatArray | None] = []
+        for visual in link.findall("visual"):
+            material = visual.find("material")
+            own = rgb(material) if material is not None else None
+            colors.append(own if own is not None or material is None else named.get(material.get("name")))
+        out[str(link.get("name"))] = colors
+    return out
+
+
+def _file_color(mesh: trimesh.Trimesh) -> _FloatArray | None:
+    """The main colour a mesh file gives its mesh (COLLADA and OBJ materials), or None."""
+    visual = mesh.visual
+    kind = str(getattr(visual, "kind", None))
+    main = getattr(visual, "main_color", None) if kind in ("face", "vertex") else None
+    if main is None:
+        main = getattr(getattr(visual, "material", None), "main_color", None)
+    return None if main is None else np.asarray(main, dtype=float)[:3] / 255.0
+
+
 def _floats(value: object) -> _FloatArray:
     """A shape parameter (the geometry dictionaries are typed ``object``) as a float array."""
     return np.asarray(value, dtype=float)
@@ -125,44 +177,56 @@ def link_meshes(robot: mikp.Robot, max_faces: int) -> list[LinkMesh]:
         []
     """
     urdf = Path(robot.source_path) if robot.source_path is not None else None
-    shapes: list[tuple[str, trimesh.Trimesh]] = []
+    geometries = robot.geometries("visual")
+    materials = urdf_colors(urdf) if urdf is not None and geometries else {}
+    shapes: list[tuple[str, trimesh.Trimesh, _FloatArray | None]] = []
     failures: list[str] = []
-    for geometry in robot.geometries("visual"):
+    seen: dict[str, int] = {}
+    for geometry in geometries:
         link = str(geometry["link"])
+        index = seen[link] = seen.get(link, -1) + 1
+        colors = materials.get(link, [])
+        # the file's visuals are the model's, in order; a count that differs gives no colours
+        material = colors[index] if len(colors) == sum(str(g["link"]) == link for g in geometries) else None
         try:
             mesh = _shape(geometry, urdf)
         except Exception as exc:  # trimesh and its loaders raise many kinds; any means "skip"
             failures.append(f"{link}: {exc}")
             continue
+        color = material if material is not None else _file_color(mesh)
         mesh.apply_transform(_floats(geometry["origin"]))
-        shapes.append((link, mesh))
+        shapes.append((link, mesh, color))
     if failures:
         warnings.warn(
             f"mikp.viz: {len(failures)} visual(s) of {robot.name} cannot be drawn, their links are drawn as sticks: "
             + "; ".join(failures),
             stacklevel=3,
         )
-    by_link: dict[str, list[trimesh.Trimesh]] = {}
-    for link, mesh in _simplified(shapes, max_faces):
-        by_link.setdefault(link, []).append(mesh)
+    by_link: dict[str, list[tuple[trimesh.Trimesh, _FloatArray | None]]] = {}
+    for link, mesh, color in _simplified(shapes, max_faces):
+        by_link.setdefault(link, []).append((mesh, color))
     return [_merged(link, by_link[link]) for link in robot.link_names if link in by_link]
 
 
-def _simplified(shapes: Sequence[tuple[str, trimesh.Trimesh]], max_faces: int) -> list[tuple[str, trimesh.Trimesh]]:
+_Shape = tuple[str, trimesh.Trimesh, "_FloatArray | None"]
+
+
+def _simplified(shapes: Sequence[_Shape], max_faces: int) -> list[_Shape]:
     """Each mesh decimated to its share of ``max_faces`` (in proportion to its triangles)."""
-    total = sum(len(m.faces) for _, m in shapes)
+    total = sum(len(m.faces) for _, m, _ in shapes)
     if total <= max_faces:
         return list(shapes)
     out = []
-    for link, mesh in shapes:
+    for link, mesh, color in shapes:
         share = max(int(len(mesh.faces) * max_faces / total), 12)
-        out.append((link, mesh.simplify_quadric_decimation(face_count=share) if len(mesh.faces) > share else mesh))
+        out.append((link, mesh.simplify_quadric_decimation(face_count=share) if len(mesh.faces) > share else mesh, color))
     return out
 
 
-def _merged(link: str, meshes: Sequence[trimesh.Trimesh]) -> LinkMesh:
-    """One link's meshes as a single vertex and face array."""
-    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
-    vertices = np.concatenate([np.asarray(m.vertices, dtype=float) for m in meshes])
-    faces = np.concatenate([np.asarray(m.faces, dtype=np.int64) + o for m, o in zip(meshes, offsets)])
-    return LinkMesh(link, vertices, faces)
+def _merged(link: str, meshes: Sequence[tuple[trimesh.Trimesh, _FloatArray | None]]) -> LinkMesh:
+    """One link's meshes as a single vertex and face array, each face with its mesh's colour."""
+    offsets = np.cumsum([0] + [len(m.vertices) for m, _ in meshes[:-1]])
+    vertices = np.concatenate([np.asarray(m.vertices, dtype=float) for m, _ in meshes])
+    faces = np.concatenate([np.asarray(m.faces, dtype=np.int64) + o for (m, _), o in zip(meshes, offsets)])
+    colors = np.concatenate([np.tile(np.full(3, np.nan) if c is None else c, (len(m.faces), 1)) for m, c in meshes])
+    return LinkMesh(link, vertices, faces, colors)

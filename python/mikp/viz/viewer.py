@@ -10,7 +10,12 @@ marker per link origin) otherwise, e.g. for the built-in NAO. Gravity is taken a
 
 from __future__ import annotations
 
+import os
 import pathlib
+import sys
+import tempfile
+import warnings
+import webbrowser
 from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
@@ -38,6 +43,9 @@ ROBOT_COLOR = "#e8590c"
 _POLYGON_COLOR = "#1c7ed6"
 _COM_COLOR = "#2f9e44"
 _TARGET_COLOR = "#ae3ec9"
+_GROUND_COLOR = "#ced4da"
+#: The colours of the x, y and z axes of :attr:`FigureOptions.link_frames`.
+AXIS_COLORS = ("#e03131", "#2f9e44", "#1971c2")
 
 _FloatArray = npt.NDArray[np.float64]
 
@@ -48,16 +56,23 @@ class FigureOptions(TypedDict, total=False):
     #: The root's (4, 4) world pose, or (n, 4, 4) one per configuration (not with a plan, whose
     #: base poses are its own). Default: the identity.
     base_pose: npt.ArrayLike | None
-    #: Supports whose polygon, and the GCoM in it, are drawn at the lowest support frame's height.
-    supports: Sequence[mikp.Support] | None
+    #: Supports (or link names) whose polygon, and the GCoM in it, are drawn at the lowest
+    #: support frame's height.
+    supports: Sequence[mikp.Support | str] | None
     #: Targets whose goals are drawn as markers.
     targets: Sequence[mikp.Target] | None
     #: Samples of a plan, evenly spaced in time (default 60; ignored otherwise).
     frames: int
-    #: The robot's colour (default :data:`ROBOT_COLOR`).
-    color: str
+    #: One colour for the whole robot. Default (``None``): each visual's URDF material colour,
+    #: else its mesh file's own, else :data:`ROBOT_COLOR`.
+    color: str | None
     #: Triangle budget of the whole robot: meshes are simplified to fit (default 20000).
     max_faces: int
+    #: A ground plane under the robot: at the lowest support frame, or without supports at the
+    #: robot's lowest point over the motion (default True).
+    ground: bool
+    #: Each link's frame as red, green and blue x, y, z axes (default False).
+    link_frames: bool
 
 
 @dataclass(frozen=True)
@@ -94,10 +109,14 @@ def _motion(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, base_pose: 
 class _Scene:
     """The figure's moving traces (robot, support polygon, CoM) for one robot, and their style."""
 
-    def __init__(self, robot: mikp.Robot, supports: Sequence[mikp.Support], color: str, max_faces: int) -> None:
+    def __init__(
+        self, robot: mikp.Robot, supports: Sequence[mikp.Support | str], color: str | None, max_faces: int, link_frames: bool
+    ) -> None:
         self.robot = robot
-        self.supports = list(supports)
-        self.color = color
+        self.supports = [mikp.Support(s) if isinstance(s, str) else s for s in supports]
+        self.own_colors = color is None
+        self.color = ROBOT_COLOR if color is None else color
+        self.link_frames = link_frames
         self.meshes = link_meshes(robot, max_faces)
         drawn = {m.link for m in self.meshes}
         parents = dict(zip(robot.link_names, robot.link_parents))
@@ -112,6 +131,12 @@ class _Scene:
             offsets = np.cumsum([0] + [len(m.vertices) for m in self.meshes[:-1]])
             faces = np.concatenate([m.faces + o for m, o in zip(self.meshes, offsets)]).astype(np.int32)
             names = [m.link for m in self.meshes for _ in range(len(m.vertices))]
+            colored: dict[str, Any] = dict(color=self.color)
+            rgb = np.concatenate([m.face_colors for m in self.meshes])
+            if self.own_colors and not np.isnan(rgb).all():
+                default = np.array(_rgb(self.color))
+                rgb = np.where(np.isnan(rgb), default, rgb)
+                colored["facecolor"] = [f"rgb({r:.0f},{g:.0f},{b:.0f})" for r, g, b in np.round(rgb * 255)]
             out.append(
                 dict(
                     type="mesh3d",
@@ -119,7 +144,7 @@ class _Scene:
                     i=faces[:, 0],
                     j=faces[:, 1],
                     k=faces[:, 2],
-                    color=self.color,
+                    **colored,
                     hovertext=names,
                     hoverinfo="text",
                     lighting=dict(ambient=0.55, diffuse=0.7, specular=0.15, roughness=0.6),
@@ -142,8 +167,8 @@ class _Scene:
             )
         if self.supports:
             polygon = dict(legendgroup="polygon", hoverinfo="skip")
-            out.append(dict(type="mesh3d", name="support polygon", color=_POLYGON_COLOR, opacity=0.3, showlegend=True, **polygon))
-            out.append(dict(type="scatter3d", name="support polygon edge", mode="lines", line=dict(color=_POLYGON_COLOR, width=4), showlegend=False, **polygon))
+            out.append(dict(type="mesh3d", name="support polygon", color=_POLYGON_COLOR, opacity=0.55, showlegend=True, **polygon))
+            out.append(dict(type="scatter3d", name="support polygon edge", mode="lines", line=dict(color=_POLYGON_COLOR, width=6), showlegend=False, **polygon))
         if self.has_com:
             out.append(
                 dict(
@@ -156,7 +181,16 @@ class _Scene:
                     hoverinfo="text",
                 )
             )
+        if self.link_frames:
+            for axis, color in zip("xyz", AXIS_COLORS):
+                out.append(dict(type="scatter3d", name=f"link {axis} axes", mode="lines", line=dict(color=color, width=4),
+                                legendgroup="frames", hoverinfo="skip", connectgaps=False))
         return out
+
+    def axis_length(self) -> float:
+        """The length of a link frame's axes: 4% of the robot's extent at its neutral posture."""
+        origins = np.array([p[:3, 3] for p in self.robot.fk(self.robot.neutral()).values()])
+        return max(0.04 * float(np.max(np.ptp(origins, axis=0))), 0.01)
 
     def coordinates(self, q: _FloatArray, base_pose: _FloatArray) -> list[dict[str, Any]]:
         """The attributes of each moving trace that change with the configuration."""
@@ -178,7 +212,50 @@ class _Scene:
             if self.has_com:
                 gcom = self.robot.gcom(q, self.supports, base_pose)
                 out.append(_xyz(np.array([self.robot.com(q, base_pose), [gcom[0], gcom[1], ground]])))
+        if self.link_frames:
+            length, gap = self.axis_length(), np.full(3, np.nan)
+            for axis in range(3):
+                ends = [p for pose in poses.values() for p in (pose[:3, 3], pose[:3, 3] + length * pose[:3, axis], gap)]
+                out.append(_xyz(np.array(ends)))
         return out
+
+    def ground_height(self, q: _FloatArray, base_pose: _FloatArray) -> float:
+        """The height of the floor at one configuration: the lowest support frame's, or the
+        robot's lowest point (mesh vertex or link origin)."""
+        if self.supports:
+            return float(min(self.robot.link_pose(q, s.link, s.offset, base_pose)[2, 3] for s in self.supports))
+        poses = self.robot.fk(q, base_pose)
+        low = min(float(p[2, 3]) for p in poses.values())
+        for m in self.meshes:
+            low = min(low, float(np.min(m.vertices @ poses[m.link][2, :3] + poses[m.link][2, 3])))
+        return low
+
+
+def _rgb(color: str) -> tuple[float, float, float]:
+    """A ``#rrggbb`` colour as RGB in [0, 1]."""
+    h = color.lstrip("#")
+    if len(h) != 6:
+        raise ValueError(f"color must be '#rrggbb', got {color!r}")
+    return (int(h[0:2], 16) / 255.0, int(h[2:4], 16) / 255.0, int(h[4:6], 16) / 255.0)
+
+
+def _ground_trace(height: float, ranges: dict[str, Any]) -> dict[str, Any]:
+    """A floor square at ``height`` spanning the scene's x and y ranges."""
+    (x0, x1), (y0, y1) = ranges["xaxis"]["range"], ranges["yaxis"]["range"]
+    return dict(
+        type="mesh3d",
+        name="ground",
+        x=[x0, x1, x1, x0],
+        y=[y0, y0, y1, y1],
+        z=[height] * 4,
+        i=[0, 0],
+        j=[1, 2],
+        k=[2, 3],
+        color=_GROUND_COLOR,
+        opacity=0.5,
+        hoverinfo="skip",
+        showlegend=True,
+    )
 
 
 def _xyz(points: _FloatArray) -> dict[str, Any]:
@@ -253,17 +330,24 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
         ['robot', 'support polygon', 'support polygon edge', 'CoM and GCoM']
     """
     motion = _motion(robot, q_or_plan, options.get("base_pose"), options.get("frames", 60))
-    scene = _Scene(robot, options.get("supports") or [], options.get("color", ROBOT_COLOR), options.get("max_faces", 20000))
+    scene = _Scene(
+        robot, options.get("supports") or [], options.get("color"), options.get("max_faces", 20000), options.get("link_frames", False)
+    )
     styles = scene.styles()
     frames = [scene.coordinates(q, b) for q, b in zip(motion.qs, motion.base_poses)]
     targets = options.get("targets")
     static = [_targets_trace(targets)] if targets else []
+    ranges = _scene_ranges([*frames, static])
+    if options.get("ground", True):
+        height = min(scene.ground_height(q, b) for q, b in zip(motion.qs, motion.base_poses))
+        static.append(_ground_trace(height - 0.002, ranges))  # just below the polygon, which stays visible
     fig = go.Figure(data=[{**style, **coords} for style, coords in zip(styles, frames[0])] + static)
     fig.update_layout(
         template="plotly_white",
         title=robot.name,
-        scene=dict(camera=dict(eye=dict(x=1.2, y=1.0, z=0.6)), **_scene_ranges([*frames, static])),
-        margin=dict(l=0, r=0, t=40, b=0),
+        # the camera far enough and a margin round the scene, so that no axis title is cut off
+        scene=dict(camera=dict(eye=dict(x=1.55, y=1.3, z=0.8)), **ranges),
+        margin=dict(l=10, r=10, t=40, b=10),
         legend=dict(x=0.0, y=1.0),
     )
     if len(frames) > 1:
@@ -276,8 +360,21 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
     return fig
 
 
-def export_html(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, path: str | PathLike[str], **options: Unpack[FigureOptions]) -> pathlib.Path:
-    """Writes :func:`figure` as one self-contained HTML file (plotly.js inlined: it opens offline).
+def export_html(
+    robot: mikp.Robot,
+    q_or_plan: npt.ArrayLike | mikp.Plan,
+    path: str | PathLike[str],
+    *,
+    plotlyjs: str = "inline",
+    **options: Unpack[FigureOptions],
+) -> pathlib.Path:
+    """Writes :func:`figure` as one HTML file.
+
+    Args:
+        plotlyjs: ``"inline"`` (default): plotly.js is in the file (several MB), which opens
+            offline; ``"cdn"``: the page loads plotly.js from plotly's CDN (a page of a few
+            hundred kB, needs the network); or the URL (or relative path) of a ``plotly.js``
+            file to load it from.
 
     Returns:
         The absolute path of the file.
@@ -289,13 +386,43 @@ def export_html(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, path: s
         >>> out.stat().st_size > 3_000_000  # plotly.js is in it: the file opens offline
         True
     """
+    return _write(figure(robot, q_or_plan, **options), path, plotlyjs)
+
+
+def _write(fig: go.Figure, path: str | PathLike[str], plotlyjs: str) -> pathlib.Path:
+    if plotlyjs == "inline":
+        include: bool | str = True
+    elif plotlyjs == "cdn" or plotlyjs.endswith(".js"):
+        include = plotlyjs
+    else:
+        raise ValueError(f"plotlyjs must be 'inline', 'cdn' or the URL of a .js file, got {plotlyjs!r}")
     out = pathlib.Path(path).resolve()
-    figure(robot, q_or_plan, **options).write_html(out, include_plotlyjs=True, full_html=True, auto_play=False)
+    fig.write_html(out, include_plotlyjs=include, full_html=True, auto_play=False)
     return out
 
 
-def view(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: Unpack[FigureOptions]) -> go.Figure:
-    """Shows :func:`figure` in the browser (inline in a notebook) and returns it.
+def _in_notebook() -> bool:
+    """Whether plotly renders inline (a Jupyter kernel sets its default renderer)."""
+    import plotly.io as pio  # type: ignore[import-untyped]
+
+    return bool(pio.renderers.default) and "browser" not in str(pio.renderers.default)
+
+
+def view(
+    robot: mikp.Robot,
+    q_or_plan: npt.ArrayLike | mikp.Plan,
+    *,
+    path: str | PathLike[str] | None = None,
+    plotlyjs: str = "inline",
+    **options: Unpack[FigureOptions],
+) -> go.Figure:
+    """Shows :func:`figure` inline in a notebook, or else writes it as a page
+    (:func:`export_html` to ``path``, by default a file in the temporary directory) and opens
+    that in the browser; returns the figure.
+
+    Where no browser can be opened (an SSH session, a headless machine) it warns with the
+    page's path (``UserWarning``), so that it can be copied and opened elsewhere; otherwise it
+    prints the path on stderr.
 
     Example:
         >>> import mikp, mikp.viz
@@ -308,5 +435,21 @@ def view(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: Unp
         >>> fig = mikp.viz.view(nao, plan, supports=feet)  # doctest: +SKIP
     """
     fig = figure(robot, q_or_plan, **options)
-    fig.show()
+    if path is None and _in_notebook():
+        fig.show()
+        return fig
+    if path is None:
+        safe = "".join(c if c.isalnum() else "-" for c in robot.name)
+        handle, name = tempfile.mkstemp(prefix=f"mikp-{safe}-", suffix=".html")
+        os.close(handle)
+        path = name
+    page = _write(fig, path, plotlyjs)
+    try:
+        opened = webbrowser.open(page.as_uri())
+    except webbrowser.Error:
+        opened = False
+    if opened:
+        print(f"mikp.viz.view: opened {page}", file=sys.stderr)
+    else:
+        warnings.warn(f"mikp.viz.view: no browser could be opened; the page is {page}", stacklevel=2)
     return fig
