@@ -30,6 +30,7 @@ import numpy as np
 
 import mikp
 from mikp import demos
+from mikp._progress import Bar
 
 
 def _robot(args: argparse.Namespace) -> mikp.Robot:
@@ -106,7 +107,9 @@ def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow],
         figures[f"{demo.name}-convergence-{label}-stability.png"] = viz.convergence(
             runs, title=f"{demo.title}: convergence {label} stability"
         )
-    plan = robot.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    plan = robot.plan(
+        demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)], progress=_bar("plan", "step")
+    )
     figures[f"{demo.name}-gcom-path.png"] = viz.gcom_path(
         robot, plan, demo.supports, title=f"{demo.title}: planned motion with stability (success {plan.success})"
     )
@@ -121,6 +124,11 @@ def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow],
     return paths
 
 
+def _bar(desc: str, unit: str) -> Bar:
+    """A progress bar on stderr for work that lasts more than a second (none without tqdm)."""
+    return Bar(desc, unit, delay=1.0, optional=True)
+
+
 def _demo(args: argparse.Namespace) -> int:
     robot = mikp.models.nao()
     demo = demos.DEMOS[args.name](robot)
@@ -129,7 +137,7 @@ def _demo(args: argparse.Namespace) -> int:
     if unknown:
         raise ValueError(f"unknown method(s) {', '.join(unknown)}; choose from {', '.join(mikp.METHODS)}")
     print(f"{demo.title} (built-in NAO, stability margin {demo.margin} m)")
-    rows = demos.run(robot, demo, methods)
+    rows = demos.run(robot, demo, methods, progress=_bar("demo", "solve"))
     print(demos.table(rows))
     if args.out:
         for path in _write_plots(robot, demo, rows, Path(args.out)):

@@ -487,7 +487,7 @@ class Robot:
         max_deviation: float = 0.005,
         joint_precision: float = 0.001,
         support_tolerance: float = 1e-4,
-        progress: Callable[[int, int], object] | None = None,
+        progress: bool | Callable[[int, int], object] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
@@ -528,8 +528,9 @@ class Robot:
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
                 Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).
-            progress: Called with ``(steps done, steps)`` after each step; an exception it
-                raises stops the plan and propagates.
+            progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
+                a callable called with ``(steps done, steps)`` after each step; an exception
+                it raises stops the plan and propagates.
 
         Returns:
             The plan; an unreachable step gives ``success=False`` and the plan up to there.
@@ -655,8 +656,14 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
+        progress: bool | Callable[[int, int], object] | None = None,
     ) -> list[Solution]:
-        """:meth:`solve` for each target list, in parallel (same supports, start and options)."""
+        """:meth:`solve` for each target list, in parallel (same supports, start and options).
+
+        ``progress``: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
+        a callable called on the calling thread with ``(problems solved, problems)`` as the
+        count grows (about every 20 ms, and once at the end); an exception it raises stops the
+        batch and propagates."""
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""

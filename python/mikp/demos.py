@@ -103,11 +103,15 @@ def method_order() -> list[str]:
     return [m for m in first if m in mikp.METHODS] + [m for m in mikp.METHODS if m not in first and m not in last] + last
 
 
-def run(robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None) -> list[DemoRow]:
+def run(
+    robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None, progress: Callable[[int, int], object] | None = None
+) -> list[DemoRow]:
     """Solves ``demo`` with each method (all by default, in :func:`method_order`), without then
-    with ``mikp.Stability(demo.margin)``."""
+    with ``mikp.Stability(demo.margin)``; ``progress`` is called with ``(solves done, solves)``
+    after each."""
     rows = []
-    for method in methods if methods is not None else method_order():
+    chosen = list(methods) if methods is not None else method_order()
+    for method in chosen:
         for stable in (False, True):
             sol = robot.solve(
                 demo.targets,
@@ -119,6 +123,8 @@ def run(robot: mikp.Robot, demo: Demo, methods: Sequence[str] | None = None) -> 
             )
             margin = robot.stability_margin(sol.q, demo.supports, base_pose=sol.base_pose)
             rows.append(DemoRow(method, stable, sol.success, sol.iterations, sol.residual, margin, sol.time, sol))
+            if progress is not None:
+                progress(len(rows), 2 * len(chosen))
     return rows
 
 

@@ -228,7 +228,7 @@ pub(crate) fn plan_steps(
         ..PlanOptions::default()
     };
     opts.validate().map_err(PyMikpError::from)?;
-    let callback = progress.filter(|p| !p.is_none()).map(|p| p.clone().unbind());
+    let callback = crate::signals::progress_callback(py, progress, "plan", "step")?;
     let inner = enter(py, Runs::Here, |stop| {
         opts.solve.interrupt = Some(stop.interrupt());
         // An exception in the callback stops the plan (at its next solve) and is raised.
@@ -240,6 +240,7 @@ pub(crate) fn plan_steps(
             }
         };
         planning::plan(model, &q0, &base, &steps, &opts, &mut report)
-    })?;
-    Ok(PyPlan { model: model.clone(), inner })
+    });
+    crate::signals::close_progress(py, callback.as_ref())?;
+    Ok(PyPlan { model: model.clone(), inner: inner? })
 }

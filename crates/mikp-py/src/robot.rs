@@ -599,10 +599,15 @@ impl PyRobot {
     }
 
     /// :meth:`solve` for each target list, in parallel (same supports, start and options).
+    ///
+    /// ``progress``: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
+    /// a callable called on the calling thread with ``(problems solved, problems)`` as the
+    /// count grows (about every 20 ms, and once at the end); an exception it raises stops the
+    /// batch and propagates.
     #[pyo3(
-        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, progress=None)"
     )]
-    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -623,6 +628,7 @@ impl PyRobot {
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PySolution>> {
         let options = SolveKeywords {
             method,
@@ -639,7 +645,8 @@ impl PyRobot {
         }
         .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
-        solve_many(py, &self.model, target_lists, spec)
+        let progress = crate::signals::progress_callback(py, progress, "solve_batch", "problem")?;
+        solve_many(py, &self.model, target_lists, spec, progress)
     }
 
     /// The support polygon at ``q``: (h, 2) hull vertices, counter-clockwise as seen from
@@ -722,8 +729,9 @@ impl PyRobot {
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
     ///         Options of the IK solves, as in :meth:`solve`.
     ///     timeout: Time budget [s] of each IK solve (default none).
-    ///     progress: Called with ``(steps done, steps)`` after each step; an exception it
-    ///         raises stops the plan and propagates.
+    ///     progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
+    ///         a callable called with ``(steps done, steps)`` after each step; an exception
+    ///         it raises stops the plan and propagates.
     ///
     /// Returns:
     ///     The plan; an unreachable step gives ``success=False`` and the plan up to there.

@@ -52,8 +52,15 @@ impl Stop {
 
     /// Runs `work` on a helper thread with the GIL released while this thread watches for
     /// Ctrl-C: for work that never runs on this thread (a batch spread over the thread pool),
-    /// since Python acts on signals on the main thread only.
-    pub(crate) fn watch<T: Send>(&self, py: Python<'_>, work: impl FnOnce() -> T + Send) -> T {
+    /// since Python acts on signals on the main thread only. `tick` runs on this thread, with
+    /// the GIL, at each look and once at the end (a progress bar); an error it raises stops
+    /// the work and is raised.
+    pub(crate) fn watch<T: Send>(
+        &self,
+        py: Python<'_>,
+        work: impl FnOnce() -> T + Send,
+        tick: &(dyn Fn(Python<'_>) -> PyResult<()> + Sync),
+    ) -> T {
         py.detach(|| {
             std::thread::scope(|s| {
                 let (tx, rx) = std::sync::mpsc::channel();
@@ -63,9 +70,14 @@ impl Stop {
                 });
                 loop {
                     match rx.recv_timeout(Interrupt::PERIOD) {
-                        Ok(out) => return out,
+                        Ok(out) => {
+                            if let Err(e) = Python::attach(tick) {
+                                self.fail(e);
+                            }
+                            return out;
+                        }
                         Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            if let Err(e) = Python::attach(|py| py.check_signals().and_then(|()| tick(py))) {
                                 self.fail(e);
                             }
                         }
@@ -108,13 +120,48 @@ pub(crate) fn enter<T: Send>(
     runs: Runs,
     work: impl FnOnce(&Stop) -> mikp_core::Result<T> + Send,
 ) -> PyResult<T> {
+    enter_watched(py, runs, &|_| Ok(()), work)
+}
+
+/// [`enter`] that also runs `tick` on the calling thread while work on the pool runs
+/// ([`Stop::watch`]; for [`Runs::Here`] it is not called).
+pub(crate) fn enter_watched<T: Send>(
+    py: Python<'_>,
+    runs: Runs,
+    tick: &(dyn Fn(Python<'_>) -> PyResult<()> + Sync),
+    work: impl FnOnce(&Stop) -> mikp_core::Result<T> + Send,
+) -> PyResult<T> {
     crate::errors::guard(|| {
         py.check_signals()?;
         let stop = Stop::new();
         let result = match runs {
             Runs::Here => py.detach(|| work(&stop)),
-            Runs::OnPool => stop.watch(py, || work(&stop)),
+            Runs::OnPool => stop.watch(py, || work(&stop), tick),
         };
         stop.finish(result.map_err(|e| crate::errors::PyMikpError::from(e).into()))
     })
+}
+
+/// The `(done, total)` callable of a `progress=` keyword (`None`, `False`, `True` for a tqdm
+/// bar, or a callable), made by `mikp._progress.callback`: the Python package owns the bar.
+pub(crate) fn progress_callback(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    desc: &str,
+    unit: &str,
+) -> PyResult<Option<Py<PyAny>>> {
+    let Some(progress) = progress.filter(|p| !p.is_none()) else { return Ok(None) };
+    let made = py.import("mikp._progress")?.getattr("callback")?.call1((progress, desc, unit))?;
+    Ok((!made.is_none()).then(|| made.unbind()))
+}
+
+/// Ends a bar [`progress_callback`] made for `progress=True` (a caller's own callable is left
+/// alone), whether the work finished or stopped.
+pub(crate) fn close_progress(py: Python<'_>, callback: Option<&Py<PyAny>>) -> PyResult<()> {
+    let Some(cb) = callback else { return Ok(()) };
+    let bar = py.import("mikp._progress")?.getattr("Bar")?;
+    if cb.bind(py).is_instance(&bar)? {
+        cb.call_method0(py, "close")?;
+    }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 
 use crate::convert::{IntArg, matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
-use crate::signals::{Runs, enter};
+use crate::signals::{Runs, enter, enter_watched};
 use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::problem::{Mask, Method, Select, SolveOptions, Spec, Support, Target};
@@ -469,6 +469,7 @@ pub(crate) fn solve_many(
     model: &Model,
     target_lists: &Bound<'_, PyAny>,
     spec: Spec,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Vec<PySolution>> {
     let lists: Vec<Vec<Target>> = target_lists
         .try_iter()
@@ -476,9 +477,22 @@ pub(crate) fn solve_many(
         .map(|t| targets_of(&t?))
         .collect::<PyResult<_>>()?;
     let mut spec = spec;
-    let sols = enter(py, Runs::OnPool, move |stop| {
+    let total = lists.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let shown = std::sync::atomic::AtomicUsize::new(usize::MAX);
+    // The caller's thread reports the count the pool has reached, when it changed.
+    let tick = |py: Python<'_>| -> PyResult<()> {
+        let Some(cb) = &progress else { return Ok(()) };
+        let now = done.load(std::sync::atomic::Ordering::Relaxed);
+        if shown.swap(now, std::sync::atomic::Ordering::Relaxed) != now {
+            cb.call1(py, (now, total))?;
+        }
+        Ok(())
+    };
+    let sols = enter_watched(py, Runs::OnPool, &tick, |stop| {
         spec.options.interrupt = Some(stop.interrupt());
-        spec.solve_batch(model, &lists)
-    })?;
-    Ok(sols.into_iter().map(|s| wrap(model, s)).collect())
+        spec.solve_batch_counted(model, &lists, &done)
+    });
+    crate::signals::close_progress(py, progress.as_ref())?;
+    Ok(sols?.into_iter().map(|s| wrap(model, s)).collect())
 }

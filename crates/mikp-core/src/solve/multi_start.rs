@@ -281,6 +281,17 @@ impl Spec {
     /// parallel. Answer `i` equals `Spec { targets: target_lists[i], ..self }.solve(model)` bit
     /// for bit; any bad input is an error before anything is solved.
     pub fn solve_batch(&self, model: &Model, target_lists: &[Vec<Target>]) -> Result<Vec<Solution>> {
+        self.solve_batch_counted(model, target_lists, &AtomicUsize::new(0))
+    }
+
+    /// [`Spec::solve_batch`] that adds one to `done` as each problem is solved (in whatever
+    /// order the pool finishes them), so that another thread can show the progress.
+    pub fn solve_batch_counted(
+        &self,
+        model: &Model,
+        target_lists: &[Vec<Target>],
+        done: &AtomicUsize,
+    ) -> Result<Vec<Solution>> {
         self.options.validate()?;
         for t in target_lists.iter().flatten() {
             t.validate()?;
@@ -289,6 +300,13 @@ impl Spec {
         let with = |targets: &Vec<Target>| Spec { targets: targets.clone(), ..self.clone() };
         // Bad input common to every item (supports, constraints, q0) is reported once, up front.
         self.build(model)?;
-        target_lists.par_iter().map(|t| with(t).solve(model)).collect()
+        target_lists
+            .par_iter()
+            .map(|t| {
+                let out = with(t).solve(model);
+                done.fetch_add(1, Ordering::Relaxed);
+                out
+            })
+            .collect()
     }
 }
