@@ -38,6 +38,9 @@ pub mod solve;
 pub mod stability;
 
 pub use error::{Error, Result};
+/// The nalgebra mikp's types are made of (poses, vectors, Jacobians), re-exported so that a
+/// caller uses the same version: `mikp_core::nalgebra::Vector3`.
+pub use nalgebra;
 
 /// The Rust examples of the README and the user guide, compiled and run as doctests.
 #[cfg(doctest)]

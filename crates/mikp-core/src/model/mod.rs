@@ -574,8 +574,12 @@ impl Model {
     pub fn link_id(&self, name: &str) -> Result<usize> {
         self.link_index.get(name).copied().ok_or_else(|| {
             // An alias written as is (whatever the case) names its link alone; else the closest.
-            let exact: Vec<String> =
-                self.link_aliases.iter().filter(|(a, _)| a.eq_ignore_ascii_case(name)).map(|(a, _)| a.clone()).collect();
+            let exact: Vec<String> = self
+                .link_aliases
+                .iter()
+                .filter(|(a, _)| a.eq_ignore_ascii_case(name))
+                .map(|(a, _)| a.clone())
+                .collect();
             let aliases = if exact.is_empty() {
                 close_matches(name, self.link_aliases.iter().map(|(a, _)| a.as_str()))
             } else {
@@ -645,6 +649,17 @@ impl Model {
     /// choice.
     pub fn postures(&self) -> &[(String, Vec<f64>)] {
         &self.postures
+    }
+
+    /// The named posture `name` of the library, or `None`.
+    ///
+    /// ```
+    /// let nao = mikp_core::models::nao();
+    /// assert_eq!(nao.posture("stand").map(<[f64]>::len), Some(nao.dof()));
+    /// assert!(nao.posture("fly").is_none());
+    /// ```
+    pub fn posture(&self, name: &str) -> Option<&[f64]> {
+        self.postures.iter().find(|(n, _)| n == name).map(|(_, q)| q.as_slice())
     }
 
     /// The model with `postures` added to its library. Each must have `dof` finite values

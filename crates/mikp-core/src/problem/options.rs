@@ -202,18 +202,44 @@ impl SolveOptions {
         self
     }
 
-    /// Sets the number of extra random starts.
+    /// Sets the number of extra random starts (see [`SolveOptions::with_seed`] for their seed).
     #[must_use]
-    pub fn with_restarts(mut self, restarts: usize, seed: u64) -> Self {
+    pub fn with_restarts(mut self, restarts: usize) -> Self {
         self.restarts = restarts;
+        self
+    }
+
+    /// Sets the seed of the random starts.
+    #[must_use]
+    pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
         self
     }
 
-    /// Sets the time budget \[s\].
+    /// Sets the time budget of the whole solve.
+    ///
+    /// ```
+    /// use std::time::Duration;
+    /// let opts = mikp_core::problem::SolveOptions::default().with_restarts(8).with_seed(1).with_timeout(Duration::from_millis(500));
+    /// assert_eq!((opts.restarts, opts.seed, opts.timeout), (8, 1, Some(0.5)));
+    /// ```
     #[must_use]
-    pub fn with_timeout(mut self, seconds: f64) -> Self {
-        self.timeout = Some(seconds);
+    pub fn with_timeout(mut self, budget: std::time::Duration) -> Self {
+        self.timeout = Some(budget.as_secs_f64());
+        self
+    }
+
+    /// Sets the iteration budget of each start.
+    #[must_use]
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Self {
+        self.max_iterations = max_iterations;
+        self
+    }
+
+    /// Sets the success tolerance on every equation \[m and rad\].
+    #[must_use]
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
         self
     }
 

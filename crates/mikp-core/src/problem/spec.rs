@@ -31,8 +31,28 @@ impl Stability {
     pub const DEFAULT_MARGIN: f64 = 0.01;
 
     /// Stability with `margin` \[m\] and the other defaults.
+    ///
+    /// ```
+    /// use mikp_core::nalgebra::Vector3;
+    /// let s = mikp_core::problem::Stability::new(0.02).with_gravity(Vector3::new(0.0, 0.0, -9.81)).with_priority(-2);
+    /// assert_eq!((s.margin, s.priority), (0.02, -2));
+    /// ```
     pub fn new(margin: f64) -> Self {
         Stability { margin, ..Stability::default() }
+    }
+
+    /// Sets the gravity vector (only its direction counts).
+    #[must_use]
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
+        self.gravity = gravity;
+        self
+    }
+
+    /// Sets the priority level.
+    #[must_use]
+    pub fn with_priority(mut self, priority: i64) -> Self {
+        self.priority = priority;
+        self
     }
 
     /// Checks the values: a finite margin, a finite non-zero gravity.
