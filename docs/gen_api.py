@@ -22,6 +22,8 @@ MODULES = [
     ("mikp.demos", PACKAGE / "demos.py"),
     ("mikp.viz (plots)", PACKAGE / "viz" / "plots.py"),
     ("mikp.viz (viewer)", PACKAGE / "viz" / "viewer.py"),
+    ("mikp.viz (live viewer)", PACKAGE / "viz" / "live.py"),
+    ("mikp.interop", PACKAGE / "interop.py"),
 ]
 
 

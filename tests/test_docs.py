@@ -12,6 +12,7 @@ import pkgutil
 import re
 import subprocess
 import sys
+import webbrowser
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,7 @@ def test_the_docs_have_examples() -> None:
 def test_python_examples_run(path: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     shown: list[go.Figure] = []
     monkeypatch.setattr(go.Figure, "show", lambda self, *a, **k: shown.append(self))  # no browser in tests
+    monkeypatch.setattr(webbrowser, "open", lambda url, *a, **k: True)  # view() "opens" its page
     monkeypatch.chdir(tmp_path)
     namespace: dict[str, Any] = {"__name__": "__docs__"}
     for i, block in enumerate(python_blocks(path)):
@@ -63,3 +65,19 @@ def test_module_doctests(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
 def test_api_reference_is_current() -> None:
     out = subprocess.run([sys.executable, str(ROOT / "docs" / "gen_api.py"), "--check"], capture_output=True, text=True, env={**os.environ})
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_readmes_rust_block_is_a_whole_program() -> None:
+    # pasted into src/main.rs it compiles: no doctest-only hidden lines (`# ...`), a main of its
+    # own (mikp-core's doctests compile and run it as it is)
+    blocks = re.findall(r"^```rust\n(.*?)^```", (ROOT / "README.md").read_text(), re.S | re.M)
+    assert len(blocks) == 1
+    assert "fn main()" in blocks[0] and not any(line.lstrip().startswith("# ") or line.strip() == "#" for line in blocks[0].splitlines())
+    assert "use mikp_core::nalgebra::" in blocks[0]
+
+
+def test_the_readme_and_the_guide_name_the_examples() -> None:
+    for doc in (ROOT / "README.md", ROOT / "docs" / "guide.md"):
+        text = doc.read_text()
+        for example in sorted((ROOT / "examples").glob("*.py")):
+            assert f"examples/{example.name}" in text, f"{doc.name} does not name examples/{example.name}"

@@ -309,7 +309,7 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
         q_or_plan: A configuration (dof,), configurations (n, dof) shown as n animation frames,
             or a :class:`mikp.Plan` (sampled ``frames`` times, played at its own pace).
         **options: See :class:`FigureOptions`: ``base_pose``, ``supports``, ``targets``,
-            ``frames``, ``color``, ``max_faces``.
+            ``frames``, ``color``, ``max_faces``, ``ground``, ``link_frames``.
 
     Returns:
         A ``plotly.graph_objects.Figure``; with several configurations it has frames, a play
@@ -327,7 +327,7 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
         >>> feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
         >>> fig = mikp.viz.figure(nao, nao.postures["stand"], supports=feet)
         >>> [trace.name for trace in fig.data]
-        ['robot', 'support polygon', 'support polygon edge', 'CoM and GCoM']
+        ['robot', 'support polygon', 'support polygon edge', 'CoM and GCoM', 'ground']
     """
     motion = _motion(robot, q_or_plan, options.get("base_pose"), options.get("frames", 60))
     scene = _Scene(
