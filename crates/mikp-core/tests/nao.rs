@@ -178,3 +178,32 @@ fn soles_carry_mirrored_contact_outlines() {
     let (xmin, xmax) = left.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.x), b.max(p.x)));
     assert!(xmax - xmin > 0.15 && xmax - xmin < 0.16 && xmax > 0.09);
 }
+
+/// Aldebaran's names are hints, not second names: `RHand` is unknown but suggests
+/// `r_gripper` alone; aliases of missing links or that shadow a link are refused.
+#[test]
+fn aldebaran_names_suggest_their_links() {
+    let nao = models::nao();
+    match nao.link_id("RHand") {
+        Err(mikp_core::Error::UnknownLink { suggestions, .. }) => assert_eq!(suggestions[0], "r_gripper"),
+        other => panic!("RHand resolved: {other:?}"),
+    }
+    let missing = nao.clone().with_link_aliases([("Hand", "no_such_link")]);
+    assert!(matches!(missing, Err(mikp_core::Error::UnknownLink { .. })));
+    let shadow = nao.clone().with_link_aliases([("torso", "r_gripper")]);
+    assert!(matches!(shadow, Err(mikp_core::Error::BadArgument { .. })));
+}
+
+/// Every movable joint's value, the coupled RHipYawPitch included (it follows LHipYawPitch).
+#[test]
+fn joint_values_fill_in_mimic_joints() {
+    let nao = models::nao();
+    let mut q = nao.neutral();
+    let leader = nao.joint_names().iter().position(|&n| n == "LHipYawPitch").unwrap();
+    q[leader] = -0.3;
+    let values: std::collections::HashMap<&str, f64> = nao.joint_values(&q).unwrap().into_iter().collect();
+    assert_eq!(values.len(), nao.dof() + 1);
+    assert_eq!(values["RHipYawPitch"], values["LHipYawPitch"]);
+    assert_eq!(values["LHipYawPitch"], -0.3);
+    assert!(nao.joint_values(&q[1..]).is_err());
+}
