@@ -215,7 +215,7 @@ def test_max_iter_zero_and_timeout_zero_are_failures_not_errors(panda: tuple[mik
         ({"q0": np.zeros(3)}, ValueError, "q0"),
         ({"base_pose": np.ones((4, 4))}, ValueError, "base_pose"),
         ({"supports": [mikp.Support("nope")]}, mikp.UnknownLinkError, "nope"),
-        ({"supports": ["l_sole"]}, TypeError, "Support"),
+        ({"supports": [3]}, TypeError, "Support"),  # link names are supports; a number is not
     ],
 )
 def test_bad_arguments_raise(nao: mikp.Robot, kwargs: dict[str, object], error: type[Exception], match: str) -> None:
