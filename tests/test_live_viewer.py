@@ -59,12 +59,12 @@ def test_chromium_draws_the_live_scene_and_its_motion(chromium: str, tmp_path: P
     with mikp.viz.LiveViewer(panda, color=ROBOT_COLOR, max_faces=4000) as viewer:
         page = tmp_path / "live.html"
         viewer.display(panda.neutral())
-        page.write_text(viewer._vis.static_html())  # the live scene, as the server holds it now
+        page.write_text(viewer.static_html())  # the live scene, as the server holds it now
         upright = robot_pixels(screenshot(chromium, page))
         q = panda.neutral()
         q[1] = 1.5  # the shoulder forward: the arm leans over
         viewer.display(q)
-        page.write_text(viewer._vis.static_html())
+        page.write_text(viewer.static_html())
         leaning = robot_pixels(screenshot(chromium, page))
     assert upright.sum() > 800 and leaning.sum() > 800, (upright.sum(), leaning.sum())  # meshcat's camera is far
     assert (upright ^ leaning).sum() > 0.2 * upright.sum(), "display moved the drawn robot"

@@ -130,6 +130,11 @@ class LiveViewer:
         for node, transform in self.transforms(q, base_pose).items():
             self._root[node].set_transform(transform)
 
+    def static_html(self) -> str:
+        """The scene as it is now, as one page that needs no server (meshcat's snapshot): to
+        keep a view, or to check in a headless browser what the live page shows."""
+        return str(self._vis.static_html())
+
     def close(self) -> None:
         """Removes the robot from the scene and ends the meshcat server this viewer started."""
         self._root.delete()
