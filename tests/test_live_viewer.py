@@ -66,7 +66,7 @@ def test_chromium_draws_the_live_scene_and_its_motion(chromium: str, tmp_path: P
         viewer.display(q)
         page.write_text(viewer.static_html())
         leaning = robot_pixels(screenshot(chromium, page))
-    assert upright.sum() > 800 and leaning.sum() > 800, (upright.sum(), leaning.sum())  # meshcat's camera is far
+    assert upright.sum() > 1500 and leaning.sum() > 1500, (upright.sum(), leaning.sum())
     assert (upright ^ leaning).sum() > 0.2 * upright.sum(), "display moved the drawn robot"
 
 

@@ -105,6 +105,11 @@ class LiveViewer:
             self._root[f"sticks/{link}/joint"].set_object(g.Sphere(0.008), g.MeshLambertMaterial(color=stick))
             if parent is not None:  # a unit rod along y (meshcat's cylinder axis), scaled per display
                 self._root[f"sticks/{link}/rod"].set_object(g.Cylinder(1.0, 0.005), g.MeshLambertMaterial(color=stick))
+        # The camera at a distance that fits the robot (meshcat's default suits a 3 m scene);
+        # its "rotated" frame is three.js's y-up one.
+        origins = np.array([p[:3, 3] for p in robot.fk(robot.neutral()).values()])
+        size = max(float(np.max(np.ptp(origins, axis=0))), 0.3)
+        self._vis["/Cameras/default/rotated/<object>"].set_property("position", [1.65 * size, 1.2 * size, 1.65 * size])
 
     @property
     def url(self) -> str:
