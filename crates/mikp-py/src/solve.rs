@@ -3,7 +3,7 @@
 
 use crate::convert::{IntArg, matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
-use crate::signals::{Runs, enter};
+use crate::signals::{Runs, enter, enter_watched};
 use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::problem::{Mask, Method, Select, SolveOptions, Spec, Support, Target};
@@ -247,11 +247,19 @@ impl PySolution {
     }
 
     /// (equations, 2): position [m] and rotation [rad] error per equation: the supports
-    /// after the first, then the targets (fresh check).
+    /// after the first, then the targets (fresh check); :attr:`equations` names the rows.
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.errors.iter().flat_map(|&(p, r)| [p, r]).collect();
         matrix_to_py(py, flat, self.inner.errors.len(), 2)
+    }
+
+    /// The name of each row of :attr:`errors`: ``"support i (link)"`` for the supports after
+    /// the first (which anchors the base), then ``"target i (link)"``, ``i`` the index in the
+    /// ``supports`` or ``targets`` list of the call.
+    #[getter]
+    fn equations(&self) -> Vec<String> {
+        self.inner.equations.clone()
     }
 
     /// (iterations, 2): residual before and RMS step of each iteration.
@@ -385,19 +393,37 @@ fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {
     Ok(out)
 }
 
+/// One support: a `mikp.Support`, or a link name (a plain string: `Support(link)`).
+fn support_of(item: &Bound<'_, PyAny>) -> PyResult<Option<Support>> {
+    if let Ok(s) = item.cast::<PySupport>() {
+        return Ok(Some(s.get().inner.clone()));
+    }
+    if let Ok(link) = item.cast::<PyString>() {
+        return Ok(Some(Support::new(link.to_str()?)));
+    }
+    Ok(None)
+}
+
+/// The supports of every call that takes them (`solve`, `solve_batch`, `plan`'s `Step`, the
+/// stability queries): a `Support`, a link name, or a sequence of either.
 pub(crate) fn supports_of(supports: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Support>> {
     let Some(supports) = supports.filter(|s| !s.is_none()) else { return Ok(Vec::new()) };
-    if let Ok(s) = supports.cast::<PySupport>() {
-        return Ok(vec![s.get().inner.clone()]);
+    if let Some(s) = support_of(supports)? {
+        return Ok(vec![s]);
     }
     let mut out = Vec::new();
-    for item in
-        supports.try_iter().map_err(|_| PyTypeError::new_err("supports must be a Support or a sequence of Support"))?
+    for item in supports
+        .try_iter()
+        .map_err(|_| PyTypeError::new_err("supports must be a Support, a link name or a sequence of them"))?
     {
         let item = item?;
-        let s =
-            item.cast::<PySupport>().map_err(|_| PyTypeError::new_err("supports must hold mikp.Support objects"))?;
-        out.push(s.get().inner.clone());
+        let s = support_of(&item)?.ok_or_else(|| {
+            PyTypeError::new_err(format!(
+                "supports must hold mikp.Support objects or link names, got {}",
+                item.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
+        out.push(s);
     }
     Ok(out)
 }
@@ -443,6 +469,7 @@ pub(crate) fn solve_many(
     model: &Model,
     target_lists: &Bound<'_, PyAny>,
     spec: Spec,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Vec<PySolution>> {
     let lists: Vec<Vec<Target>> = target_lists
         .try_iter()
@@ -450,9 +477,22 @@ pub(crate) fn solve_many(
         .map(|t| targets_of(&t?))
         .collect::<PyResult<_>>()?;
     let mut spec = spec;
-    let sols = enter(py, Runs::OnPool, move |stop| {
+    let total = lists.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let shown = std::sync::atomic::AtomicUsize::new(usize::MAX);
+    // The caller's thread reports the count the pool has reached, when it changed.
+    let tick = |py: Python<'_>| -> PyResult<()> {
+        let Some(cb) = &progress else { return Ok(()) };
+        let now = done.load(std::sync::atomic::Ordering::Relaxed);
+        if shown.swap(now, std::sync::atomic::Ordering::Relaxed) != now {
+            cb.call1(py, (now, total))?;
+        }
+        Ok(())
+    };
+    let sols = enter_watched(py, Runs::OnPool, &tick, |stop| {
         spec.options.interrupt = Some(stop.interrupt());
-        spec.solve_batch(model, &lists)
-    })?;
-    Ok(sols.into_iter().map(|s| wrap(model, s)).collect())
+        spec.solve_batch_counted(model, &lists, &done)
+    });
+    crate::signals::close_progress(py, progress.as_ref())?;
+    Ok(sols?.into_iter().map(|s| wrap(model, s)).collect())
 }
