@@ -7,6 +7,11 @@
 //!   the shape-preserving (monotone) one of Fritsch and Carlson: continuous velocity, and
 //!   between two via points each joint stays between its two values (no overshoot). The seed's
 //!   natural spline overshoots, and so leaves the joint limits near a via point at a limit.
+//! - [`Interpolation::Smooth`]: the natural cubic spline through every via point (seed
+//!   Eq. 7.14 itself): continuous velocity and acceleration, the path a timed trajectory
+//!   through the via points needs. It may overshoot between via points: its box is that of its
+//!   Bezier control points (which hold the curve), and a plan checks that box against the joint
+//!   limits.
 //! - [`Interpolation::Bezier2`] / [`Interpolation::Bezier3`]: Bezier splines with the via points
 //!   as control points (seed Eq. 7.15): the quadratic one (the seed's choice) joins the
 //!   midpoints of consecutive via points with parabolic arcs that the inner via points
@@ -14,9 +19,9 @@
 //!   at both ends. Both start at the first via point and end at the last, but only approach the
 //!   inner ones (they round the corners).
 //!
-//! Every path stays in the box of its via points (per joint, between their smallest and largest
-//! value): the linear and Bezier curves by the convex hull property, the spline by its
-//! monotonicity. Samples are clamped into that box, so rounding cannot step outside either: a
+//! Every path but the smooth one stays in the box of its via points (per joint, between their
+//! smallest and largest value): the linear and Bezier curves by the convex hull property, the
+//! monotone spline by its monotonicity. Samples are clamped into that box, so rounding cannot step outside either: a
 //! path through via points within the joint limits is within them everywhere.
 
 use crate::error::{Error, Result};
@@ -32,16 +37,20 @@ pub enum Interpolation {
     Bezier2,
     /// Clamped uniform cubic B-spline (cubic Bezier segments) with the via points as control points.
     Bezier3,
+    /// Natural cubic spline through the via points: continuous accelerations (may overshoot).
+    Smooth,
 }
 
 impl Interpolation {
-    /// The name the interpolation is selected by (`linear`, `spline`, `bezier`, `bezier3`).
+    /// The name the interpolation is selected by (`linear`, `spline`, `bezier`, `bezier3`,
+    /// `smooth`).
     pub fn name(self) -> &'static str {
         match self {
             Interpolation::Linear => "linear",
             Interpolation::CubicSpline => "spline",
             Interpolation::Bezier2 => "bezier",
             Interpolation::Bezier3 => "bezier3",
+            Interpolation::Smooth => "smooth",
         }
     }
 }
@@ -57,9 +66,10 @@ impl std::str::FromStr for Interpolation {
             "spline" => Ok(Interpolation::CubicSpline),
             "bezier" => Ok(Interpolation::Bezier2),
             "bezier3" => Ok(Interpolation::Bezier3),
+            "smooth" => Ok(Interpolation::Smooth),
             other => Err(Error::bad_argument(
                 "interpolation",
-                format!("must be 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"),
+                format!("must be 'smooth', 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"),
             )),
         }
     }
@@ -71,9 +81,10 @@ pub struct JointPath {
     kind: Interpolation,
     points: Vec<Vec<f64>>,
     /// Spline slopes `dq/dt` at the via points (per joint, `t` the local parameter of a
-    /// segment), for `CubicSpline`.
+    /// segment), for `CubicSpline` and `Smooth`.
     slopes: Vec<Vec<f64>>,
-    /// Per joint: the smallest and the largest value over the via points.
+    /// Per joint: the smallest and the largest value over the via points (for `Smooth`, over
+    /// its Bezier control points).
     range: Vec<(f64, f64)>,
 }
 
@@ -96,11 +107,26 @@ impl JointPath {
                 return Err(Error::NonFinite { what: format!("via point {i}"), value: *v });
             }
         }
-        let slopes = if kind == Interpolation::CubicSpline { monotone_slopes(&points) } else { Vec::new() };
+        let slopes = match kind {
+            Interpolation::CubicSpline => monotone_slopes(&points),
+            Interpolation::Smooth => natural_slopes(&points),
+            _ => Vec::new(),
+        };
         let range = (0..dof)
             .map(|j| points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[j]), hi.max(p[j]))))
             .collect();
-        Ok(JointPath { kind, points, slopes, range })
+        let mut path = JointPath { kind, points, slopes, range };
+        if kind == Interpolation::Smooth {
+            for i in 0..path.points.len() - 1 {
+                for j in 0..dof {
+                    for c in path.hermite_controls(i, j) {
+                        let r = &mut path.range[j];
+                        *r = (r.0.min(c), r.1.max(c));
+                    }
+                }
+            }
+        }
+        Ok(path)
     }
 
     /// The via points.
@@ -128,7 +154,7 @@ impl JointPath {
                     *o = self.points[i][j] + t * (self.points[i + 1][j] - self.points[i][j]);
                 }
             }
-            Interpolation::CubicSpline => {
+            Interpolation::CubicSpline | Interpolation::Smooth => {
                 let (i, t) = segment(s, n);
                 for (j, o) in out.iter_mut().enumerate() {
                     let [c0, c1, c2, c3] = self.hermite_controls(i, j);
@@ -168,7 +194,7 @@ impl JointPath {
                     (0..dof).for_each(|j| raise(j, (n - 1) as f64 * (w[1][j] - w[0][j])));
                 }
             }
-            Interpolation::CubicSpline => {
+            Interpolation::CubicSpline | Interpolation::Smooth => {
                 for i in 0..n - 1 {
                     for j in 0..dof {
                         let c = self.hermite_controls(i, j);
@@ -202,6 +228,27 @@ impl JointPath {
             }
         }
         bound
+    }
+
+    /// Per joint, the box `(lowest, highest)` that holds the whole path.
+    pub fn range(&self) -> &[(f64, f64)] {
+        &self.range
+    }
+
+    /// Piece `i` (between via points `i` and `i + 1`) of a `Smooth` or `CubicSpline` path as
+    /// its own path over `[0, 1]`: the cubic Bezier curve of its four control points (a
+    /// [`Interpolation::Bezier3`] of four points); of any other path, the linear segment
+    /// between the two via points.
+    pub fn piece(&self, i: usize) -> JointPath {
+        let dof = self.points[0].len();
+        let points = match self.kind {
+            Interpolation::CubicSpline | Interpolation::Smooth => (0..4)
+                .map(|c| (0..dof).map(|j| self.hermite_controls(i, j)[c]).collect())
+                .collect(),
+            _ => vec![self.points[i].clone(), self.points[i + 1].clone()],
+        };
+        let kind = if points.len() == 4 { Interpolation::Bezier3 } else { Interpolation::Linear };
+        JointPath::new(kind, points).expect("finite control points of a finite path")
     }
 
     /// The configuration at `s`.
@@ -319,6 +366,39 @@ fn monotone_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
     m
 }
 
+/// Slopes `dq/dt` (per segment parameter) at the via points of the natural cubic spline with
+/// uniform knots (second derivative zero at both ends, continuous at inner via points): the
+/// tridiagonal system `m_{i-1} + 4 m_i + m_{i+1} = 3 (y_{i+1} - y_{i-1})`, `2 m_0 + m_1 = 3 (y_1
+/// - y_0)` and its mirror at the end, by the Thomas algorithm.
+fn natural_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n = points.len();
+    let dof = points[0].len();
+    let mut m = vec![vec![0.0; dof]; n];
+    if n < 2 {
+        return m;
+    }
+    let diag = |i: usize| if i == 0 || i == n - 1 { 2.0 } else { 4.0 };
+    for j in 0..dof {
+        let y = |i: usize| points[i][j];
+        let rhs = |i: usize| 3.0 * (y((i + 1).min(n - 1)) - y(i.saturating_sub(1)));
+        // Forward elimination (every off-diagonal is 1), then back substitution.
+        let mut c = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        c[0] = 1.0 / diag(0);
+        d[0] = rhs(0) / diag(0);
+        for i in 1..n {
+            let w = diag(i) - c[i - 1];
+            c[i] = 1.0 / w;
+            d[i] = (rhs(i) - d[i - 1]) / w;
+        }
+        m[n - 1][j] = d[n - 1];
+        for i in (0..n - 1).rev() {
+            m[i][j] = d[i] - c[i] * m[i + 1][j];
+        }
+    }
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -329,7 +409,7 @@ mod tests {
 
     #[test]
     fn linear_and_spline_pass_through_the_via_points() {
-        for kind in [Interpolation::Linear, Interpolation::CubicSpline] {
+        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Smooth] {
             let path = JointPath::new(kind, pts()).unwrap();
             for (i, p) in pts().iter().enumerate() {
                 let q = path.sample(i as f64 / 3.0);
@@ -365,8 +445,13 @@ mod tests {
 
     #[test]
     fn speed_bounds_hold_for_every_interpolation() {
-        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3]
-        {
+        for kind in [
+            Interpolation::Linear,
+            Interpolation::CubicSpline,
+            Interpolation::Bezier2,
+            Interpolation::Bezier3,
+            Interpolation::Smooth,
+        ] {
             let path = JointPath::new(kind, pts()).unwrap();
             let bound = path.speed_bound();
             let h = 1e-5;
@@ -380,6 +465,32 @@ mod tests {
         }
         let lin = JointPath::new(Interpolation::Linear, vec![vec![0.0], vec![2.0]]).unwrap();
         assert_eq!(lin.speed_bound(), vec![2.0]);
+    }
+
+    #[test]
+    fn smooth_spline_has_continuous_acceleration_and_pieces_that_match_it() {
+        let path = JointPath::new(Interpolation::Smooth, pts()).unwrap();
+        let h = 1e-4;
+        let second = |s: f64| (path.sample(s + h)[1] - 2.0 * path.sample(s)[1] + path.sample(s - h)[1]) / (h * h);
+        for knot in [1.0 / 3.0, 2.0 / 3.0] {
+            let (left, right) = (second(knot - 2.0 * h), second(knot + 2.0 * h));
+            assert!((left - right).abs() < 0.05 * left.abs().max(1.0), "acceleration jumps at {knot}: {left} vs {right}");
+        }
+        // Natural ends: no curvature at the start and the end.
+        assert!(second(2.0 * h).abs() < 0.05 * second(1.0 / 3.0).abs());
+        for i in 0..3 {
+            let piece = path.piece(i);
+            for k in 0..=10 {
+                let t = k as f64 / 10.0;
+                let (a, b) = (piece.sample(t), path.sample((i as f64 + t) / 3.0));
+                assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "piece {i} at {t}");
+            }
+        }
+        // The range holds the overshoot.
+        for k in 0..=300 {
+            let q = path.sample(k as f64 / 300.0);
+            assert!(path.range().iter().zip(&q).all(|((lo, hi), v)| v >= lo && v <= hi));
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@
 pub mod certify;
 pub mod interpolate;
 pub mod metrics;
+pub mod timing;
 mod plan;
 
 pub use interpolate::{Interpolation, JointPath};
