@@ -116,7 +116,7 @@ fn a_motion_too_slow_for_f64_is_an_error_not_an_infinite_plan() {
     // forever, and a "successful" plan's dense samples were NaN.
     use mikp_core::Error;
     use mikp_core::model::{Inertial, JointKind, JointSpec, Limits, Link};
-    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::planning::{PlanOptions, Step, Timing, plan};
     use mikp_core::problem::Target;
     use nalgebra::Vector3;
     let arm = |velocity| {
@@ -143,7 +143,8 @@ fn a_motion_too_slow_for_f64_is_an_error_not_an_infinite_plan() {
         other => panic!("expected an error, got {other:?}"),
     }
     // The longest time f64 holds is a plan; its dense samples (k/(m-1) of it) are finite.
-    let slow = run(&arm(1.0), &PlanOptions { min_segment_time: f64::MAX, ..PlanOptions::default() }).unwrap();
+    let min_jerk = PlanOptions { timing: Timing::MinJerkSegments, min_segment_time: f64::MAX, ..PlanOptions::default() };
+    let slow = run(&arm(1.0), &min_jerk).unwrap();
     assert!(slow.success && slow.duration() == f64::MAX);
     let (qs, _) = slow.dense(&arm(1.0), 5).unwrap();
     assert!(qs.iter().all(|v| v.is_finite()) && (qs[4] - 0.5).abs() < 1e-6, "{qs:?}");

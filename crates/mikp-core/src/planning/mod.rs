@@ -7,8 +7,10 @@ pub mod certify;
 pub mod interpolate;
 pub mod metrics;
 pub mod timing;
+pub mod trajectory;
 mod plan;
 
 pub use interpolate::{Interpolation, JointPath};
 pub use metrics::{PathMetrics, path_metrics};
-pub use plan::{Plan, PlanMetrics, PlanOptions, Segment, Step, min_jerk, plan};
+pub use plan::{DEFAULT_MAX_ACCELERATION, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing, min_jerk, plan};
+pub use trajectory::{Law, State};

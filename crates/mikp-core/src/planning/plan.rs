@@ -1,7 +1,7 @@
 //! Plans through a sequence of steps (seed chapter 7): the IK answer of each step, stable via
-//! points between consecutive postures (Algorithm 13, with certified segments), a minimum-jerk
-//! time law within the velocity limits (Eq. 6.34-6.36), and the ZMP of the timed motion
-//! (cart-table model, seed 6.4.3) with the time law slowed where it would leave the polygon.
+//! points between consecutive postures (Algorithm 13, with certified segments), one continuous
+//! path through them, its time-optimal parameterisation within the joint velocity and
+//! acceleration limits and the ZMP (cart-table model, seed 6.4.3), see [`super::trajectory`].
 //!
 //! # Via points (Algorithm 13, certified)
 //! From the current posture, the farthest point `lambda` along the straight Cartesian line of
@@ -14,26 +14,44 @@
 //! ([`super::certify`]), so the margin holds at every instant; likewise for the deviation.
 //! Further supports (a second foot) are held within `support_tolerance` of where they started in
 //! the same way: linear joint interpolation opens a closed kinematic loop at second order.
-//! Cubic spline and Bezier plans pass through (or are shaped by) the same via points; each
-//! step's curve is certified as a whole for the margin, with a bound on its joint speeds
-//! ([`JointPath::speed_bound`]) in place of the linear segment's joint step. A step whose
-//! curve cannot be certified keeps the certified linear segments through the same via points
-//! instead (its [`Segment::path`] says which). Every interpolation stays
-//! within the box of its via points, hence within the joint limits.
+//!
+//! # The path through the via points
+//! With [`Interpolation::Smooth`] (the default) the plan's via points are joined by one natural
+//! cubic spline (continuous velocity and acceleration) across steps, which stops only at the
+//! end, at each step's goal with `stop_at_steps`, and where the supports change. Each piece of
+//! the spline between two via points is certified like a linear segment, with the bound on its
+//! joint speeds of [`JointPath::speed_bound`], for the margin, the deviation and the drift of
+//! the supports, and its Bezier control points (which hold it) must be within the joint limits.
+//! A piece that fails is replaced by the certified linear segment between its via points, with
+//! a stop at both ends, and the spline is rebuilt on either side of it; so every property the
+//! via points were certified for holds on the whole motion. With the other interpolations,
+//! `linear` stops at every via point; cubic spline and Bezier plans shape one curve per step,
+//! certified as a whole (or replaced by the linear segments through the same via points, as
+//! its [`Segment::path`] says) and stop at each step's goal.
+//!
+//! # Time law
+//! [`Timing::Optimal`] (the default) gives each segment its smoothed time-optimal law
+//! ([`super::timing`], [`super::trajectory`]); [`Timing::MinJerkSegments`] the rest-to-rest
+//! minimum-jerk law of each segment within the velocity limits, slowed until the ZMP keeps the
+//! margin (at most 15 times by 1.3). `speed` then slows the whole motion uniformly (velocities
+//! times `speed`, accelerations times `speed^2`) and `duration` stretches it to a given time.
 
 use super::certify::SpeedBounds;
 use super::interpolate::{Interpolation, JointPath};
+use super::trajectory::{Law, State, StepFrame, Timer, Verdict};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
-use crate::solve::{Anchor, Problem, solve_from};
-use crate::stability::SupportPolygon;
+use crate::solve::{Problem, solve_from};
 use nalgebra::{Point3, Vector3};
 
-/// Standard gravity [m/s^2], for the ZMP.
-const G: f64 = 9.80665;
+pub use super::trajectory::Segment;
+
+/// Joint acceleration limit \[rad/s^2 or m/s^2\] of every joint when none is given (URDF has
+/// no acceleration limits).
+pub const DEFAULT_MAX_ACCELERATION: f64 = 10.0;
 
 /// One step of a plan: targets to reach with some links kept in place.
 #[derive(Debug, Clone)]
@@ -44,10 +62,44 @@ pub struct Step {
     pub supports: Vec<Support>,
 }
 
+/// How a plan's motion is timed (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Timing {
+    /// Time-optimal within the velocity and acceleration limits and the ZMP (TOPP-RA), smoothed.
+    Optimal,
+    /// Each segment rest to rest by the minimum-jerk law (for comparison).
+    MinJerkSegments,
+}
+
+impl Timing {
+    /// The name the timing is selected by (`optimal`, `min_jerk_segments`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Timing::Optimal => "optimal",
+            Timing::MinJerkSegments => "min_jerk_segments",
+        }
+    }
+}
+
+impl std::str::FromStr for Timing {
+    type Err = Error;
+
+    /// Parses a [`Timing::name`].
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "optimal" => Ok(Timing::Optimal),
+            "min_jerk_segments" => Ok(Timing::MinJerkSegments),
+            other => {
+                Err(Error::bad_argument("timing", format!("must be 'optimal' or 'min_jerk_segments', got '{other}'")))
+            }
+        }
+    }
+}
+
 /// Options of a plan.
 #[derive(Debug, Clone)]
 pub struct PlanOptions {
-    /// Interpolation between via points (default linear).
+    /// Interpolation between via points (default smooth: the natural cubic spline).
     pub interpolation: Interpolation,
     /// Largest distance of the first target point from the straight line \[m\] (default 0.005).
     pub max_deviation: f64,
@@ -60,18 +112,31 @@ pub struct PlanOptions {
     pub solve: SolveOptions,
     /// Largest number of via points per step (default 64).
     pub max_via_points: usize,
-    /// Shortest segment duration \[s\] (default 0.05).
+    /// Shortest segment duration of the minimum-jerk timing \[s\] (default 0.05).
     pub min_segment_time: f64,
     /// Largest drift \[m\] of a further support between via points (default 1e-4): linear joint
     /// interpolation between two postures that close a kinematic loop (both feet down) opens it
     /// at second order, and segments are shortened until the drift stays below this.
     pub support_tolerance: f64,
+    /// The time law (default optimal).
+    pub timing: Timing,
+    /// Fraction of the fastest motion, in `(0, 1]` (default 1): velocities scale with it,
+    /// accelerations with its square.
+    pub speed: f64,
+    /// Total duration to stretch the motion to \[s\] (default none); it must not be shorter
+    /// than the fastest motion within the limits, and takes the place of `speed`.
+    pub duration: Option<f64>,
+    /// Joint acceleration limits: empty (default) for [`DEFAULT_MAX_ACCELERATION`] on every
+    /// joint, one value for all joints, or one per joint.
+    pub max_acceleration: Vec<f64>,
+    /// Stop at each step's goal (default false: the motion runs through them).
+    pub stop_at_steps: bool,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            interpolation: Interpolation::Linear,
+            interpolation: Interpolation::Smooth,
             max_deviation: 0.005,
             joint_precision: 0.001,
             constraints: Vec::new(),
@@ -79,6 +144,11 @@ impl Default for PlanOptions {
             max_via_points: 64,
             min_segment_time: 0.05,
             support_tolerance: 1e-4,
+            timing: Timing::Optimal,
+            speed: 1.0,
+            duration: None,
+            max_acceleration: Vec::new(),
+            stop_at_steps: false,
         }
     }
 }
@@ -94,7 +164,8 @@ impl PlanOptions {
     }
 
     /// Checks the options: positive finite `max_deviation` and `support_tolerance`, a finite
-    /// `joint_precision >= 0`, positive `min_segment_time`, valid solve options and constraints.
+    /// `joint_precision >= 0`, positive `min_segment_time`, `speed` in `(0, 1]`, a positive
+    /// finite `duration`, positive (not NaN) accelerations, valid solve options and constraints.
     pub fn validate(&self) -> Result<()> {
         let positive = |v: f64, what: &str| {
             if v > 0.0 && v.is_finite() {
@@ -112,8 +183,35 @@ impl PlanOptions {
                 format!("must be finite and >= 0, got {}", self.joint_precision),
             ));
         }
+        if !(self.speed > 0.0 && self.speed <= 1.0) {
+            return Err(Error::bad_argument("speed", format!("must be in (0, 1] (a fraction of the limits), got {}", self.speed)));
+        }
+        if let Some(d) = self.duration {
+            positive(d, "duration")?;
+        }
+        if let Some(a) = self.max_acceleration.iter().find(|a| !(**a > 0.0)) {
+            return Err(Error::bad_argument("max_acceleration", format!("must be positive, got {a}")));
+        }
         self.solve.validate()?;
         self.constraints.iter().try_for_each(ConstraintSpec::validate)
+    }
+
+    /// The acceleration limit of every joint of `model`.
+    ///
+    /// Errors: [`Error::DimensionMismatch`] when `max_acceleration` holds neither 0, 1 nor
+    /// `dof` values.
+    pub fn acceleration_limits(&self, model: &Model) -> Result<Vec<f64>> {
+        let dof = model.dof();
+        match self.max_acceleration.len() {
+            0 => Ok(vec![DEFAULT_MAX_ACCELERATION; dof]),
+            1 => Ok(vec![self.max_acceleration[0]; dof]),
+            n if n == dof => Ok(self.max_acceleration.clone()),
+            n => Err(Error::DimensionMismatch {
+                what: "max_acceleration".into(),
+                expected: format!("one value or {dof} (one per joint)"),
+                found: format!("{n}"),
+            }),
+        }
     }
 
     /// The problem of one step (or of a point on its way): `targets` with the step's supports
@@ -130,20 +228,8 @@ impl PlanOptions {
     }
 }
 
-/// One timed piece of a plan.
-#[derive(Debug, Clone)]
-pub struct Segment {
-    /// The joint path over `s in [0, 1]`.
-    pub path: JointPath,
-    /// Start time \[s\].
-    pub start: f64,
-    /// Duration \[s\]; `s(t)` follows the minimum-jerk law `10 u^3 - 15 u^4 + 6 u^5`.
-    pub duration: f64,
-    /// The step it belongs to.
-    pub step: usize,
-}
-
-/// Metrics of a whole plan (seed 7.1 along every segment, plus stability and the ZMP).
+/// Metrics of a whole plan (seed 7.1 along every segment, plus stability, the ZMP and the
+/// limits of the timed motion).
 #[derive(Debug, Clone, Default)]
 pub struct PlanMetrics {
     /// Sum over steps of the first target's start-to-goal distance \[m\] (Eq. 7.1).
@@ -164,30 +250,10 @@ pub struct PlanMetrics {
     pub accuracy: f64,
     /// Whether every sample is within the joint limits.
     pub feasible: bool,
-}
-
-/// A target point and its straight line: (link, point in the link frame, start, goal).
-type Line = (usize, Point3<f64>, Point3<f64>, Point3<f64>);
-
-/// Per step: how the base is placed and what is checked.
-#[derive(Debug, Clone)]
-struct StepFrame {
-    anchor: Option<Anchor>,
-    base: Pose,
-    polygon: Option<SupportPolygon>,
-    /// The first target's point (link, local point) and its straight line.
-    line: Option<Line>,
-    /// The further supports: (link, local point, world position at the step's start).
-    loops: Vec<(usize, Point3<f64>, Point3<f64>)>,
-}
-
-impl StepFrame {
-    fn base_at(&self, model: &Model, q: &[f64], data: &mut KinematicsData) -> Pose {
-        match &self.anchor {
-            Some(anchor) => anchor.base_at(model, q, data),
-            None => self.base,
-        }
-    }
+    /// Largest joint speed as a fraction of its velocity limit, at the dense checks.
+    pub max_velocity_ratio: f64,
+    /// Largest joint acceleration as a fraction of its limit, at the dense checks.
+    pub max_acceleration_ratio: f64,
 }
 
 /// A planned motion.
@@ -199,17 +265,22 @@ pub struct Plan {
     pub base_poses: Vec<Pose>,
     /// Time of each via point \[s\].
     pub times: Vec<f64>,
-    /// The timed segments.
+    /// The timed segments, each from rest to rest.
     pub segments: Vec<Segment>,
     /// Metrics.
     pub metrics: PlanMetrics,
-    /// Every step's goal was reached, every checked sample is within the joint limits and, when
-    /// stability was asked for, the plan is [`Plan::stable`].
+    /// Every step's goal was reached, every checked sample is within the joint limits, when
+    /// stability was asked for the plan is [`Plan::stable`], and with the optimal timing every
+    /// checked instant keeps the velocity and acceleration limits and the ZMP margin.
     pub success: bool,
     /// Stability was asked for and holds at every instant (certified, see the module docs).
     pub stable: bool,
     /// Steps reached.
     pub steps_reached: usize,
+    /// The joint velocity limits the motion was timed with (`inf`: none).
+    pub velocity_limits: Vec<f64>,
+    /// The joint acceleration limits the motion was timed with.
+    pub acceleration_limits: Vec<f64>,
     frames: Vec<StepFrame>,
 }
 
@@ -221,20 +292,35 @@ impl Plan {
 
     /// The configuration and base pose at time `t` (clamped into the plan).
     pub fn sample(&self, model: &Model, t: f64) -> (Vec<f64>, Pose) {
-        let mut q = vec![0.0; model.dof()];
-        let base = self.sample_into(model, t, &mut q, &mut KinematicsData::new(model));
-        (q, base)
+        let s = self.state(model, t, &mut KinematicsData::new(model));
+        (s.q, s.base)
+    }
+
+    fn timer<'a>(&'a self, model: &'a Model) -> Timer<'a> {
+        Timer {
+            model,
+            frames: &self.frames,
+            velocity: self.velocity_limits.clone(),
+            acceleration: self.acceleration_limits.clone(),
+            margin: None,
+        }
+    }
+
+    /// Configuration, joint velocities and accelerations and base pose at time `t` (clamped
+    /// into the plan), with `data` as scratch space.
+    pub fn state(&self, model: &Model, t: f64, data: &mut KinematicsData) -> State {
+        let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
+            let dof = model.dof();
+            return State { q: self.waypoints[0].clone(), qd: vec![0.0; dof], qdd: vec![0.0; dof], base: self.base_poses[0] };
+        };
+        self.timer(model).state(seg, t - seg.start, data)
     }
 
     /// [`Plan::sample`] into `q`, with `data` as scratch space; returns the base pose.
     fn sample_into(&self, model: &Model, t: f64, q: &mut [f64], data: &mut KinematicsData) -> Pose {
-        let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
-            q.copy_from_slice(&self.waypoints[0]);
-            return self.base_poses[0];
-        };
-        let u = ((t - seg.start) / seg.duration).clamp(0.0, 1.0);
-        seg.path.sample_into(min_jerk(u), q);
-        self.frames[seg.step].base_at(model, q, data)
+        let s = self.state(model, t, data);
+        q.copy_from_slice(&s.q);
+        s.base
     }
 
     /// `m` samples evenly spaced in time, the first at the start and the last at the end: the
@@ -257,22 +343,37 @@ impl Plan {
         }
         Ok((qs, bases))
     }
-}
 
-/// Checks that the plan's time still fits in f64 after step `step`: a velocity limit so small
-/// (1e-310 rad/s) or a `min_segment_time` so large that the motion would last beyond f64 is an
-/// error, never an infinite duration whose samples are NaN.
-fn check_timing(segments: &[Segment], step: usize) -> Result<()> {
-    match segments.last() {
-        Some(s) if !(s.start + s.duration).is_finite() => Err(Error::bad_argument(
-            &format!("step {step}"),
-            format!(
-                "cannot be timed: within the velocity limits and min_segment_time its motion would last longer \
-                 than {:e} s",
-                f64::MAX
-            ),
-        )),
-        _ => Ok(()),
+    /// The motion sampled every `dt` seconds from 0, its end included (the last interval may
+    /// be shorter): the times, then configurations, joint velocities and accelerations
+    /// (row-major, `dof` values per sample) and base poses.
+    ///
+    /// Errors: [`Error::BadArgument`] when `dt` is not positive and finite,
+    /// [`Error::Allocation`] when the samples do not fit in memory.
+    #[allow(clippy::type_complexity)]
+    pub fn at_rate(&self, model: &Model, dt: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<Pose>)> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(Error::bad_argument("dt", format!("must be positive and finite, got {dt}")));
+        }
+        let steps = (self.duration() / dt).ceil();
+        let m = if steps.is_finite() && steps < 1e15 { steps as u128 + 1 } else { u128::MAX };
+        let dof = model.dof() as u128;
+        let what = "dt (samples of the plan)";
+        let (mut ts, mut bases) = (crate::buffer::with_capacity(what, m)?, crate::buffer::with_capacity(what, m)?);
+        let mut qs = crate::buffer::with_capacity(what, m.saturating_mul(dof))?;
+        let mut qds = crate::buffer::with_capacity(what, m.saturating_mul(dof))?;
+        let mut qdds = crate::buffer::with_capacity(what, m.saturating_mul(dof))?;
+        let mut data = KinematicsData::new(model);
+        for k in 0..m as usize {
+            let t = (k as f64 * dt).min(self.duration());
+            let s = self.state(model, t, &mut data);
+            ts.push(t);
+            qs.extend_from_slice(&s.q);
+            qds.extend_from_slice(&s.qd);
+            qdds.extend_from_slice(&s.qdd);
+            bases.push(s.base);
+        }
+        Ok((ts, qs, qds, qdds, bases))
     }
 }
 
@@ -284,6 +385,19 @@ pub fn min_jerk(u: f64) -> f64 {
 
 /// Peak of `ds/du` of the minimum-jerk law.
 const MIN_JERK_PEAK: f64 = 1.875;
+
+/// The error of a motion whose time does not fit in f64: a velocity limit so small (1e-310
+/// rad/s) or a `min_segment_time` so large that it would last beyond f64 is an error, never an
+/// infinite duration whose samples are NaN.
+fn untimeable(step: usize) -> Error {
+    Error::bad_argument(
+        &format!("step {step}"),
+        format!(
+            "cannot be timed: within the velocity limits and min_segment_time its motion would last longer than {:e} s",
+            f64::MAX
+        ),
+    )
+}
 
 struct Checker<'a> {
     model: &'a Model,
@@ -385,8 +499,9 @@ fn segment_distance(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
 /// step ends the plan there: `success` is false and the plan holds what was reached.
 /// `progress` is called after each step with (steps done, steps).
 ///
-/// Errors: bad input (a `q0` outside the joint limits is [`Error::JointLimit`]), and
-/// [`Error::Interrupted`] when `opts.solve.interrupt` stops a solve.
+/// Errors: bad input (a `q0` outside the joint limits is [`Error::JointLimit`], a `duration`
+/// shorter than the fastest motion is [`Error::BadArgument`]), and [`Error::Interrupted`] when
+/// `opts.solve.interrupt` stops a solve.
 pub fn plan(
     model: &Model,
     q0: &[f64],
@@ -399,6 +514,7 @@ pub fn plan(
     // A plan keeps the limits at every instant: it cannot start outside them.
     model.check_within_limits(q0, "q0")?;
     opts.validate()?;
+    let acceleration = opts.acceleration_limits(model)?;
     let mut checker = Checker { model, bounds: SpeedBounds::new(model), opts, data: KinematicsData::new(model) };
     let mut out = Plan {
         waypoints: vec![q0.to_vec()],
@@ -409,9 +525,12 @@ pub fn plan(
         success: true,
         stable: opts.stability().is_some(),
         steps_reached: 0,
+        velocity_limits: model.velocity_limits(),
+        acceleration_limits: acceleration,
         frames: Vec::new(),
     };
     let (mut q, mut base) = (q0.to_vec(), *base_pose);
+    let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         let goal = solve_step(&problem, &q, opts)?;
@@ -480,74 +599,95 @@ pub fn plan(
             out.stable = false;
             break;
         }
-        // The step's segments, timed by the minimum-jerk law within the velocity limits.
-        let linear = || -> Result<Vec<JointPath>> {
-            vias.windows(2).map(|w| JointPath::new(Interpolation::Linear, w.to_vec())).collect()
-        };
-        let pieces: Vec<JointPath> = match opts.interpolation {
-            Interpolation::Linear => linear()?,
-            kind => {
-                // A curve the certificate cannot vouch for gives way to the certified linear
-                // segments through the same via points.
-                let curve = JointPath::new(kind, vias.clone())?;
-                if checker.certify(&frame, &curve).ok { vec![curve] } else { linear()? }
-            }
-        };
-        let vel = model.velocity_limits();
-        let first_segment = out.segments.len();
-        for path in pieces {
-            let mut peak = 0.0f64;
-            let mut prev = path.sample(0.0);
-            for i in 1..=64 {
-                let cur = path.sample(i as f64 / 64.0);
-                for j in 0..cur.len() {
-                    if vel[j].is_finite() && vel[j] > 0.0 {
-                        peak = peak.max((cur[j] - prev[j]).abs() * 64.0 / vel[j]);
-                    }
-                }
-                prev = cur;
-            }
-            let duration = (MIN_JERK_PEAK * peak).max(opts.min_segment_time);
-            let start = out.segments.last().map_or(0.0, |s: &Segment| s.start + s.duration);
-            out.segments.push(Segment { path, start, duration, step: k });
+        if let Some((_, _, a, b)) = frame.line {
+            out.metrics.distance += (b - a).norm();
         }
-        check_timing(&out.segments, k)?;
+        q = vias.last().expect("the goal was pushed").clone();
+        base = frame.base_at(model, &q, &mut checker.data);
         out.frames.push(frame);
-        let frame = out.frames.last().expect("just pushed").clone();
-        // ZMP: slow the step's time law until the ZMP keeps the margin (at most 15 times).
-        if let (Some(poly), Some((margin, _))) = (&frame.polygon, opts.stability()) {
-            let mut z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
-            for _ in 0..15 {
-                if z >= margin {
-                    break;
-                }
-                retime(&mut out.segments[first_segment..], 1.3);
-                z = zmp_margin(model, &out.segments[first_segment..], &frame, poly, &mut checker.data);
-            }
-            // The step's ZMP margin at its final timing (met or not) joins the plan's minimum.
-            out.metrics.min_zmp_margin = Some(out.metrics.min_zmp_margin.map_or(z, |m: f64| m.min(z)));
+        step_vias.push(vias);
+        out.steps_reached = k + 1;
+        progress(k + 1, steps.len());
+    }
+    let paths = geometry(&mut checker, &out.frames, &step_vias, steps)?;
+    let timer = Timer {
+        model,
+        frames: &out.frames,
+        velocity: out.velocity_limits.clone(),
+        acceleration: out.acceleration_limits.clone(),
+        margin: opts.stability().map(|s| s.0),
+    };
+    let mut data = KinematicsData::new(model);
+    let mut segments = Vec::with_capacity(paths.len());
+    for (path, pieces) in paths {
+        let mut seg = Segment { path, start: 0.0, duration: 0.0, step: pieces[0], steps: pieces, law: Law::MinJerk };
+        // A path the reachability analysis cannot time (not even at rest somewhere) keeps the
+        // minimum-jerk law, whose checks then tell.
+        if !(opts.timing == Timing::Optimal && timer.optimal(&mut seg, &mut data).is_some()) {
+            min_jerk_timing(&timer, &mut seg, opts, &mut data);
         }
-        // Metrics and the final check of the interpolated motion: a curve (spline, Bezier) is
-        // certified as a whole for the margin and the limits, as the linear segments were.
-        for seg in &out.segments[first_segment..] {
-            let n = 64;
-            let check = checker.check(&frame, &seg.path, n, 0.0, 0.0, 0.0);
-            let curve =
-                if seg.path.kind() == Interpolation::Linear { None } else { Some(checker.certify(&frame, &seg.path)) };
-            out.metrics.feasible &= check.feasible && curve.as_ref().is_none_or(|c| c.feasible);
+        if !seg.duration.is_finite() {
+            return Err(untimeable(seg.step));
+        }
+        segments.push(seg);
+    }
+    // speed and duration: one uniform stretch of the whole motion.
+    let total: f64 = segments.iter().map(|s| s.duration).sum();
+    let factor = match opts.duration {
+        Some(d) if total > 0.0 && d < total * (1.0 - 1e-12) => {
+            return Err(Error::bad_argument(
+                "duration",
+                format!("is shorter than the fastest motion within the limits, {total} s, got {d} s"),
+            ));
+        }
+        Some(d) if total > 0.0 => d / total,
+        _ => 1.0 / opts.speed,
+    };
+    let mut start = 0.0;
+    for seg in &mut segments {
+        seg.stretch(factor);
+        seg.start = start;
+        start += seg.duration;
+        if !start.is_finite() {
+            return Err(untimeable(seg.step));
+        }
+    }
+    let mut zmp_ok = true;
+    for seg in &segments {
+        let Verdict { velocity, acceleration, zmp, .. } = timer.check(seg, &mut data);
+        let m = &mut out.metrics;
+        m.max_velocity_ratio = m.max_velocity_ratio.max(velocity);
+        m.max_acceleration_ratio = m.max_acceleration_ratio.max(acceleration);
+        if let Some(margin) = timer.margin.filter(|_| seg.steps.iter().any(|&k| out.frames[k].polygon.is_some())) {
+            m.min_zmp_margin = Some(m.min_zmp_margin.map_or(zmp, |z: f64| z.min(zmp)));
+            zmp_ok &= zmp >= margin - 1e-9;
+        }
+    }
+    // Metrics and the final check of each piece of the motion.
+    for seg in &segments {
+        let parts = parts(seg);
+        let count = parts.len();
+        for (i, (part, k)) in parts.into_iter().enumerate() {
+            let frame = &out.frames[k];
+            let check = if part.kind() == Interpolation::Linear {
+                checker.check(frame, &part, 64, 0.0, 0.0, 0.0)
+            } else {
+                checker.certify(frame, &part)
+            };
+            out.metrics.feasible &= check.feasible && within_limits(model, &part);
             if frame.polygon.is_some() {
                 out.metrics.min_margin =
                     Some(out.metrics.min_margin.map_or(check.min_margin, |m: f64| m.min(check.min_margin)));
-                out.stable &= check.stable && curve.as_ref().is_none_or(|c| c.stable);
+                out.stable &= check.stable;
             }
             out.metrics.max_deviation = out.metrics.max_deviation.max(check.max_deviation);
             if let Some((link, point, _, _)) = frame.line {
                 let m = super::metrics::path_metrics_anchored(
                     model,
-                    &seg.path,
+                    &part,
                     link,
                     &point,
-                    n,
+                    64,
                     opts.joint_precision,
                     frame.anchor.map(|a| a.link),
                     &|q, d| frame.base_at(model, q, d),
@@ -558,32 +698,159 @@ pub fn plan(
                 out.metrics.accuracy = out.metrics.accuracy.max(m.accuracy);
                 out.metrics.feasible &= m.feasible;
             }
-        }
-        if let Some((_, _, a, b)) = frame.line {
-            out.metrics.distance += (b - a).norm();
-        }
-        check_timing(&out.segments, k)?;
-        for seg in &out.segments[first_segment..] {
-            let t = seg.start + seg.duration;
-            let qe = seg.path.sample(1.0);
-            let be = frame.base_at(model, &qe, &mut checker.data);
+            let qe = part.sample(1.0);
+            out.base_poses.push(frame.base_at(model, &qe, &mut checker.data));
             out.waypoints.push(qe);
-            out.base_poses.push(be);
-            out.times.push(t);
+            let t = if i + 1 == count { seg.duration } else { seg.time_of((i + 1) as f64 / count as f64) };
+            out.times.push(seg.start + t);
         }
-        q = vias.last().expect("the goal was pushed").clone();
-        base = frame.base_at(model, &q, &mut checker.data);
-        out.steps_reached = k + 1;
-        progress(k + 1, steps.len());
     }
+    out.segments = segments;
     if out.metrics.min_sigma.is_infinite() {
         out.metrics.min_sigma = 0.0;
     }
     out.stable &= out.success;
     // Success means every step reached, every checked sample within the joint limits, and the
-    // margin held at every instant when stability was asked for.
-    out.success &= out.metrics.feasible && (opts.stability().is_none() || out.stable);
+    // margin held at every instant when stability was asked for; with the optimal timing, the
+    // velocity, acceleration and ZMP limits at every checked instant.
+    let timed = opts.timing != Timing::Optimal
+        || (out.metrics.max_velocity_ratio <= 1.0 + 1e-9 && out.metrics.max_acceleration_ratio <= 1.0 + 1e-9 && zmp_ok);
+    out.success &= out.metrics.feasible && (opts.stability().is_none() || out.stable) && timed;
     Ok(out)
+}
+
+/// The paths to time, each with the step of each of its pieces (see the module docs).
+fn geometry(
+    checker: &mut Checker<'_>,
+    frames: &[StepFrame],
+    step_vias: &[Vec<Vec<f64>>],
+    steps: &[Step],
+) -> Result<Vec<(JointPath, Vec<usize>)>> {
+    let mut out = Vec::new();
+    let linear = |vias: &[Vec<f64>], k: usize, out: &mut Vec<(JointPath, Vec<usize>)>| -> Result<()> {
+        for w in vias.windows(2) {
+            out.push((JointPath::new(Interpolation::Linear, w.to_vec())?, vec![k]));
+        }
+        Ok(())
+    };
+    match checker.opts.interpolation {
+        Interpolation::Smooth => {
+            let (mut points, mut owners): (Vec<Vec<f64>>, Vec<usize>) = (Vec::new(), Vec::new());
+            for (k, vias) in step_vias.iter().enumerate() {
+                let joined =
+                    k > 0 && !checker.opts.stop_at_steps && same_supports(&steps[k - 1].supports, &steps[k].supports);
+                if !joined {
+                    smooth_section(checker, frames, std::mem::take(&mut points), std::mem::take(&mut owners), &mut out)?;
+                }
+                if points.is_empty() {
+                    points.push(vias[0].clone());
+                }
+                for v in &vias[1..] {
+                    // A repeated via point would tie a loop into the spline.
+                    if points.last() != Some(v) {
+                        points.push(v.clone());
+                        owners.push(k);
+                    }
+                }
+            }
+            smooth_section(checker, frames, points, owners, &mut out)?;
+        }
+        Interpolation::Linear => {
+            for (k, vias) in step_vias.iter().enumerate() {
+                linear(vias, k, &mut out)?;
+            }
+        }
+        kind => {
+            for (k, vias) in step_vias.iter().enumerate() {
+                // A curve the certificate cannot vouch for gives way to the certified linear
+                // segments through the same via points.
+                let curve = JointPath::new(kind, vias.clone())?;
+                if checker.certify(&frames[k], &curve).ok && within_limits(checker.model, &curve) {
+                    out.push((curve, vec![k; vias.len() - 1]));
+                } else {
+                    linear(vias, k, &mut out)?;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The natural spline through `points` (piece `i` in step `owners[i]`), or where one of its
+/// pieces cannot be certified, that piece as a linear segment with the splines on either side
+/// rebuilt (see the module docs).
+fn smooth_section(
+    checker: &mut Checker<'_>,
+    frames: &[StepFrame],
+    points: Vec<Vec<f64>>,
+    owners: Vec<usize>,
+    out: &mut Vec<(JointPath, Vec<usize>)>,
+) -> Result<()> {
+    if owners.is_empty() {
+        return Ok(());
+    }
+    let path = JointPath::new(Interpolation::Smooth, points.clone())?;
+    let bad = (0..owners.len()).find(|&i| {
+        let piece = path.piece(i);
+        !(within_limits(checker.model, &piece) && checker.certify(&frames[owners[i]], &piece).ok)
+    });
+    match bad {
+        None => out.push((path, owners)),
+        Some(i) => {
+            smooth_section(checker, frames, points[..=i].to_vec(), owners[..i].to_vec(), out)?;
+            out.push((JointPath::new(Interpolation::Linear, points[i..=i + 1].to_vec())?, vec![owners[i]]));
+            smooth_section(checker, frames, points[i + 1..].to_vec(), owners[i + 1..].to_vec(), out)?;
+        }
+    }
+    Ok(())
+}
+
+/// The parts of `seg` that are checked one by one, each with its step: the pieces between via
+/// points of a spline or linear path, a Bezier curve whole.
+fn parts(seg: &Segment) -> Vec<(JointPath, usize)> {
+    match seg.path.kind() {
+        Interpolation::Bezier2 | Interpolation::Bezier3 => vec![(seg.path.clone(), seg.step)],
+        _ => (0..seg.steps.len()).map(|i| (seg.path.piece(i), seg.steps[i])).collect(),
+    }
+}
+
+/// The box that holds `path` is within the joint limits.
+fn within_limits(model: &Model, path: &JointPath) -> bool {
+    path.range().iter().zip(model.lower().iter().zip(model.upper())).all(|((a, b), (lo, hi))| a >= lo && b <= hi)
+}
+
+/// Two steps hold the same supports (then the motion may run through their junction: the base
+/// follows the same links).
+fn same_supports(a: &[Support], b: &[Support]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.link == y.link && x.offset == y.offset && x.contacts == y.contacts)
+}
+
+/// The minimum-jerk law of `seg`: the shortest duration (at least `min_segment_time`) within
+/// the velocity limits (peak `ds/du` 1.875), slowed by 1.3 (at most 15 times) until the ZMP
+/// keeps the margin.
+fn min_jerk_timing(timer: &Timer<'_>, seg: &mut Segment, opts: &PlanOptions, data: &mut KinematicsData) {
+    let vel = &timer.velocity;
+    let mut peak = 0.0f64;
+    let mut prev = seg.path.sample(0.0);
+    for i in 1..=64 {
+        let cur = seg.path.sample(i as f64 / 64.0);
+        for j in 0..cur.len() {
+            if vel[j].is_finite() && vel[j] > 0.0 {
+                peak = peak.max((cur[j] - prev[j]).abs() * 64.0 / vel[j]);
+            }
+        }
+        prev = cur;
+    }
+    seg.law = Law::MinJerk;
+    seg.duration = (MIN_JERK_PEAK * peak).max(opts.min_segment_time);
+    if let Some(margin) = timer.margin {
+        for _ in 0..15 {
+            if !seg.duration.is_finite() || timer.check(seg, data).zmp >= margin {
+                break;
+            }
+            seg.stretch(1.3);
+        }
+    }
 }
 
 /// `target` moved a fraction `lambda` of the way from where its point is at `current` (with the
@@ -601,49 +868,6 @@ fn toward(model: &Model, target: &Target, frame: &StepFrame, current: &[f64], la
     let p = start + (goal - start) * lambda;
     let r = now.rotation.slerp(&target.pose.rotation, lambda);
     Target { pose: Pose::from_parts(p.into(), r), ..target.clone() }
-}
-
-/// Scales the durations of `segments` by `factor`, keeping them back to back.
-fn retime(segments: &mut [Segment], factor: f64) {
-    let mut t = segments.first().map_or(0.0, |s| s.start);
-    for s in segments {
-        s.start = t;
-        s.duration *= factor;
-        t += s.duration;
-    }
-}
-
-/// The smallest signed distance of the ZMP (cart-table model: `zmp = c - h/g c''` in the
-/// polygon's plane, `h` the CoM height above the contacts) to the polygon boundary along the
-/// timed `segments`, from 40 samples per segment and central differences.
-fn zmp_margin(
-    model: &Model,
-    segments: &[Segment],
-    frame: &StepFrame,
-    poly: &SupportPolygon,
-    data: &mut KinematicsData,
-) -> f64 {
-    let up = -poly.gravity.into_inner();
-    let ground = frame.anchor.map_or(0.0, |a| a.world.translation.vector.dot(&up));
-    let mut com_at = |seg: &Segment, t: f64| -> Point3<f64> {
-        let q = seg.path.sample(min_jerk(((t - seg.start) / seg.duration).clamp(0.0, 1.0)));
-        let base = frame.base_at(model, &q, data);
-        data.update_unchecked(model, &q, &base);
-        data.com(model).unwrap_or(Point3::origin())
-    };
-    let mut worst = f64::INFINITY;
-    for seg in segments {
-        let dt = seg.duration / 400.0;
-        for k in 0..=40 {
-            let t = seg.start + seg.duration * k as f64 / 40.0;
-            let (a, c, b) = (com_at(seg, t - dt), com_at(seg, t), com_at(seg, t + dt));
-            let acc = (a.coords + b.coords - 2.0 * c.coords) / (dt * dt);
-            let h = c.coords.dot(&up) - ground;
-            let zmp = Point3::from(c.coords - (acc - up * acc.dot(&up)) * (h / G));
-            worst = worst.min(poly.signed_distance(&poly.project(&zmp)));
-        }
-    }
-    worst
 }
 
 /// One IK solve of the planner; an interrupted solve ends the plan.

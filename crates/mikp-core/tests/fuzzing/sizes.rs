@@ -389,6 +389,7 @@ fn plans(u: &mut Input<'_>, model: &Model) -> bool {
             Interpolation::CubicSpline,
             Interpolation::Bezier2,
             Interpolation::Bezier3,
+            Interpolation::Smooth,
         ]),
         max_deviation: scaled(u, 3, 0.001, 0.1),
         joint_precision: scaled(u, 3, 0.0, 0.01),
@@ -401,6 +402,7 @@ fn plans(u: &mut Input<'_>, model: &Model) -> bool {
         },
         min_segment_time: scaled(u, 3, 0.01, 0.1),
         support_tolerance: scaled(u, 3, 1e-5, 1e-3),
+        ..PlanOptions::default()
     };
     let Ok(plan) = planning::plan(model, &q0, &base, &steps, &opts, &mut |_, _| {}) else { return false };
     let dof = model.dof();
