@@ -246,8 +246,8 @@ class Plan:
 
     @property
     def waypoints(self) -> _FloatArray:
-        """(k, dof): the start, then per step its via points (linear plans) or the knots of
-        its curve (spline and Bezier plans: the start and goal of each step), its goal last."""
+        """(k, dof): the start, then every via point the motion passes through (for Bezier
+        plans, each step's goal), the last step's goal last."""
     @property
     def base_poses(self) -> _FloatArray:
         """(k, 4, 4): the root's world pose at each via point (it moves with supports)."""
@@ -258,9 +258,11 @@ class Plan:
     def duration(self) -> float: ...
     @property
     def success(self) -> bool:
-        """Every step's goal was reached, every sample is within the joint limits and, when
-        stability was asked for, the plan is :attr:`stable`; otherwise the plan holds the
-        motion of the steps completed (up to the first one that failed)."""
+        """Every step's goal was reached, every sample is within the joint limits, when
+        stability was asked for the plan is :attr:`stable`, and with ``timing="optimal"`` every
+        checked instant keeps the velocity and acceleration limits and the ZMP margin;
+        otherwise the plan holds the motion of the steps completed (up to the first one that
+        failed)."""
     @property
     def stable(self) -> bool:
         """Stability was asked for and holds at every instant: certified for every interpolation
@@ -270,9 +272,48 @@ class Plan:
     @property
     def metrics(self) -> dict[str, float | bool | None]:
         """``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-        ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``."""
-    def sample(self, t: float) -> tuple[_FloatArray, _FloatArray]:
-        """``(q, base_pose)`` at time ``t`` [s] (clamped into the plan)."""
+        ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
+        timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
+        speed and acceleration as fractions of their limits, at the dense checks)."""
+    @property
+    def velocity_limits(self) -> _FloatArray:
+        """(dof,): the joint velocity limits the motion was timed with (``inf``: none)."""
+    @property
+    def acceleration_limits(self) -> _FloatArray:
+        """(dof,): the joint acceleration limits the motion was timed with."""
+    def sample(self, t: float, derivatives: bool = False) -> tuple[_FloatArray, ...]:
+        """``(q, base_pose)`` at time ``t`` [s] (clamped into the plan); with
+        ``derivatives=True``, ``(q, qd, qdd, base_pose)``: the joint velocities [rad/s] and
+        accelerations [rad/s^2] too."""
+    def at_rate(self, dt: float) -> tuple[_FloatArray, _FloatArray, _FloatArray, _FloatArray, _FloatArray]:
+        """The motion sampled every ``dt`` seconds from 0, its end included (the last interval
+        may be shorter): ``(t (k,), q (k, dof), qd (k, dof), qdd (k, dof), base_poses (k, 4,
+        4))``.
+
+        Raises:
+            ValueError: ``dt`` is not positive and finite.
+            MemoryError: the samples do not fit in memory.
+        """
+    def to_npz(self, path: str | PathLike[str], dt: float = 0.001) -> None:
+        """Writes the motion sampled every ``dt`` seconds (:meth:`at_rate`) to ``path`` as a
+        NumPy ``.npz`` archive of ``t``, ``q``, ``qd``, ``qdd``, ``base_poses``,
+        ``joint_names``, ``waypoints``, ``times`` (of the via points), ``velocity_limits`` and
+        ``acceleration_limits``.
+
+        Raises:
+            ValueError: ``dt`` is not positive and finite.
+            OSError: the file cannot be written.
+        """
+    def to_csv(self, path: str | PathLike[str], dt: float = 0.001) -> None:
+        """Writes the motion sampled every ``dt`` seconds to ``path`` as CSV: a header
+        ``t,q:<joint>...,qd:<joint>...,qdd:<joint>...,base_x,base_y,base_z,base_qx,base_qy,base_qz,base_qw``
+        (joints in :attr:`Robot.joint_names` order, the root's world position [m] and its
+        orientation as a unit quaternion), then one row per sample.
+
+        Raises:
+            ValueError: ``dt`` is not positive and finite.
+            OSError: the file cannot be written.
+        """
     def dense(self, m: int) -> tuple[_FloatArray, _FloatArray]:
         """``m`` samples evenly spaced in time, the first at the start and the last at the end:
         ``(qs (m, dof), base_poses (m, 4, 4))``.
@@ -471,10 +512,15 @@ class Robot:
         *,
         base_pose: npt.ArrayLike | None = None,
         constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
-        interpolation: Literal["linear", "spline", "bezier", "bezier3", "cartesian"] = "linear",
+        interpolation: Literal["smooth", "linear", "spline", "bezier", "bezier3", "cartesian"] = "smooth",
         max_deviation: float = 0.005,
         joint_precision: float = 0.001,
         support_tolerance: float = 1e-4,
+        timing: Literal["optimal", "min_jerk_segments"] = "optimal",
+        speed: float = 1.0,
+        duration: float | None = None,
+        max_acceleration: float | npt.ArrayLike | None = None,
+        stop_at_steps: bool = False,
         progress: Callable[[int, int], object] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
@@ -494,9 +540,13 @@ class Robot:
         along the straight Cartesian line of the step's first target (Algorithm 13) keep the
         robot stable (with :class:`Stability`) and that target point within ``max_deviation``
         [m] of the line; each linear segment is certified at every instant by a bound on how
-        fast the CoM and the point can move. The motion is timed by a minimum-jerk law within
-        the joints' velocity limits and slowed where the ZMP (cart-table model) would leave the
-        support polygon's margin.
+        fast the CoM and the point can move. One smooth path (a natural cubic spline, continuous
+        accelerations) runs through all via points, each of its pieces certified the same way
+        (a piece that fails is replaced by its linear segment, with a stop at both ends). The
+        motion is timed time-optimally (TOPP-RA reachability analysis) within the joint
+        velocity limits, the acceleration limits and, with stability, the ZMP (cart-table
+        model) ``margin`` inside the support polygon, then smoothed so that accelerations are
+        continuous; see ``docs/planning.md``.
 
         Args:
             q0: Start configuration.
@@ -505,14 +555,27 @@ class Robot:
             constraints: :class:`Stability` (kept, and certified, at every instant of the
                 motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
                 shape every IK solve of the plan).
-            interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
-                is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
-                points), ``"spline"`` (monotone cubic, no overshoot), ``"bezier"`` (quadratic,
-                the seed's) or ``"bezier3"``.
+            interpolation: ``"smooth"``: the natural cubic spline through every via point;
+                ``"linear"`` joint interpolation between via points, stopping at each
+                (``"cartesian"`` is the same motion: the straight line of Eq. 7.13 tracked by IK
+                at the via points); ``"spline"`` (monotone cubic, no overshoot), ``"bezier"``
+                (quadratic, the seed's) or ``"bezier3"``: one curve per step, stopping at each
+                step's goal.
             max_deviation: Largest distance of the first target point from its line [m].
             joint_precision: Joint precision for the accuracy metric [rad].
             support_tolerance: Largest drift [m] of a further support between via points
                 (linear joint motion between two postures that close a loop opens it slightly).
+            timing: ``"optimal"``: time-optimal within the limits, smoothed;
+                ``"min_jerk_segments"``: each segment rest to rest by the minimum-jerk law
+                within the velocity limits, slowed until the ZMP keeps the margin.
+            speed: Fraction of the fastest motion, in ``(0, 1]``: velocities scale with it,
+                accelerations with its square (``speed=0.5`` takes twice as long).
+            duration: Total duration [s] to stretch the motion to (instead of ``speed``); it
+                must not be shorter than the fastest motion.
+            max_acceleration: Joint acceleration limit [rad/s^2, m/s^2 for prismatic joints],
+                one for all joints or one per joint (URDF has none; default 10 for every joint).
+            stop_at_steps: Stop at each step's goal (by default the motion runs through them;
+                it always stops where the supports change).
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
                 Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).
@@ -525,7 +588,9 @@ class Robot:
         Raises:
             ValueError: a ``q0`` outside the joint limits (a plan keeps them at every instant;
                 the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
-                options or constraint parameters.
+                options or constraint parameters, a ``duration`` shorter than the fastest
+                motion (the message gives it), a ``max_acceleration`` of neither one nor
+                ``dof`` values.
             KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
         """
     def path_metrics(
@@ -533,7 +598,7 @@ class Robot:
         waypoints: npt.ArrayLike,
         link: str,
         *,
-        interpolation: Literal["linear", "spline", "bezier", "bezier3", "cartesian"] = "linear",
+        interpolation: Literal["linear", "spline", "bezier", "bezier3", "smooth", "cartesian"] = "linear",
         offset: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
         samples: int | None = None,

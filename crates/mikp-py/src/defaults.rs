@@ -6,7 +6,7 @@ use mikp_core::problem::{Objective, SolveOptions, Stability, Target};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// `{"solve": {...}, "plan": {...}, "Target": {...}, "Stability": {...}, "JointChange": {...},
+/// `{"solve": {...}, "plan": {...}, "export": {...}, "Target": {...}, "Stability": {...}, "JointChange": {...},
 /// "Posture": {...}}`, keyword -> default value.
 pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let s = SolveOptions::default();
@@ -27,6 +27,14 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     plan.set_item("max_deviation", p.max_deviation)?;
     plan.set_item("joint_precision", p.joint_precision)?;
     plan.set_item("support_tolerance", p.support_tolerance)?;
+    plan.set_item("timing", p.timing.name())?;
+    plan.set_item("speed", p.speed)?;
+    plan.set_item("duration", p.duration)?;
+    // Empty in the core: DEFAULT_MAX_ACCELERATION on every joint.
+    plan.set_item("max_acceleration", None::<f64>)?;
+    plan.set_item("stop_at_steps", p.stop_at_steps)?;
+    let export = PyDict::new(py);
+    export.set_item("dt", mikp_core::planning::EXPORT_PERIOD)?;
     let t = Target::pose("", mikp_core::math::Pose::identity());
     let target = PyDict::new(py);
     target.set_item("weight", t.weight)?;
@@ -43,6 +51,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;
+    out.set_item("export", export)?;
     out.set_item("Target", target)?;
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;

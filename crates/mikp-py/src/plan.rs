@@ -7,12 +7,12 @@ use crate::solve::{PySupport, PyTarget, supports_of};
 use mikp_core::Model;
 use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_to_row_major};
-use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Step};
+use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Step, Timing};
 use mikp_core::problem::SolveOptions;
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use std::sync::Arc;
 
 /// One step of a plan: ``targets`` to reach while ``supports`` keep their poses at the
@@ -75,8 +75,8 @@ fn poses_to_py<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, PyAr
 
 #[pymethods]
 impl PyPlan {
-    /// (k, dof): the start, then per step its via points (linear plans) or the knots of
-    /// its curve (spline and Bezier plans: the start and goal of each step), its goal last.
+    /// (k, dof): the start, then every via point the motion passes through (for Bezier
+    /// plans, each step's goal), the last step's goal last.
     #[getter]
     fn waypoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let dof = self.model.dof();
@@ -100,9 +100,11 @@ impl PyPlan {
         self.inner.duration()
     }
 
-    /// Every step's goal was reached, every sample is within the joint limits and, when
-    /// stability was asked for, the plan is :attr:`stable`; otherwise the plan holds the
-    /// motion of the steps completed (up to the first one that failed).
+    /// Every step's goal was reached, every sample is within the joint limits, when
+    /// stability was asked for the plan is :attr:`stable`, and with ``timing="optimal"`` every
+    /// checked instant keeps the velocity and acceleration limits and the ZMP margin;
+    /// otherwise the plan holds the motion of the steps completed (up to the first one that
+    /// failed).
     #[getter]
     fn success(&self) -> bool {
         self.inner.success
@@ -121,7 +123,9 @@ impl PyPlan {
     }
 
     /// ``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``.
+    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
+    /// timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
+    /// speed and acceleration as fractions of their limits, at the dense checks).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;
@@ -135,18 +139,109 @@ impl PyPlan {
         d.set_item("max_deviation", m.max_deviation)?;
         d.set_item("accuracy", m.accuracy)?;
         d.set_item("feasible", m.feasible)?;
+        d.set_item("max_velocity_ratio", m.max_velocity_ratio)?;
+        d.set_item("max_acceleration_ratio", m.max_acceleration_ratio)?;
         Ok(d)
     }
 
-    /// ``(q, base_pose)`` at time ``t`` [s] (clamped into the plan).
-    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<(Array1<'py>, Array2<'py>)> {
+    /// ``(q, base_pose)`` at time ``t`` [s] (clamped into the plan); with
+    /// ``derivatives=True``, ``(q, qd, qdd, base_pose)``: the joint velocities [rad/s] and
+    /// accelerations [rad/s^2] too.
+    #[pyo3(signature = (t, derivatives=false), text_signature = "(self, t, derivatives=False)")]
+    fn sample<'py>(&self, py: Python<'py>, t: f64, derivatives: bool) -> PyResult<Bound<'py, PyTuple>> {
         if !t.is_finite() {
             return Err(PyValueError::new_err(format!("t must be finite, got {t}")));
         }
         crate::errors::guard(|| {
-            let (q, base) = self.inner.sample(&self.model, t);
-            Ok((PyArray1::from_vec(py, q), pose_to_py(py, &base)))
+            let s = self.inner.state(&self.model, t, &mut mikp_core::KinematicsData::new(&self.model));
+            let (q, base) = (PyArray1::from_vec(py, s.q).into_any(), pose_to_py(py, &s.base).into_any());
+            if derivatives {
+                PyTuple::new(py, [q, PyArray1::from_vec(py, s.qd).into_any(), PyArray1::from_vec(py, s.qdd).into_any(), base])
+            } else {
+                PyTuple::new(py, [q, base])
+            }
         })
+    }
+
+    /// The motion sampled every ``dt`` seconds from 0, its end included (the last interval
+    /// may be shorter): ``(t (k,), q (k, dof), qd (k, dof), qdd (k, dof), base_poses (k, 4,
+    /// 4))``.
+    ///
+    /// Raises:
+    ///     ValueError: ``dt`` is not positive and finite.
+    ///     MemoryError: the samples do not fit in memory.
+    #[pyo3(text_signature = "(self, dt)")]
+    #[allow(clippy::type_complexity)]
+    fn at_rate<'py>(
+        &self,
+        py: Python<'py>,
+        dt: f64,
+    ) -> PyResult<(Array1<'py>, Array2<'py>, Array2<'py>, Array2<'py>, Bound<'py, PyArrayDyn<f64>>)> {
+        crate::errors::guard(|| {
+            let model = &self.model;
+            let (ts, qs, qds, qdds, bases) = enter(py, Runs::Here, |_| self.inner.at_rate(model, dt))?;
+            let (k, dof) = (ts.len(), model.dof());
+            Ok((
+                PyArray1::from_vec(py, ts),
+                matrix_to_py(py, qs, k, dof),
+                matrix_to_py(py, qds, k, dof),
+                matrix_to_py(py, qdds, k, dof),
+                poses_to_py(py, &bases)?,
+            ))
+        })
+    }
+
+    /// Writes the motion sampled every ``dt`` seconds (:meth:`at_rate`) to ``path`` as a
+    /// NumPy ``.npz`` archive of ``t``, ``q``, ``qd``, ``qdd``, ``base_poses``,
+    /// ``joint_names``, ``waypoints``, ``times`` (of the via points), ``velocity_limits`` and
+    /// ``acceleration_limits``.
+    ///
+    /// Raises:
+    ///     ValueError: ``dt`` is not positive and finite.
+    ///     OSError: the file cannot be written.
+    #[pyo3(signature = (path, dt=planning::EXPORT_PERIOD), text_signature = "(self, path, dt=0.001)")]
+    fn to_npz(&self, py: Python<'_>, path: &Bound<'_, PyAny>, dt: f64) -> PyResult<()> {
+        let (t, q, qd, qdd, bases) = self.at_rate(py, dt)?;
+        let arrays = PyDict::new(py);
+        arrays.set_item("t", t)?;
+        arrays.set_item("q", q)?;
+        arrays.set_item("qd", qd)?;
+        arrays.set_item("qdd", qdd)?;
+        arrays.set_item("base_poses", bases)?;
+        arrays.set_item("joint_names", self.model.joint_names())?;
+        arrays.set_item("waypoints", self.waypoints(py))?;
+        arrays.set_item("times", self.times(py))?;
+        arrays.set_item("velocity_limits", PyArray1::from_slice(py, &self.inner.velocity_limits))?;
+        arrays.set_item("acceleration_limits", PyArray1::from_slice(py, &self.inner.acceleration_limits))?;
+        py.import("numpy")?.call_method("savez", (path,), Some(&arrays))?;
+        Ok(())
+    }
+
+    /// Writes the motion sampled every ``dt`` seconds to ``path`` as CSV: a header
+    /// ``t,q:<joint>...,qd:<joint>...,qdd:<joint>...,base_x,base_y,base_z,base_qx,base_qy,base_qz,base_qw``
+    /// (joints in :attr:`Robot.joint_names` order, the root's world position [m] and its
+    /// orientation as a unit quaternion), then one row per sample.
+    ///
+    /// Raises:
+    ///     ValueError: ``dt`` is not positive and finite.
+    ///     OSError: the file cannot be written.
+    #[pyo3(signature = (path, dt=planning::EXPORT_PERIOD), text_signature = "(self, path, dt=0.001)")]
+    fn to_csv(&self, py: Python<'_>, path: std::path::PathBuf, dt: f64) -> PyResult<()> {
+        let model = &self.model;
+        let text = crate::errors::guard(|| Ok(enter(py, Runs::Here, |_| self.inner.to_csv(model, dt))?))?;
+        std::fs::write(&path, text).map_err(|e| pyo3::exceptions::PyOSError::new_err((e.raw_os_error().unwrap_or(0), e.to_string(), path.display().to_string())))
+    }
+
+    /// (dof,): the joint velocity limits the motion was timed with (``inf``: none).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Array1<'py> {
+        PyArray1::from_slice(py, &self.inner.velocity_limits)
+    }
+
+    /// (dof,): the joint acceleration limits the motion was timed with.
+    #[getter]
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Array1<'py> {
+        PyArray1::from_slice(py, &self.inner.acceleration_limits)
     }
 
     /// ``m`` samples evenly spaced in time, the first at the start and the last at the end:
@@ -186,11 +281,16 @@ pub(crate) fn interpolation_of(name: &str) -> PyResult<Interpolation> {
 }
 
 /// The plan's own keywords (besides the solve options).
-pub(crate) struct PlanKeywords<'a> {
+pub(crate) struct PlanKeywords<'a, 'py> {
     pub(crate) interpolation: &'a str,
     pub(crate) max_deviation: f64,
     pub(crate) joint_precision: f64,
     pub(crate) support_tolerance: f64,
+    pub(crate) timing: &'a str,
+    pub(crate) speed: f64,
+    pub(crate) duration: Option<f64>,
+    pub(crate) max_acceleration: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) stop_at_steps: bool,
 }
 
 /// `Robot.plan`: converts, releases the GIL (calling back for progress), plans.
@@ -202,7 +302,7 @@ pub(crate) fn plan_steps(
     steps: &Bound<'_, PyAny>,
     base_pose: Option<&Bound<'_, PyAny>>,
     constraints: Option<&Bound<'_, PyAny>>,
-    keywords: PlanKeywords<'_>,
+    keywords: PlanKeywords<'_, '_>,
     solve: SolveOptions,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyPlan> {
@@ -223,6 +323,17 @@ pub(crate) fn plan_steps(
         max_deviation: keywords.max_deviation,
         joint_precision: keywords.joint_precision,
         support_tolerance: keywords.support_tolerance,
+        timing: keywords.timing.parse::<Timing>().map_err(PyMikpError::from)?,
+        speed: keywords.speed,
+        duration: keywords.duration,
+        max_acceleration: match keywords.max_acceleration.filter(|a| !a.is_none()) {
+            None => Vec::new(),
+            Some(a) => match a.extract::<f64>() {
+                Ok(v) => vec![v],
+                Err(_) => vector(a, model.dof(), "max_acceleration")?,
+            },
+        },
+        stop_at_steps: keywords.stop_at_steps,
         constraints: crate::constraints::specs_of(constraints)?,
         solve,
         ..PlanOptions::default()

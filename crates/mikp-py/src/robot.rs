@@ -685,9 +685,13 @@ impl PyRobot {
     /// along the straight Cartesian line of the step's first target (Algorithm 13) keep the
     /// robot stable (with :class:`Stability`) and that target point within ``max_deviation``
     /// [m] of the line; each linear segment is certified at every instant by a bound on how
-    /// fast the CoM and the point can move. The motion is timed by a minimum-jerk law within
-    /// the joints' velocity limits and slowed where the ZMP (cart-table model) would leave the
-    /// support polygon's margin.
+    /// fast the CoM and the point can move. One smooth path (a natural cubic spline, continuous
+    /// accelerations) runs through all via points, each of its pieces certified the same way
+    /// (a piece that fails is replaced by its linear segment, with a stop at both ends). The
+    /// motion is timed time-optimally (TOPP-RA reachability analysis) within the joint
+    /// velocity limits, the acceleration limits and, with stability, the ZMP (cart-table
+    /// model) ``margin`` inside the support polygon, then smoothed so that accelerations are
+    /// continuous; see ``docs/planning.md``.
     ///
     /// Args:
     ///     q0: Start configuration.
@@ -696,14 +700,27 @@ impl PyRobot {
     ///     constraints: :class:`Stability` (kept, and certified, at every instant of the
     ///         motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
     ///         shape every IK solve of the plan).
-    ///     interpolation: ``"linear"`` joint interpolation between via points (``"cartesian"``
-    ///         is the same motion: the straight line of Eq. 7.13 tracked by IK at the via
-    ///         points), ``"spline"`` (monotone cubic, no overshoot), ``"bezier"`` (quadratic,
-    ///         the seed's) or ``"bezier3"``.
+    ///     interpolation: ``"smooth"``: the natural cubic spline through every via point;
+    ///         ``"linear"`` joint interpolation between via points, stopping at each
+    ///         (``"cartesian"`` is the same motion: the straight line of Eq. 7.13 tracked by IK
+    ///         at the via points); ``"spline"`` (monotone cubic, no overshoot), ``"bezier"``
+    ///         (quadratic, the seed's) or ``"bezier3"``: one curve per step, stopping at each
+    ///         step's goal.
     ///     max_deviation: Largest distance of the first target point from its line [m].
     ///     joint_precision: Joint precision for the accuracy metric [rad].
     ///     support_tolerance: Largest drift [m] of a further support between via points
     ///         (linear joint motion between two postures that close a loop opens it slightly).
+    ///     timing: ``"optimal"``: time-optimal within the limits, smoothed;
+    ///         ``"min_jerk_segments"``: each segment rest to rest by the minimum-jerk law
+    ///         within the velocity limits, slowed until the ZMP keeps the margin.
+    ///     speed: Fraction of the fastest motion, in ``(0, 1]``: velocities scale with it,
+    ///         accelerations with its square (``speed=0.5`` takes twice as long).
+    ///     duration: Total duration [s] to stretch the motion to (instead of ``speed``); it
+    ///         must not be shorter than the fastest motion.
+    ///     max_acceleration: Joint acceleration limit [rad/s^2, m/s^2 for prismatic joints],
+    ///         one for all joints or one per joint (URDF has none; default 10 for every joint).
+    ///     stop_at_steps: Stop at each step's goal (by default the motion runs through them;
+    ///         it always stops where the supports change).
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
     ///         Options of the IK solves, as in :meth:`solve`.
     ///     timeout: Time budget [s] of each IK solve (default none).
@@ -716,12 +733,14 @@ impl PyRobot {
     /// Raises:
     ///     ValueError: a ``q0`` outside the joint limits (a plan keeps them at every instant;
     ///         the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
-    ///         options or constraint parameters.
+    ///         options or constraint parameters, a ``duration`` shorter than the fastest
+    ///         motion (the message gives it), a ``max_acceleration`` of neither one nor
+    ///         ``dof`` values.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
-        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='linear', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -734,6 +753,11 @@ impl PyRobot {
         max_deviation: f64,
         joint_precision: f64,
         support_tolerance: f64,
+        timing: &str,
+        speed: f64,
+        duration: Option<f64>,
+        max_acceleration: Option<&Bound<'_, PyAny>>,
+        stop_at_steps: bool,
         progress: Option<&Bound<'_, PyAny>>,
         method: &str,
         tol: f64,
@@ -761,7 +785,17 @@ impl PyRobot {
             postures,
         }
         .options(&self.model)?;
-        let keywords = crate::plan::PlanKeywords { interpolation, max_deviation, joint_precision, support_tolerance };
+        let keywords = crate::plan::PlanKeywords {
+            interpolation,
+            max_deviation,
+            joint_precision,
+            support_tolerance,
+            timing,
+            speed,
+            duration,
+            max_acceleration,
+            stop_at_steps,
+        };
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }
 

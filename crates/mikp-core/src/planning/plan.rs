@@ -53,6 +53,18 @@ pub use super::trajectory::Segment;
 /// no acceleration limits).
 pub const DEFAULT_MAX_ACCELERATION: f64 = 10.0;
 
+/// Sampling period of a plan's exports (`Plan.to_npz`, `Plan.to_csv`) \[s\]: 1 kHz.
+pub const EXPORT_PERIOD: f64 = 0.001;
+
+/// Extra stability margin \[m\] the planner first asks of the IK answers of via points up to
+/// [`ROOM_UNTIL`] of the way (and of the step's goal as seen from the last one), falling back to the plan's margin where that
+/// fails: a via point whose ground-projected CoM sits on the margin's boundary leaves the ZMP
+/// no room, and the timed motion must all but stop there.
+pub const ZMP_ROOM: f64 = 0.003;
+
+/// The fraction of a step's way up to which via points are first asked for [`ZMP_ROOM`].
+const ROOM_UNTIL: f64 = 0.9;
+
 /// One step of a plan: targets to reach with some links kept in place.
 #[derive(Debug, Clone)]
 pub struct Step {
@@ -212,6 +224,23 @@ impl PlanOptions {
                 found: format!("{n}"),
             }),
         }
+    }
+
+    /// These options with [`ZMP_ROOM`] more stability margin for the IK solves of via points
+    /// (`None` without stability).
+    fn with_room(&self) -> Option<PlanOptions> {
+        self.stability()?;
+        let constraints = self
+            .constraints
+            .iter()
+            .map(|c| match c {
+                ConstraintSpec::Stability(s) => {
+                    ConstraintSpec::Stability(crate::problem::Stability { margin: s.margin + ZMP_ROOM, ..s.clone() })
+                }
+                other => other.clone(),
+            })
+            .collect();
+        Some(PlanOptions { constraints, ..self.clone() })
     }
 
     /// The problem of one step (or of a point on its way): `targets` with the step's supports
@@ -377,6 +406,39 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// The motion sampled every `dt` seconds ([`Plan::at_rate`]) as CSV text: a header
+    /// `t,q:<joint>...,qd:<joint>...,qdd:<joint>...,base_x,base_y,base_z,base_qx,base_qy,base_qz,base_qw`
+    /// (joints in configuration order, the root's world position \[m\] and orientation as a unit
+    /// quaternion), then one row per sample, every value in the shortest form that reads back
+    /// to the same f64.
+    ///
+    /// Errors: as [`Plan::at_rate`].
+    pub fn to_csv(&self, model: &Model, dt: f64) -> Result<String> {
+        use std::fmt::Write;
+        let (ts, qs, qds, qdds, bases) = self.at_rate(model, dt)?;
+        let names = model.joint_names();
+        let mut out = String::from("t");
+        for prefix in ["q", "qd", "qdd"] {
+            names.iter().for_each(|n| write!(out, ",{prefix}:{n}").expect("writing to a String"));
+        }
+        out.push_str(",base_x,base_y,base_z,base_qx,base_qy,base_qz,base_qw\n");
+        let dof = model.dof();
+        for (k, t) in ts.iter().enumerate() {
+            write!(out, "{t}").expect("writing to a String");
+            for values in [&qs, &qds, &qdds] {
+                values[k * dof..(k + 1) * dof].iter().for_each(|v| write!(out, ",{v}").expect("writing to a String"));
+            }
+            let (p, r) = (bases[k].translation.vector, bases[k].rotation);
+            for v in [p.x, p.y, p.z, r.i, r.j, r.k, r.w] {
+                write!(out, ",{v}").expect("writing to a String");
+            }
+            out.push('\n');
+        }
+        Ok(out)
+    }
+}
+
 /// The minimum-jerk time law `s(u) = 10 u^3 - 15 u^4 + 6 u^5` (seed Eq. 6.34-6.36).
 pub fn min_jerk(u: f64) -> f64 {
     let u = u.clamp(0.0, 1.0);
@@ -531,6 +593,7 @@ pub fn plan(
     };
     let (mut q, mut base) = (q0.to_vec(), *base_pose);
     let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
+    let roomy = opts.with_room();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         let goal = solve_step(&problem, &q, opts)?;
@@ -568,12 +631,22 @@ pub fn plan(
         let mut reached = false;
         while vias.len() <= opts.max_via_points.saturating_add(1) {
             // The goal as seen from here: the IK answer warm-started at the current via point
-            // (a redundant robot has many; the nearest keeps the last segment short).
-            let near = solve_step(&problem, &current, opts)?;
-            let finish = if near.success { near.q } else { goal.q.clone() };
-            if checker.certify_segment(&frame, &current, &finish).ok {
-                vias.push(finish);
-                reached = true;
+            // (a redundant robot has many; the nearest keeps the last segment short), with room
+            // for the ZMP first.
+            let roomy_goal = match &roomy {
+                Some(r) => Some(r.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?),
+                None => None,
+            };
+            for (p, o) in roomy_goal.iter().zip(roomy.iter()).chain([(&problem, opts)]) {
+                let near = solve_step(p, &current, o)?;
+                let finish = if near.success { near.q } else { goal.q.clone() };
+                if checker.certify_segment(&frame, &current, &finish).ok {
+                    vias.push(finish);
+                    reached = true;
+                    break;
+                }
+            }
+            if reached {
                 break;
             }
             let mut next = None;
@@ -581,11 +654,18 @@ pub fn plan(
                 let lambda = done + (1.0 - done) * 0.5f64.powi(halving);
                 let targets: Vec<Target> =
                     step.targets.iter().map(|t| toward(model, t, &frame, &current, lambda)).collect();
-                // Supports at the step's start, the solve warm-started at the last via point.
-                let p = opts.step_spec(targets, &step.supports, &q, &base).build(model)?;
-                let sol = solve_step(&p, &current, opts)?;
-                if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
-                    next = Some((lambda, sol.q));
+                // Supports at the step's start, the solve warm-started at the last via point,
+                // with room for the ZMP first, except on the last tenth of the way (the goal may
+                // have none: the way to it would never end).
+                for o in roomy.iter().filter(|_| lambda <= ROOM_UNTIL).chain([opts]) {
+                    let p = o.step_spec(targets.clone(), &step.supports, &q, &base).build(model)?;
+                    let sol = solve_step(&p, &current, o)?;
+                    if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
+                        next = Some((lambda, sol.q));
+                        break;
+                    }
+                }
+                if next.is_some() {
                     break;
                 }
             }
