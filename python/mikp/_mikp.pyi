@@ -276,6 +276,12 @@ class Plan:
         timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
         speed and acceleration as fractions of their limits, at the dense checks)."""
     @property
+    def stops(self) -> _FloatArray:
+        """(k,): the times [s] at which the motion is at rest: the start, the end, each step's
+        goal with ``stop_at_steps``, where the supports change, and both ends of a piece of the
+        smooth path replaced by its linear segment (or, with ``interpolation="linear"``, every
+        via point)."""
+    @property
     def velocity_limits(self) -> _FloatArray:
         """(dof,): the joint velocity limits the motion was timed with (``inf``: none)."""
     @property
@@ -409,6 +415,12 @@ class Robot:
     @property
     def upper(self) -> _FloatArray:
         """Upper position limits, (dof,) [rad or m]; ``+inf`` for continuous joints."""
+    @property
+    def stops(self) -> _FloatArray:
+        """(k,): the times [s] at which the motion is at rest: the start, the end, each step's
+        goal with ``stop_at_steps``, where the supports change, and both ends of a piece of the
+        smooth path replaced by its linear segment (or, with ``interpolation="linear"``, every
+        via point)."""
     @property
     def velocity_limits(self) -> _FloatArray:
         """Velocity limits, (dof,) [rad/s or m/s]; ``+inf`` where unknown."""

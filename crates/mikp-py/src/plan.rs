@@ -232,6 +232,15 @@ impl PyPlan {
         std::fs::write(&path, text).map_err(|e| pyo3::exceptions::PyOSError::new_err((e.raw_os_error().unwrap_or(0), e.to_string(), path.display().to_string())))
     }
 
+    /// (k,): the times [s] at which the motion is at rest: the start, the end, each step's
+    /// goal with ``stop_at_steps``, where the supports change, and both ends of a piece of the
+    /// smooth path replaced by its linear segment (or, with ``interpolation="linear"``, every
+    /// via point).
+    #[getter]
+    fn stops<'py>(&self, py: Python<'py>) -> Array1<'py> {
+        PyArray1::from_vec(py, self.inner.stops())
+    }
+
     /// (dof,): the joint velocity limits the motion was timed with (``inf``: none).
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Array1<'py> {

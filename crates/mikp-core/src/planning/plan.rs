@@ -319,6 +319,12 @@ impl Plan {
         self.times.last().copied().unwrap_or(0.0)
     }
 
+    /// The times \[s\] at which the motion is at rest: the start, the end of each segment
+    /// (see the module docs for where the motion stops).
+    pub fn stops(&self) -> Vec<f64> {
+        std::iter::once(0.0).chain(self.segments.iter().map(|s| s.start + s.duration)).collect()
+    }
+
     /// The configuration and base pose at time `t` (clamped into the plan).
     pub fn sample(&self, model: &Model, t: f64) -> (Vec<f64>, Pose) {
         let s = self.state(model, t, &mut KinematicsData::new(model));

@@ -165,6 +165,11 @@ impl TimeLaw {
         (self.t[self.t.len() - 1] + self.tau) * self.stretch
     }
 
+    /// The averaging window \[s\] as the law now runs (stretched).
+    pub fn window(&self) -> f64 {
+        self.tau * self.stretch
+    }
+
     /// Stretches time by `factor` (> 0).
     pub fn stretch(&mut self, factor: f64) {
         self.stretch *= factor;

@@ -35,8 +35,11 @@ pub const G: f64 = 9.80665;
 pub const GRID_PER_PIECE: usize = 16;
 /// Fraction of the averaging window between two checked instants.
 const CHECK_SPACING: f64 = 1.0 / 30.0;
-/// The averaging window of the smooth law, as a fraction of the optimal law's duration.
+/// The averaging window of the smooth law, as a fraction of the optimal law's duration...
 pub const WINDOW: f64 = 0.01;
+/// ...and at least this long \[s\]: a jump of `a` in the optimal law's acceleration becomes
+/// a ramp with a jerk of at most `a / MIN_WINDOW`.
+pub const MIN_WINDOW: f64 = 0.01;
 /// Fraction of the limits the reachability analysis plans with; the dense check and its
 /// stretch take the rest.
 const PLANNED: f64 = 0.995;
@@ -275,7 +278,7 @@ impl Timer<'_> {
         let rows: Vec<Vec<Row>> = grid.iter().map(|&s| self.rows(seg, s, PLANNED, data)).collect();
         let x = reachability(&grid, &rows)?;
         let raw = TimeLaw::new(&grid, &x, 0.0)?;
-        let law = TimeLaw::new(&grid, &x, WINDOW * raw.duration())?;
+        let law = TimeLaw::new(&grid, &x, (WINDOW * raw.duration()).max(MIN_WINDOW))?;
         seg.duration = law.duration();
         seg.law = Law::Optimal(law);
         let verdict = self.check(seg, data);
@@ -289,7 +292,7 @@ impl Timer<'_> {
     /// The dense check of the timed `seg` (see the module docs).
     pub(crate) fn check(&self, seg: &Segment, data: &mut KinematicsData) -> Verdict {
         let window = match &seg.law {
-            Law::Optimal(_) => WINDOW * seg.duration,
+            Law::Optimal(law) => law.window(),
             Law::MinJerk => seg.duration / 24.0,
         };
         let m = ((seg.duration / (window * CHECK_SPACING)).ceil() as usize).clamp(400, 200_000);

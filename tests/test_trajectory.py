@@ -1,0 +1,225 @@
+"""Timed plans (issue 14): one continuous motion through the via points, time-optimal within the
+joint velocity and acceleration limits and the ZMP, checked at every sample of a 1 kHz
+control rate by oracles that are not the planner: finite differences of the sampled
+configurations, the CoM from fresh forward kinematics (Pinocchio for Talos) and our own hull
+of the feet."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import hull, signed_distance, urdf_path
+from test_stability import FOOT, PinCom
+
+import mikp
+from mikp import demos
+
+G = 9.80665
+DT = 0.001
+FEET = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+
+Com = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def check_timed(
+    robot: mikp.Robot,
+    plan: mikp.Plan,
+    feet: list[mikp.Support],
+    sole_points: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    com: Com,
+    margin: float | None,
+) -> None:
+    """Every sample of ``plan.at_rate(DT)``: joint, velocity and acceleration limits; the
+    velocities and accelerations are those of the sampled positions (finite differences, so
+    there is no jump anywhere); with ``margin``, the GCoM and the ZMP of the cart-table model
+    (CoM from ``com``, its acceleration by finite differences) at least ``margin`` inside the
+    hull of the feet's contact points."""
+    t, q, qd, qdd, bases = plan.at_rate(DT)
+    assert t[0] == 0.0 and t[-1] == pytest.approx(plan.duration) and np.all(np.diff(t) > 0)
+    assert np.all(q >= robot.lower - 1e-12) and np.all(q <= robot.upper + 1e-12)
+    vel, acc = plan.velocity_limits, plan.acceleration_limits
+    assert np.all(np.abs(qd) <= vel * (1 + 1e-6)), np.max(np.abs(qd) / vel)
+    assert np.all(np.abs(qdd) <= acc * (1 + 2e-3)), np.max(np.abs(qdd) / acc)
+    # At rest at both ends.
+    assert np.abs(qd[[0, -1]]).max() < 1e-9 and np.abs(qdd[[0, -1]]).max() < 1e-6
+    # The derivatives are those of the positions: central differences agree everywhere (a jump
+    # of the acceleration would show as half its size; the smooth law ramps over >= 10 ms).
+    inner = np.diff(t)[:-1] == DT
+    fd_v = (q[2:] - q[:-2]) / (2 * DT)
+    fd_a = (qd[2:] - qd[:-2]) / (2 * DT)
+    assert np.abs(fd_v - qd[1:-1])[inner].max() <= 1e-3 * np.abs(qd).max() + 1e-9
+    assert np.abs(fd_a - qdd[1:-1])[inner].max() <= 0.1 * np.abs(qdd).max() + 1e-9
+    # Continuity across every via point: left and right limits agree.
+    for tv in plan.times[1:-1]:
+        _, v0, a0, _ = plan.sample(tv - 1e-7, derivatives=True)
+        _, v1, a1, _ = plan.sample(tv + 1e-7, derivatives=True)
+        assert np.abs(v1 - v0).max() < 1e-4 * max(1.0, np.abs(qd).max())
+        assert np.abs(a1 - a0).max() < 1e-2 * max(1.0, np.abs(qdd).max()), tv
+    if margin is None:
+        return
+    pts = sole_points(q[0], bases[0])
+    polygon = hull(pts[:, :2])
+    ground = pts[:, 2].mean()
+    c = np.array([com(qk, bk) for qk, bk in zip(q, bases)])
+    statics = [signed_distance(polygon, ck[:2]) for ck in c]
+    assert min(statics) >= margin - 1e-9, min(statics)
+    c_dd = (c[2:] - 2 * c[1:-1] + c[:-2]) / DT**2
+    h = c[1:-1, 2] - ground
+    zmp = c[1:-1, :2] - (h / G)[:, None] * c_dd[:, :2]
+    zmps = np.array([signed_distance(polygon, z) for z in zmp])[inner]
+    assert zmps.min() >= margin - 2e-4, zmps.min()
+    assert plan.metrics["min_zmp_margin"] >= margin - 1e-9
+    # The supports stay put.
+    for k in range(0, len(q), 50):
+        assert np.abs(sole_points(q[k], bases[k]) - pts).max() < 2e-4
+
+
+def nao_soles(nao: mikp.Robot) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    def points(q: np.ndarray, base: np.ndarray) -> np.ndarray:
+        poses = nao.fk(q, base_pose=base)
+        return np.vstack([nao.contact_points(s) @ poses[s][:3, :3].T + poses[s][:3, 3] for s in ("l_sole", "r_sole")])
+
+    return points
+
+
+@pytest.mark.parametrize("name", ["raise-hand", "stand-to-sit", "reach"])
+def test_demo_plans_run_within_every_limit_at_1_khz(nao: mikp.Robot, name: str) -> None:
+    demo = demos.DEMOS[name](nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    assert plan.success and plan.stable, plan
+    # The motion stops only where it says (at both ends, and around a piece of the spline that
+    # had to give way to its linear segment).
+    stops = plan.stops
+    assert stops[0] == 0.0 and stops[-1] == pytest.approx(plan.duration)
+    assert len(stops) <= 4
+    for tv in plan.times:
+        speed = np.abs(plan.sample(tv, derivatives=True)[1]).max()
+        assert (speed < 1e-9) == bool(np.any(np.abs(stops - tv) < 1e-9)), (tv, speed, stops)
+    check_timed(nao, plan, demo.supports, nao_soles(nao), lambda q, b: nao.com(q, base_pose=b), demo.margin)
+    goal = demo.targets[0].goal[:3, 3]
+    end, base = plan.sample(plan.duration)
+    assert np.linalg.norm(nao.link_pose(end, demo.targets[0].link, base_pose=base)[:3, 3] - goal) < 1e-5
+
+
+def test_optimal_timing_is_faster_than_min_jerk_segments(nao: mikp.Robot) -> None:
+    demo = demos.DEMOS["reach"](nao)
+    steps = [mikp.Step(demo.targets, demo.supports)]
+    fast = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)])
+    slow = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], timing="min_jerk_segments")
+    assert fast.success and slow.success
+    assert fast.duration < 0.5 * slow.duration, (fast.duration, slow.duration)
+
+
+def test_talos_reach_with_pinocchio_com() -> None:
+    path = str(urdf_path("talos"))
+    robot = mikp.Robot.from_urdf(path)
+    pin_com = PinCom(robot, path)
+    soles = ("left_sole_link", "right_sole_link")
+    feet = [mikp.Support(f, contacts=FOOT) for f in soles]
+    q0 = robot.neutral()
+    hand = "gripper_left_base_link"
+    goal = robot.link_pose(q0, hand)[:3, 3] + np.array([0.3, 0.1, -0.1])
+    plan = robot.plan(q0, [mikp.Step([mikp.Target(hand, goal)], feet)], constraints=[mikp.Stability(0.01)], max_acceleration=8.0)
+    assert plan.success and plan.stable, plan
+    assert np.all(plan.acceleration_limits == 8.0)
+
+    def points(q: np.ndarray, base: np.ndarray) -> np.ndarray:
+        return np.vstack([pin_com.contacts(q, base, f, FOOT) for f in soles])
+
+    check_timed(robot, plan, feet, points, pin_com.com, 0.01)
+
+
+def test_duration_and_speed_stretch_the_motion(nao: mikp.Robot) -> None:
+    demo = demos.DEMOS["raise-hand"](nao)
+    steps = [mikp.Step(demo.targets, demo.supports)]
+    base = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)])
+    half = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], speed=0.5)
+    assert half.duration == pytest.approx(2 * base.duration, rel=1e-9)
+    # The same path: at twice the time, half the velocity and a quarter of the acceleration.
+    for f in (0.2, 0.5, 0.7):
+        q1, v1, a1, _ = base.sample(f * base.duration, derivatives=True)
+        q2, v2, a2, _ = half.sample(f * half.duration, derivatives=True)
+        np.testing.assert_allclose(q2, q1, atol=1e-12)
+        np.testing.assert_allclose(v2, v1 / 2, atol=1e-9)
+        np.testing.assert_allclose(a2, a1 / 4, atol=1e-7)
+    long = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], duration=3.0)
+    assert long.duration == pytest.approx(3.0, rel=1e-12) and long.success
+    check_timed(nao, long, demo.supports, nao_soles(nao), lambda q, b: nao.com(q, base_pose=b), demo.margin)
+    with pytest.raises(ValueError, match="duration"):
+        nao.plan(demo.q0, steps, duration=0.5 * base.duration)
+
+
+def test_acceleration_limits_bind(nao: mikp.Robot) -> None:
+    demo = demos.DEMOS["raise-hand"](nao)
+    steps = [mikp.Step(demo.targets, demo.supports)]
+    default = nao.plan(demo.q0, steps)
+    assert np.all(default.acceleration_limits == 10.0)  # the documented default
+    gentle = nao.plan(demo.q0, steps, max_acceleration=2.0)
+    per_joint = nao.plan(demo.q0, steps, max_acceleration=np.full(nao.dof, 2.0))
+    assert gentle.duration > 1.5 * default.duration
+    assert per_joint.duration == pytest.approx(gentle.duration, rel=1e-12)
+    _, _, _, qdd, _ = gentle.at_rate(DT)
+    assert np.abs(qdd).max() <= 2.0 * (1 + 2e-3) and np.abs(qdd).max() > 1.5
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="max_acceleration"):
+            nao.plan(demo.q0, steps, max_acceleration=bad)
+    with pytest.raises(ValueError):
+        nao.plan(demo.q0, steps, max_acceleration=[1.0, 2.0])
+    for kw in ({"speed": 0.0}, {"speed": 1.5}, {"duration": -1.0}, {"timing": "fast"}):
+        with pytest.raises(ValueError):
+            nao.plan(demo.q0, steps, **kw)  # type: ignore[arg-type]
+
+
+def test_steps_run_through_unless_asked_to_stop(nao: mikp.Robot) -> None:
+    q0 = nao.postures["stand"]
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
+    steps = [
+        mikp.Step([mikp.Target("r_gripper", hand + [0.03, 0.0, 0.04])], FEET),
+        mikp.Step([mikp.Target("r_gripper", hand + [0.06, -0.02, 0.02])], FEET),
+    ]
+    through = nao.plan(q0, steps, constraints=[mikp.Stability(0.01)])
+    stops = nao.plan(q0, steps, constraints=[mikp.Stability(0.01)], stop_at_steps=True)
+    assert through.success and stops.success
+    assert through.duration < stops.duration
+    assert len(through.stops) == 2 and len(stops.stops) == 3
+    # The first step's goal: the via point whose hand position is the first target.
+    def goal_time(p: mikp.Plan) -> float:
+        for w, b, t in zip(p.waypoints, p.base_poses, p.times):
+            if np.linalg.norm(nao.link_pose(w, "r_gripper", base_pose=b)[:3, 3] - (hand + [0.03, 0.0, 0.04])) < 1e-6:
+                return float(t)
+        raise AssertionError("no via point at the first goal")
+
+    _, v_through, _, _ = through.sample(goal_time(through), derivatives=True)
+    _, v_stop, _, _ = stops.sample(goal_time(stops), derivatives=True)
+    assert np.abs(v_through).max() > 1e-2 and np.abs(v_stop).max() < 1e-9
+    for p in (through, stops):
+        check_timed(nao, p, FEET, nao_soles(nao), lambda q, b: nao.com(q, base_pose=b), 0.01)
+
+
+def test_exports_hold_the_sampled_motion(nao: mikp.Robot, tmp_path: Path) -> None:
+    demo = demos.DEMOS["raise-hand"](nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    t, q, qd, qdd, bases = plan.at_rate(0.01)
+    plan.to_npz(tmp_path / "plan.npz", dt=0.01)
+    with np.load(tmp_path / "plan.npz") as f:
+        for name, value in {"t": t, "q": q, "qd": qd, "qdd": qdd, "base_poses": bases, "waypoints": plan.waypoints}.items():
+            np.testing.assert_array_equal(f[name], value)
+        assert list(f["joint_names"]) == nao.joint_names
+    plan.to_csv(tmp_path / "plan.csv", dt=0.01)
+    text = (tmp_path / "plan.csv").read_text().splitlines()
+    header = text[0].split(",")
+    assert header[0] == "t" and header[1] == f"q:{nao.joint_names[0]}" and header[-7:] == ["base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw"]
+    rows = np.array([[float(v) for v in line.split(",")] for line in text[1:]])
+    dof = nao.dof
+    np.testing.assert_array_equal(rows[:, 0], t)
+    np.testing.assert_array_equal(rows[:, 1 : 1 + dof], q)
+    np.testing.assert_array_equal(rows[:, 1 + dof : 1 + 2 * dof], qd)
+    np.testing.assert_array_equal(rows[:, 1 + 2 * dof : 1 + 3 * dof], qdd)
+    np.testing.assert_allclose(rows[:, -7:-4], bases[:, :3, 3], atol=0)
+    with pytest.raises(ValueError, match="dt"):
+        plan.at_rate(0.0)
+    with pytest.raises(OSError):
+        plan.to_csv(tmp_path / "missing" / "plan.csv")
