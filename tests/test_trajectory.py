@@ -223,3 +223,29 @@ def test_exports_hold_the_sampled_motion(nao: mikp.Robot, tmp_path: Path) -> Non
         plan.at_rate(0.0)
     with pytest.raises(OSError):
         plan.to_csv(tmp_path / "missing" / "plan.csv")
+
+
+SLIDER = """<robot name="slider">
+  <link name="base"/>
+  <link name="tip"><inertial><mass value="1"/><origin xyz="0 0 0"/>
+    <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="base"/><child link="tip"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" velocity="0.5" effort="1"/></joint>
+</robot>"""
+
+
+def test_jerk_metric_matches_the_minimum_jerk_law() -> None:
+    """A slider moved 0.4 m by one minimum-jerk segment: ``int x'''^2 dt = 720 D^2 / T^5``; the
+    optimal timing's jerk is that of its sampled motion (third differences of positions)."""
+    robot = mikp.Robot.from_urdf_string(SLIDER)
+    steps = [mikp.Step([mikp.Target("tip", [0.4, 0.0, 0.0])])]
+    law = robot.plan([0.0], steps, timing="min_jerk_segments", interpolation="linear")
+    assert law.success and law.duration == pytest.approx(1.875 * 0.4 / 0.5)
+    # (The law's jerk jumps at both ends, which the differences smear over a millisecond.)
+    assert law.metrics["jerk"] == pytest.approx(720 * 0.4**2 / law.duration**5, rel=5e-3)
+    fast = robot.plan([0.0], steps, max_acceleration=2.0)
+    t, q, _, _, _ = fast.at_rate(1e-3)
+    x = np.concatenate([[q[0, 0]] * 2, q[:, 0], [q[-1, 0]] * 2])
+    jerk = (x[4:] - 2 * x[3:-1] + 2 * x[1:-3] - x[:-4]) / (2e-3**3)
+    assert fast.metrics["jerk"] == pytest.approx(np.sum(jerk**2) * 1e-3, rel=0.05)
+    assert fast.duration < law.duration

@@ -274,7 +274,10 @@ class Plan:
         """``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
         ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
         timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
-        speed and acceleration as fractions of their limits, at the dense checks)."""
+        speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
+        the integral of the squared Cartesian jerk of the first step's first target point
+        [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
+        of its world positions every millisecond."""
     @property
     def stops(self) -> _FloatArray:
         """(k,): the times [s] at which the motion is at rest: the start, the end, each step's

@@ -125,7 +125,10 @@ impl PyPlan {
     /// ``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
     /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
     /// timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
-    /// speed and acceleration as fractions of their limits, at the dense checks).
+    /// speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
+    /// the integral of the squared Cartesian jerk of the first step's first target point
+    /// [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
+    /// of its world positions every millisecond.
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;
@@ -141,6 +144,7 @@ impl PyPlan {
         d.set_item("feasible", m.feasible)?;
         d.set_item("max_velocity_ratio", m.max_velocity_ratio)?;
         d.set_item("max_acceleration_ratio", m.max_acceleration_ratio)?;
+        d.set_item("jerk", m.jerk)?;
         Ok(d)
     }
 

@@ -12,5 +12,5 @@ mod plan;
 
 pub use interpolate::{Interpolation, JointPath};
 pub use metrics::{PathMetrics, path_metrics};
-pub use plan::{DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing, min_jerk, plan};
+pub use plan::{DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, JERK_STEP, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing, min_jerk, plan};
 pub use trajectory::{Law, State};

@@ -283,6 +283,39 @@ pub struct PlanMetrics {
     pub max_velocity_ratio: f64,
     /// Largest joint acceleration as a fraction of its limit, at the dense checks.
     pub max_acceleration_ratio: f64,
+    /// Integral over the motion of the squared Cartesian jerk of the first step's first
+    /// target point, `int |d^3 p / dt^3|^2 dt` \[m^2/s^5\] (the seed's minimum-jerk criterion,
+    /// Eq. 6.34-6.39), by finite differences of the point's world positions sampled every
+    /// [`JERK_STEP`] (or 1/2000 of the motion when shorter); 0 without a target.
+    pub jerk: f64,
+}
+
+/// Sampling period of the jerk metric \[s\].
+pub const JERK_STEP: f64 = 0.001;
+
+/// The jerk integral of the world position of `point` on `link` along `plan` (see
+/// [`PlanMetrics::jerk`]).
+fn jerk_integral(model: &Model, plan: &Plan, link: usize, point: &Point3<f64>) -> f64 {
+    let duration = plan.duration();
+    if !(duration > 0.0 && duration.is_finite()) {
+        return 0.0;
+    }
+    let h = JERK_STEP.min(duration / 2000.0);
+    let n = (duration / h).ceil().min(1e7) as usize;
+    let h = duration / n as f64;
+    let mut data = KinematicsData::new(model);
+    // At rest before the start and after the end: two samples beyond each end.
+    let p: Vec<Vector3<f64>> = (0..n + 5)
+        .map(|k| {
+            let t = ((k as f64 - 2.0) * h).clamp(0.0, duration);
+            let s = plan.state(model, t, &mut data);
+            data.update_unchecked(model, &s.q, &s.base);
+            (data.link_poses[link] * point).coords
+        })
+        .collect();
+    (2..n + 3)
+        .map(|k| ((p[k + 2] - 2.0 * p[k + 1] + 2.0 * p[k - 1] - p[k - 2]) / (2.0 * h * h * h)).norm_squared() * h)
+        .sum()
 }
 
 /// A planned motion.
@@ -792,6 +825,9 @@ pub fn plan(
         }
     }
     out.segments = segments;
+    if let Some((link, point, _, _)) = out.frames.first().and_then(|f| f.line) {
+        out.metrics.jerk = jerk_integral(model, &out, link, &point);
+    }
     if out.metrics.min_sigma.is_infinite() {
         out.metrics.min_sigma = 0.0;
     }
