@@ -246,6 +246,6 @@ def test_jerk_metric_matches_the_minimum_jerk_law() -> None:
     fast = robot.plan([0.0], steps, max_acceleration=2.0)
     t, q, _, _, _ = fast.at_rate(1e-3)
     x = np.concatenate([[q[0, 0]] * 2, q[:, 0], [q[-1, 0]] * 2])
-    jerk = (x[4:] - 2 * x[3:-1] + 2 * x[1:-3] - x[:-4]) / (2e-3**3)
+    jerk = (x[4:] - 2 * x[3:-1] + 2 * x[1:-3] - x[:-4]) / (2 * 1e-3**3)
     assert fast.metrics["jerk"] == pytest.approx(np.sum(jerk**2) * 1e-3, rel=0.05)
     assert fast.duration < law.duration
