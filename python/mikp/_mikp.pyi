@@ -536,6 +536,7 @@ class Robot:
         duration: float | None = None,
         max_acceleration: float | npt.ArrayLike | None = None,
         stop_at_steps: bool = False,
+        zmp: bool = True,
         progress: Callable[[int, int], object] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
@@ -591,6 +592,10 @@ class Robot:
                 one for all joints or one per joint (URDF has none; default 10 for every joint).
             stop_at_steps: Stop at each step's goal (by default the motion runs through them;
                 it always stops where the supports change).
+            zmp: With :class:`Stability`, keep the ZMP ``margin`` inside the support polygon
+                in the timing; ``False`` times within the joint limits only (the GCoM's margin
+                is still certified; ``metrics["min_zmp_margin"]`` is then ``None``), for
+                comparisons.
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
                 Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).

@@ -33,6 +33,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     // Empty in the core: DEFAULT_MAX_ACCELERATION on every joint.
     plan.set_item("max_acceleration", None::<f64>)?;
     plan.set_item("stop_at_steps", p.stop_at_steps)?;
+    plan.set_item("zmp", p.zmp)?;
     let export = PyDict::new(py);
     export.set_item("dt", mikp_core::planning::EXPORT_PERIOD)?;
     let t = Target::pose("", mikp_core::math::Pose::identity());

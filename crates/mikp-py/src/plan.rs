@@ -304,6 +304,7 @@ pub(crate) struct PlanKeywords<'a, 'py> {
     pub(crate) duration: Option<f64>,
     pub(crate) max_acceleration: Option<&'a Bound<'py, PyAny>>,
     pub(crate) stop_at_steps: bool,
+    pub(crate) zmp: bool,
 }
 
 /// `Robot.plan`: converts, releases the GIL (calling back for progress), plans.
@@ -347,6 +348,7 @@ pub(crate) fn plan_steps(
             },
         },
         stop_at_steps: keywords.stop_at_steps,
+        zmp: keywords.zmp,
         constraints: crate::constraints::specs_of(constraints)?,
         solve,
         ..PlanOptions::default()

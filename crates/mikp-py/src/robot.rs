@@ -721,6 +721,10 @@ impl PyRobot {
     ///         one for all joints or one per joint (URDF has none; default 10 for every joint).
     ///     stop_at_steps: Stop at each step's goal (by default the motion runs through them;
     ///         it always stops where the supports change).
+    ///     zmp: With :class:`Stability`, keep the ZMP ``margin`` inside the support polygon
+    ///         in the timing; ``False`` times within the joint limits only (the GCoM's margin
+    ///         is still certified; ``metrics["min_zmp_margin"]`` is then ``None``), for
+    ///         comparisons.
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
     ///         Options of the IK solves, as in :meth:`solve`.
     ///     timeout: Time budget [s] of each IK solve (default none).
@@ -738,9 +742,9 @@ impl PyRobot {
     ///         ``dof`` values.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
-        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -758,6 +762,7 @@ impl PyRobot {
         duration: Option<f64>,
         max_acceleration: Option<&Bound<'_, PyAny>>,
         stop_at_steps: bool,
+        zmp: bool,
         progress: Option<&Bound<'_, PyAny>>,
         method: &str,
         tol: f64,
@@ -795,6 +800,7 @@ impl PyRobot {
             duration,
             max_acceleration,
             stop_at_steps,
+            zmp,
         };
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }

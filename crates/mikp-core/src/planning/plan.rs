@@ -143,6 +143,10 @@ pub struct PlanOptions {
     pub max_acceleration: Vec<f64>,
     /// Stop at each step's goal (default false: the motion runs through them).
     pub stop_at_steps: bool,
+    /// With stability, keep the ZMP `margin` inside the support polygon in the timing (default
+    /// true); false times the motion within the joint limits only (the ground-projected CoM's
+    /// margin is still certified), for comparisons.
+    pub zmp: bool,
 }
 
 impl Default for PlanOptions {
@@ -161,6 +165,7 @@ impl Default for PlanOptions {
             duration: None,
             max_acceleration: Vec::new(),
             stop_at_steps: false,
+            zmp: true,
         }
     }
 }
@@ -734,7 +739,7 @@ pub fn plan(
         frames: &out.frames,
         velocity: out.velocity_limits.clone(),
         acceleration: out.acceleration_limits.clone(),
-        margin: opts.stability().map(|s| s.0),
+        margin: opts.stability().map(|s| s.0).filter(|_| opts.zmp),
     };
     let mut data = KinematicsData::new(model);
     let mut segments = Vec::with_capacity(paths.len());

@@ -37,8 +37,9 @@ pub const GRID_PER_PIECE: usize = 16;
 const CHECK_SPACING: f64 = 1.0 / 30.0;
 /// The averaging window of the smooth law, as a fraction of the optimal law's duration...
 pub const WINDOW: f64 = 0.01;
-/// ...and at least this long \[s\]: a jump of `a` in the optimal law's acceleration becomes
-/// a ramp with a jerk of at most `a / MIN_WINDOW`.
+/// ...and at least this long \[s\] (halved up to 3 times where the averaged law would need a
+/// stretch of more than 1 %): a jump of `a` in the optimal law's acceleration becomes a ramp
+/// over the window.
 pub const MIN_WINDOW: f64 = 0.01;
 /// Fraction of the limits the reachability analysis plans with; the dense check and its
 /// stretch take the rest.
@@ -278,14 +279,33 @@ impl Timer<'_> {
         let rows: Vec<Vec<Row>> = grid.iter().map(|&s| self.rows(seg, s, PLANNED, data)).collect();
         let x = reachability(&grid, &rows)?;
         let raw = TimeLaw::new(&grid, &x, 0.0)?;
-        let law = TimeLaw::new(&grid, &x, (WINDOW * raw.duration()).max(MIN_WINDOW))?;
-        seg.duration = law.duration();
-        seg.law = Law::Optimal(law);
-        let verdict = self.check(seg, data);
-        if !verdict.stretch.is_finite() {
-            return None;
+        // The window, halved (at most 3 times) while the averaged law needs a stretch of more
+        // than 1 %: averaging over a window crosses narrow dips of the speed limit (a tight
+        // bend of the path), which a shorter window follows more closely; the fastest wins.
+        let mut best: Option<(f64, TimeLaw)> = None;
+        let mut window = (WINDOW * raw.duration()).max(MIN_WINDOW);
+        for _ in 0..4 {
+            let law = TimeLaw::new(&grid, &x, window)?;
+            seg.duration = law.duration();
+            seg.law = Law::Optimal(law.clone());
+            let verdict = self.check(seg, data);
+            if !verdict.stretch.is_finite() {
+                return None;
+            }
+            let total = law.duration() * verdict.stretch;
+            if best.as_ref().is_none_or(|(t, _)| total < *t) {
+                let mut law = law;
+                law.stretch(verdict.stretch);
+                best = Some((total, law));
+            }
+            if verdict.stretch <= 1.01 {
+                break;
+            }
+            window /= 2.0;
         }
-        seg.stretch(verdict.stretch);
+        let (total, law) = best?;
+        seg.duration = total;
+        seg.law = Law::Optimal(law);
         (seg.duration.is_finite() && seg.duration > 0.0).then(|| self.check(seg, data))
     }
 
