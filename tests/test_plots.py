@@ -79,3 +79,18 @@ def test_plan_metrics_draws_the_given_values() -> None:
         np.testing.assert_allclose(line.get_xydata(), [[1, metrics["linear"][0][key]], [3, metrics["linear"][1][key]]])
     with pytest.raises(ValueError, match="2 entries for 3"):
         mikp.viz.plan_metrics([1, 2, 3], metrics)
+
+
+def test_joint_trajectory_draws_the_sampled_motion_and_its_limits(nao: mikp.Robot) -> None:
+    demo = demos.raise_hand(nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    fig = mikp.viz.joint_trajectory(nao, plan, joints=["RShoulderPitch", "RElbowRoll"], dt=0.01)
+    t, q, qd, qdd, _ = plan.at_rate(0.01)
+    j = nao.joint_names.index("RElbowRoll")
+    for ax, values, limit in zip(fig.axes, (q, qd, qdd), (nao.upper[j], plan.velocity_limits[j], plan.acceleration_limits[j])):
+        line = next(l for l in ax.get_lines() if l.get_label() == "RElbowRoll")
+        np.testing.assert_allclose(line.get_xydata(), np.column_stack([t, values[:, j]]))
+        levels = [l.get_ydata()[0] for l in ax.get_lines() if l.get_linestyle() == "--"]
+        assert any(np.isclose(level, limit) for level in levels)
+    with pytest.raises(ValueError, match="unknown joints"):
+        mikp.viz.joint_trajectory(nao, plan, joints=["nope"])

@@ -1,5 +1,5 @@
 """Pictures of mikp's results: matplotlib figures (:mod:`mikp.viz.plots`: :func:`posture`,
-:func:`convergence`, :func:`gcom_path`, :func:`plan_metrics`) and a 3D view in the browser
+:func:`convergence`, :func:`gcom_path`, :func:`plan_metrics`, :func:`joint_trajectory`) and a 3D view in the browser
 (:mod:`mikp.viz.viewer`: :func:`view`, :func:`export_html`, :func:`figure`).
 
 Needs the ``viz`` extra: ``pip install "mikp[viz]"``.
@@ -12,7 +12,7 @@ try:
 except ImportError as e:  # pragma: no cover - depends on the environment
     raise ImportError('mikp.viz needs matplotlib: pip install "mikp[viz]"') from e
 
-from mikp.viz.plots import convergence, gcom_path, plan_metrics, posture
+from mikp.viz.plots import convergence, gcom_path, joint_trajectory, plan_metrics, posture
 from mikp.viz.viewer import export_html, figure, view
 
-__all__ = ["convergence", "export_html", "figure", "gcom_path", "plan_metrics", "posture", "view"]
+__all__ = ["convergence", "export_html", "figure", "gcom_path", "joint_trajectory", "plan_metrics", "posture", "view"]

@@ -1,4 +1,5 @@
-"""Matplotlib figures of postures, convergence, GCoM paths and plan metrics (seed chapter 8).
+"""Matplotlib figures of postures, convergence, GCoM paths, plan metrics (seed chapter 8) and
+the joint trajectories of timed plans.
 
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
 state, no display needed); save it with ``fig.savefig("name.png")``.
@@ -213,4 +214,61 @@ def plan_metrics(
         ax.grid(True, alpha=0.3)
     if metrics:
         fig.axes[0].legend(fontsize="small")
+    return _finish(fig, title)
+
+
+def joint_trajectory(
+    robot: mikp.Robot,
+    plan: mikp.Plan,
+    *,
+    joints: Sequence[str] | None = None,
+    dt: float = 0.001,
+    title: str | None = None,
+) -> Figure:
+    """Joint positions, velocities and accelerations of a timed plan against time, sampled every
+    ``dt`` seconds (:meth:`mikp.Plan.at_rate`), with their limits as dashed lines (positions:
+    the joint limits, velocities: :attr:`mikp.Plan.velocity_limits`, accelerations:
+    :attr:`mikp.Plan.acceleration_limits`; infinite limits are not drawn) and the plan's via
+    points as dotted vertical lines. ``joints`` (default: those that move) selects the joints
+    drawn; a joint's three curves share one colour.
+
+    >>> import mikp, mikp.viz
+    >>> arm = mikp.Robot.from_urdf_string(
+    ...     '<robot name="a"><link name="b"/><link name="t"/><joint name="j" type="revolute">'
+    ...     '<parent link="b"/><child link="t"/><axis xyz="0 0 1"/>'
+    ...     '<limit lower="-2" upper="2" velocity="1" effort="1"/></joint></robot>')
+    >>> plan = arm.plan([0.0], [mikp.Step([mikp.Target("t", [0.0, 0.0, 0.0])])])
+    >>> [ax.get_ylabel() for ax in mikp.viz.joint_trajectory(arm, plan).axes]
+    ['position [rad, m]', 'velocity [rad/s, m/s]', 'acceleration [rad/s², m/s²]']
+    """
+    t, q, qd, qdd, _ = plan.at_rate(dt)
+    names = list(robot.joint_names)
+    if joints is None:
+        chosen = [j for j in range(robot.dof) if np.ptp(q[:, j]) > 1e-9] or list(range(robot.dof))
+    else:
+        unknown = [j for j in joints if j not in names]
+        if unknown:
+            raise ValueError(f"unknown joints {unknown}; the robot's are {names}")
+        chosen = [names.index(j) for j in joints]
+    fig = Figure(figsize=(10, 9))
+    axes = fig.subplots(3, 1, sharex=True)
+    colours = colormaps["tab10"]
+    rows = (
+        (q, robot.lower, robot.upper, "position [rad, m]"),
+        (qd, -plan.velocity_limits, plan.velocity_limits, "velocity [rad/s, m/s]"),
+        (qdd, -plan.acceleration_limits, plan.acceleration_limits, "acceleration [rad/s², m/s²]"),
+    )
+    for ax, (values, lower, upper, label) in zip(axes, rows):
+        for i, j in enumerate(chosen):
+            colour = colours(i % 10)
+            ax.plot(t, values[:, j], color=colour, lw=1.5, label=names[j])
+            for bound in (lower[j], upper[j]):
+                if np.isfinite(bound):
+                    ax.axhline(bound, color=colour, lw=0.8, ls="--")
+        for tv in plan.times[1:-1]:
+            ax.axvline(tv, color="grey", lw=0.5, ls=":")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].legend(fontsize="x-small", ncol=4, loc="best")
     return _finish(fig, title)
