@@ -143,7 +143,8 @@ fn a_motion_too_slow_for_f64_is_an_error_not_an_infinite_plan() {
         other => panic!("expected an error, got {other:?}"),
     }
     // The longest time f64 holds is a plan; its dense samples (k/(m-1) of it) are finite.
-    let min_jerk = PlanOptions { timing: Timing::MinJerkSegments, min_segment_time: f64::MAX, ..PlanOptions::default() };
+    let min_jerk =
+        PlanOptions { timing: Timing::MinJerkSegments, min_segment_time: f64::MAX, ..PlanOptions::default() };
     let slow = run(&arm(1.0), &min_jerk).unwrap();
     assert!(slow.success && slow.duration() == f64::MAX);
     let (qs, _) = slow.dense(&arm(1.0), 5).unwrap();

@@ -160,7 +160,10 @@ impl PyPlan {
             let s = self.inner.state(&self.model, t, &mut mikp_core::KinematicsData::new(&self.model));
             let (q, base) = (PyArray1::from_vec(py, s.q).into_any(), pose_to_py(py, &s.base).into_any());
             if derivatives {
-                PyTuple::new(py, [q, PyArray1::from_vec(py, s.qd).into_any(), PyArray1::from_vec(py, s.qdd).into_any(), base])
+                PyTuple::new(
+                    py,
+                    [q, PyArray1::from_vec(py, s.qd).into_any(), PyArray1::from_vec(py, s.qdd).into_any(), base],
+                )
             } else {
                 PyTuple::new(py, [q, base])
             }
@@ -232,8 +235,14 @@ impl PyPlan {
     #[pyo3(signature = (path, dt=planning::EXPORT_PERIOD), text_signature = "(self, path, dt=0.001)")]
     fn to_csv(&self, py: Python<'_>, path: std::path::PathBuf, dt: f64) -> PyResult<()> {
         let model = &self.model;
-        let text = crate::errors::guard(|| Ok(enter(py, Runs::Here, |_| self.inner.to_csv(model, dt))?))?;
-        std::fs::write(&path, text).map_err(|e| pyo3::exceptions::PyOSError::new_err((e.raw_os_error().unwrap_or(0), e.to_string(), path.display().to_string())))
+        let text = enter(py, Runs::Here, |_| self.inner.to_csv(model, dt))?;
+        std::fs::write(&path, text).map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err((
+                e.raw_os_error().unwrap_or(0),
+                e.to_string(),
+                path.display().to_string(),
+            ))
+        })
     }
 
     /// (k,): the times [s] at which the motion is at rest: the start, the end, each step's

@@ -242,9 +242,9 @@ impl JointPath {
     pub fn piece(&self, i: usize) -> JointPath {
         let dof = self.points[0].len();
         let points = match self.kind {
-            Interpolation::CubicSpline | Interpolation::Smooth => (0..4)
-                .map(|c| (0..dof).map(|j| self.hermite_controls(i, j)[c]).collect())
-                .collect(),
+            Interpolation::CubicSpline | Interpolation::Smooth => {
+                (0..4).map(|c| (0..dof).map(|j| self.hermite_controls(i, j)[c]).collect()).collect()
+            }
             _ => vec![self.points[i].clone(), self.points[i + 1].clone()],
         };
         let kind = if points.len() == 4 { Interpolation::Bezier3 } else { Interpolation::Linear };
@@ -474,7 +474,10 @@ mod tests {
         let second = |s: f64| (path.sample(s + h)[1] - 2.0 * path.sample(s)[1] + path.sample(s - h)[1]) / (h * h);
         for knot in [1.0 / 3.0, 2.0 / 3.0] {
             let (left, right) = (second(knot - 2.0 * h), second(knot + 2.0 * h));
-            assert!((left - right).abs() < 0.05 * left.abs().max(1.0), "acceleration jumps at {knot}: {left} vs {right}");
+            assert!(
+                (left - right).abs() < 0.05 * left.abs().max(1.0),
+                "acceleration jumps at {knot}: {left} vs {right}"
+            );
         }
         // Natural ends: no curvature at the start and the end.
         assert!(second(2.0 * h).abs() < 0.05 * second(1.0 / 3.0).abs());

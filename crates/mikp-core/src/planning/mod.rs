@@ -1,16 +1,20 @@
 //! Motion between postures (seed chapter 7): joint-space interpolation through via points
 //! ([`interpolate`]), the path metrics of section 7.1 ([`metrics`]), speed bounds that certify
-//! sampled checks ([`certify`]), and plans with stable via points, a time law and the ZMP
-//! ([`plan()`]).
+//! sampled checks ([`certify`]), time-optimal parameterisation ([`timing`]) and timed
+//! segments ([`trajectory`]), and plans with stable via points, one smooth path through them,
+//! its time law within the joint limits and the ZMP ([`plan()`]).
 
 pub mod certify;
 pub mod interpolate;
 pub mod metrics;
+mod plan;
 pub mod timing;
 pub mod trajectory;
-mod plan;
 
 pub use interpolate::{Interpolation, JointPath};
 pub use metrics::{PathMetrics, path_metrics};
-pub use plan::{DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, JERK_STEP, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing, min_jerk, plan};
+pub use plan::{
+    DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, JERK_STEP, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing,
+    ZMP_ROOM, min_jerk, plan,
+};
 pub use trajectory::{Law, State};

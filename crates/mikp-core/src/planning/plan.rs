@@ -57,9 +57,9 @@ pub const DEFAULT_MAX_ACCELERATION: f64 = 10.0;
 pub const EXPORT_PERIOD: f64 = 0.001;
 
 /// Extra stability margin \[m\] the planner first asks of the IK answers of via points up to
-/// [`ROOM_UNTIL`] of the way (and of the step's goal as seen from the last one), falling back to the plan's margin where that
-/// fails: a via point whose ground-projected CoM sits on the margin's boundary leaves the ZMP
-/// no room, and the timed motion must all but stop there.
+/// 90 % of a step's way (and of the step's goal as seen from the last via point), falling back
+/// to the plan's margin where that fails: a via point whose ground-projected CoM sits on the
+/// margin's boundary leaves the ZMP no room, and the timed motion must all but stop there.
 pub const ZMP_ROOM: f64 = 0.003;
 
 /// The fraction of a step's way up to which via points are first asked for [`ZMP_ROOM`].
@@ -201,7 +201,10 @@ impl PlanOptions {
             ));
         }
         if !(self.speed > 0.0 && self.speed <= 1.0) {
-            return Err(Error::bad_argument("speed", format!("must be in (0, 1] (a fraction of the limits), got {}", self.speed)));
+            return Err(Error::bad_argument(
+                "speed",
+                format!("must be in (0, 1] (a fraction of the limits), got {}", self.speed),
+            ));
         }
         if let Some(d) = self.duration {
             positive(d, "duration")?;
@@ -240,7 +243,7 @@ impl PlanOptions {
             .iter()
             .map(|c| match c {
                 ConstraintSpec::Stability(s) => {
-                    ConstraintSpec::Stability(crate::problem::Stability { margin: s.margin + ZMP_ROOM, ..s.clone() })
+                    ConstraintSpec::Stability(crate::problem::Stability { margin: s.margin + ZMP_ROOM, ..*s })
                 }
                 other => other.clone(),
             })
@@ -384,7 +387,12 @@ impl Plan {
     pub fn state(&self, model: &Model, t: f64, data: &mut KinematicsData) -> State {
         let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
             let dof = model.dof();
-            return State { q: self.waypoints[0].clone(), qd: vec![0.0; dof], qdd: vec![0.0; dof], base: self.base_poses[0] };
+            return State {
+                q: self.waypoints[0].clone(),
+                qd: vec![0.0; dof],
+                qdd: vec![0.0; dof],
+                base: self.base_poses[0],
+            };
         };
         self.timer(model).state(seg, t - seg.start, data)
     }
@@ -867,7 +875,13 @@ fn geometry(
                 let joined =
                     k > 0 && !checker.opts.stop_at_steps && same_supports(&steps[k - 1].supports, &steps[k].supports);
                 if !joined {
-                    smooth_section(checker, frames, std::mem::take(&mut points), std::mem::take(&mut owners), &mut out)?;
+                    smooth_section(
+                        checker,
+                        frames,
+                        std::mem::take(&mut points),
+                        std::mem::take(&mut owners),
+                        &mut out,
+                    )?;
                 }
                 if points.is_empty() {
                     points.push(vias[0].clone());
@@ -949,7 +963,8 @@ fn within_limits(model: &Model, path: &JointPath) -> bool {
 /// Two steps hold the same supports (then the motion may run through their junction: the base
 /// follows the same links).
 fn same_supports(a: &[Support], b: &[Support]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.link == y.link && x.offset == y.offset && x.contacts == y.contacts)
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| x.link == y.link && x.offset == y.offset && x.contacts == y.contacts)
 }
 
 /// The minimum-jerk law of `seg`: the shortest duration (at least `min_segment_time`) within

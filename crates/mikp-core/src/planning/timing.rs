@@ -48,7 +48,15 @@ pub fn lp2(objective: [f64; 2], rows: &[Row]) -> Option<[f64; 2]> {
             None => return None,
         }
     }
-    let pick = |c: f64, lo: f64, hi: f64| if c > 0.0 { hi } else if c < 0.0 { lo } else { 0.0f64.clamp(lo, hi) };
+    let pick = |c: f64, lo: f64, hi: f64| {
+        if c > 0.0 {
+            hi
+        } else if c < 0.0 {
+            lo
+        } else {
+            0.0f64.clamp(lo, hi)
+        }
+    };
     let mut z = [pick(objective[0], -U_MAX, U_MAX), pick(objective[1], 0.0, X_MAX)];
     let tol = |r: &Row| 1e-9 * (1.0 + r[2].abs());
     for k in 4..all.len() {

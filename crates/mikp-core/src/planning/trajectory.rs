@@ -12,7 +12,7 @@
 //! joint path, those of the CoM from fresh forward kinematics at neighbouring `s`.
 //!
 //! After the smooth law is built ([`super::timing::TimeLaw`]), the segment is checked at dense
-//! instants (at least every [`CHECK_SPACING`] of its averaging window, at least 400 per
+//! instants (every 1/30 of its averaging window, at least 400 per
 //! segment); where a limit is exceeded the segment is stretched in time by the factor that
 //! brings every checked instant back within it: velocities scale with `1 / k`, accelerations
 //! with `1 / k^2`, and the ZMP moves towards the ground-projected CoM (`zmp = c - h / (g k^2)
