@@ -419,12 +419,6 @@ class Robot:
     def upper(self) -> _FloatArray:
         """Upper position limits, (dof,) [rad or m]; ``+inf`` for continuous joints."""
     @property
-    def stops(self) -> _FloatArray:
-        """(k,): the times [s] at which the motion is at rest: the start, the end, each step's
-        goal with ``stop_at_steps``, where the supports change, and both ends of a piece of the
-        smooth path replaced by its linear segment (or, with ``interpolation="linear"``, every
-        via point)."""
-    @property
     def velocity_limits(self) -> _FloatArray:
         """Velocity limits, (dof,) [rad/s or m/s]; ``+inf`` where unknown."""
     def neutral(self) -> _FloatArray:
