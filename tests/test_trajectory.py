@@ -177,8 +177,8 @@ def test_steps_run_through_unless_asked_to_stop(nao: mikp.Robot) -> None:
     q0 = nao.postures["stand"]
     hand = nao.link_pose(q0, "r_gripper")[:3, 3]
     steps = [
-        mikp.Step([mikp.Target("r_gripper", hand + [0.03, 0.0, 0.04])], FEET),
-        mikp.Step([mikp.Target("r_gripper", hand + [0.06, -0.02, 0.02])], FEET),
+        mikp.Step([mikp.Target("r_gripper", hand + [0.0, -0.02, 0.04])], FEET),
+        mikp.Step([mikp.Target("r_gripper", hand + [0.03, -0.02, 0.06])], FEET),
     ]
     through = nao.plan(q0, steps, constraints=[mikp.Stability(0.01)])
     stops = nao.plan(q0, steps, constraints=[mikp.Stability(0.01)], stop_at_steps=True)
@@ -188,7 +188,7 @@ def test_steps_run_through_unless_asked_to_stop(nao: mikp.Robot) -> None:
     # The first step's goal: the via point whose hand position is the first target.
     def goal_time(p: mikp.Plan) -> float:
         for w, b, t in zip(p.waypoints, p.base_poses, p.times):
-            if np.linalg.norm(nao.link_pose(w, "r_gripper", base_pose=b)[:3, 3] - (hand + [0.03, 0.0, 0.04])) < 1e-6:
+            if np.linalg.norm(nao.link_pose(w, "r_gripper", base_pose=b)[:3, 3] - (hand + [0.0, -0.02, 0.04])) < 1e-6:
                 return float(t)
         raise AssertionError("no via point at the first goal")
 

@@ -1,5 +1,7 @@
 //! Joint-space interpolation through via points, over a path parameter `s` in `[0, 1]` with
-//! via point `i` of `n + 1` at `s = i / n`.
+//! via point `i` of `n + 1` at `s = i / n` ([`JointPath::breaks`]; the smooth spline's knots
+//! are at the via points' cumulative joint-space distance instead, chord-length knots, which
+//! keep it from bending sharply where the via points' spacing changes).
 //!
 //! - [`Interpolation::Linear`]: each joint moves linearly between consecutive via points
 //!   (seed Eq. 7.3: what a low-level controller does between commanded points).
@@ -86,6 +88,9 @@ pub struct JointPath {
     /// Per joint: the smallest and the largest value over the via points (for `Smooth`, over
     /// its Bezier control points).
     range: Vec<(f64, f64)>,
+    /// The parameter `s` of each via point: `i / n`, or for `Smooth` the via points' cumulative
+    /// joint-space distance over the whole (chord-length knots, where it is positive).
+    breaks: Vec<f64>,
 }
 
 impl JointPath {
@@ -107,15 +112,35 @@ impl JointPath {
                 return Err(Error::NonFinite { what: format!("via point {i}"), value: *v });
             }
         }
+        let n = points.len() - 1;
+        let mut breaks: Vec<f64> = (0..=n).map(|i| i as f64 / n.max(1) as f64).collect();
+        if kind == Interpolation::Smooth && n > 0 {
+            let mut at = vec![0.0];
+            for w in points.windows(2) {
+                let d: f64 = w[0].iter().zip(&w[1]).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
+                at.push(at[at.len() - 1] + d);
+            }
+            let total = at[n];
+            // Every piece gets a positive share (a repeated via point a thousandth of the mean).
+            if total > 0.0 && total.is_finite() {
+                let floor = 1e-3 * total / n as f64;
+                let mut acc = vec![0.0];
+                for w in at.windows(2) {
+                    acc.push(acc[acc.len() - 1] + (w[1] - w[0]).max(floor));
+                }
+                breaks = acc.iter().map(|a| a / acc[n]).collect();
+                breaks[n] = 1.0;
+            }
+        }
         let slopes = match kind {
             Interpolation::CubicSpline => monotone_slopes(&points),
-            Interpolation::Smooth => natural_slopes(&points),
+            Interpolation::Smooth => natural_slopes(&points, &breaks),
             _ => Vec::new(),
         };
         let range = (0..dof)
             .map(|j| points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[j]), hi.max(p[j]))))
             .collect();
-        let mut path = JointPath { kind, points, slopes, range };
+        let mut path = JointPath { kind, points, slopes, range, breaks };
         if kind == Interpolation::Smooth {
             for i in 0..path.points.len() - 1 {
                 for j in 0..dof {
@@ -129,7 +154,7 @@ impl JointPath {
         Ok(path)
     }
 
-    /// The via points.
+    /// The via points (via point `i` at `s = breaks()[i]`).
     pub fn points(&self) -> &[Vec<f64>] {
         &self.points
     }
@@ -155,7 +180,7 @@ impl JointPath {
                 }
             }
             Interpolation::CubicSpline | Interpolation::Smooth => {
-                let (i, t) = segment(s, n);
+                let (i, t) = self.locate(s);
                 for (j, o) in out.iter_mut().enumerate() {
                     let [c0, c1, c2, c3] = self.hermite_controls(i, j);
                     let u = 1.0 - t;
@@ -173,7 +198,25 @@ impl JointPath {
     /// The cubic Bezier control values of spline segment `i` for joint `j`.
     fn hermite_controls(&self, i: usize, j: usize) -> [f64; 4] {
         let (y0, y1) = (self.points[i][j], self.points[i + 1][j]);
-        [y0, y0 + self.slopes[i][j] / 3.0, y1 - self.slopes[i + 1][j] / 3.0, y1]
+        // Monotone slopes are per segment parameter; natural ones per s, scaled to the piece.
+        let h = if self.kind == Interpolation::Smooth { self.breaks[i + 1] - self.breaks[i] } else { 1.0 };
+        [y0, y0 + h * self.slopes[i][j] / 3.0, y1 - h * self.slopes[i + 1][j] / 3.0, y1]
+    }
+
+    /// The parameter `s` of each via point.
+    pub fn breaks(&self) -> &[f64] {
+        &self.breaks
+    }
+
+    /// The piece holding `s` (clamped into `[0, 1]`) and the local parameter on it.
+    pub fn locate(&self, s: f64) -> (usize, f64) {
+        let n = self.points.len() - 1;
+        if self.kind != Interpolation::Smooth || n == 0 {
+            return segment(s.clamp(0.0, 1.0), n.max(1));
+        }
+        let i = self.breaks.partition_point(|&b| b <= s).saturating_sub(1).min(n - 1);
+        let (a, b) = (self.breaks[i], self.breaks[i + 1]);
+        (i, ((s - a) / (b - a)).clamp(0.0, 1.0))
     }
 
     /// Per joint, a bound on `|dq/ds|` over the whole path: the largest derivative control
@@ -198,7 +241,8 @@ impl JointPath {
                 for i in 0..n - 1 {
                     for j in 0..dof {
                         let c = self.hermite_controls(i, j);
-                        c.windows(2).for_each(|w| raise(j, 3.0 * (n - 1) as f64 * (w[1] - w[0])));
+                        let h = self.breaks[i + 1] - self.breaks[i];
+                        c.windows(2).for_each(|w| raise(j, 3.0 * (w[1] - w[0]) / h));
                     }
                 }
             }
@@ -366,34 +410,54 @@ fn monotone_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
     m
 }
 
-/// Slopes `dq/dt` (per segment parameter) at the via points of the natural cubic spline with
-/// uniform knots (second derivative zero at both ends, continuous at inner via points): the
-/// tridiagonal system `m_{i-1} + 4 m_i + m_{i+1} = 3 (y_{i+1} - y_{i-1})`, `2 m_0 + m_1 = 3 (y_1
-/// - y_0)` and its mirror at the end, by the Thomas algorithm.
-fn natural_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+/// Slopes `dq/ds` at the via points of the natural cubic spline with knots `breaks` (second
+/// derivative zero at both ends, continuous at inner via points): with piece lengths `h_i` and
+/// secants `d_i`, `h_i m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_{i-1} m_{i+1} = 3 (h_i d_{i-1} +
+/// h_{i-1} d_i)` inside, `2 m_0 + m_1 = 3 d_0` and its mirror at the end, by the Thomas
+/// algorithm.
+fn natural_slopes(points: &[Vec<f64>], breaks: &[f64]) -> Vec<Vec<f64>> {
     let n = points.len();
     let dof = points[0].len();
     let mut m = vec![vec![0.0; dof]; n];
     if n < 2 {
         return m;
     }
-    let diag = |i: usize| if i == 0 || i == n - 1 { 2.0 } else { 4.0 };
-    for j in 0..dof {
-        let y = |i: usize| points[i][j];
-        let rhs = |i: usize| 3.0 * (y((i + 1).min(n - 1)) - y(i.saturating_sub(1)));
-        // Forward elimination (every off-diagonal is 1), then back substitution.
-        let mut c = vec![0.0; n];
-        let mut d = vec![0.0; n];
-        c[0] = 1.0 / diag(0);
-        d[0] = rhs(0) / diag(0);
-        for i in 1..n {
-            let w = diag(i) - c[i - 1];
-            c[i] = 1.0 / w;
-            d[i] = (rhs(i) - d[i - 1]) / w;
+    let h: Vec<f64> = breaks.windows(2).map(|w| w[1] - w[0]).collect();
+    // Row i: (sub, diag, sup) coefficients.
+    let row = |i: usize| -> (f64, f64, f64) {
+        if i == 0 {
+            (0.0, 2.0, 1.0)
+        } else if i == n - 1 {
+            (1.0, 2.0, 0.0)
+        } else {
+            (h[i], 2.0 * (h[i - 1] + h[i]), h[i - 1])
         }
-        m[n - 1][j] = d[n - 1];
+    };
+    for j in 0..dof {
+        let d = |i: usize| (points[i + 1][j] - points[i][j]) / h[i];
+        let rhs = |i: usize| {
+            if i == 0 {
+                3.0 * d(0)
+            } else if i == n - 1 {
+                3.0 * d(n - 2)
+            } else {
+                3.0 * (h[i] * d(i - 1) + h[i - 1] * d(i))
+            }
+        };
+        let mut c = vec![0.0; n];
+        let mut e = vec![0.0; n];
+        let (_, b0, c0) = row(0);
+        c[0] = c0 / b0;
+        e[0] = rhs(0) / b0;
+        for i in 1..n {
+            let (a, b, cc) = row(i);
+            let w = b - a * c[i - 1];
+            c[i] = cc / w;
+            e[i] = (rhs(i) - a * e[i - 1]) / w;
+        }
+        m[n - 1][j] = e[n - 1];
         for i in (0..n - 1).rev() {
-            m[i][j] = d[i] - c[i] * m[i + 1][j];
+            m[i][j] = e[i] - c[i] * m[i + 1][j];
         }
     }
     m
@@ -412,7 +476,7 @@ mod tests {
         for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Smooth] {
             let path = JointPath::new(kind, pts()).unwrap();
             for (i, p) in pts().iter().enumerate() {
-                let q = path.sample(i as f64 / 3.0);
+                let q = path.sample(path.breaks()[i]);
                 assert!((q[0] - p[0]).abs() < 1e-12 && (q[1] - p[1]).abs() < 1e-12, "{kind:?} at via point {i}");
             }
         }
@@ -472,7 +536,9 @@ mod tests {
         let path = JointPath::new(Interpolation::Smooth, pts()).unwrap();
         let h = 1e-4;
         let second = |s: f64| (path.sample(s + h)[1] - 2.0 * path.sample(s)[1] + path.sample(s - h)[1]) / (h * h);
-        for knot in [1.0 / 3.0, 2.0 / 3.0] {
+        let b = path.breaks().to_vec();
+        assert!(b[1] > 0.0 && b[1] < b[2] && b[3] == 1.0 && (b[1] - 1.0 / 3.0).abs() > 1e-3, "chord-length: {b:?}");
+        for knot in [b[1], b[2]] {
             let (left, right) = (second(knot - 2.0 * h), second(knot + 2.0 * h));
             assert!(
                 (left - right).abs() < 0.05 * left.abs().max(1.0),
@@ -480,12 +546,12 @@ mod tests {
             );
         }
         // Natural ends: no curvature at the start and the end.
-        assert!(second(2.0 * h).abs() < 0.05 * second(1.0 / 3.0).abs());
+        assert!(second(2.0 * h).abs() < 0.05 * second(b[1]).abs());
         for i in 0..3 {
             let piece = path.piece(i);
             for k in 0..=10 {
                 let t = k as f64 / 10.0;
-                let (a, b) = (piece.sample(t), path.sample((i as f64 + t) / 3.0));
+                let (a, b) = (piece.sample(t), path.sample(b[i] + t * (b[i + 1] - b[i])));
                 assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "piece {i} at {t}");
             }
         }

@@ -833,7 +833,7 @@ pub fn plan(
             let qe = part.sample(1.0);
             out.base_poses.push(frame.base_at(model, &qe, &mut checker.data));
             out.waypoints.push(qe);
-            let t = if i + 1 == count { seg.duration } else { seg.time_of((i + 1) as f64 / count as f64) };
+            let t = if i + 1 == count { seg.duration } else { seg.time_of(seg.path.breaks()[i + 1]) };
             out.times.push(seg.start + t);
         }
     }

@@ -117,7 +117,12 @@ impl Segment {
     /// The step whose frame holds the path at `s`.
     pub fn step_at(&self, s: f64) -> usize {
         let n = self.steps.len();
-        self.steps[((s * n as f64).floor().max(0.0) as usize).min(n - 1)]
+        let i = if self.path.points().len() == n + 1 {
+            self.path.locate(s).0
+        } else {
+            (s * n as f64).floor().max(0.0) as usize
+        };
+        self.steps[i.min(n - 1)]
     }
 
     /// Stretches the segment's time by `factor`.
