@@ -1,5 +1,7 @@
 //! Joint-space interpolation through via points, over a path parameter `s` in `[0, 1]` with
-//! via point `i` of `n + 1` at `s = i / n`.
+//! via point `i` of `n + 1` at `s = i / n` ([`JointPath::breaks`]; the smooth spline's knots
+//! are at the via points' cumulative joint-space distance instead, chord-length knots, which
+//! keep it from bending sharply where the via points' spacing changes).
 //!
 //! - [`Interpolation::Linear`]: each joint moves linearly between consecutive via points
 //!   (seed Eq. 7.3: what a low-level controller does between commanded points).
@@ -7,6 +9,11 @@
 //!   the shape-preserving (monotone) one of Fritsch and Carlson: continuous velocity, and
 //!   between two via points each joint stays between its two values (no overshoot). The seed's
 //!   natural spline overshoots, and so leaves the joint limits near a via point at a limit.
+//! - [`Interpolation::Smooth`]: the natural cubic spline through every via point (seed
+//!   Eq. 7.14 itself): continuous velocity and acceleration, the path a timed trajectory
+//!   through the via points needs. It may overshoot between via points: its box is that of its
+//!   Bezier control points (which hold the curve), and a plan checks that box against the joint
+//!   limits.
 //! - [`Interpolation::Bezier2`] / [`Interpolation::Bezier3`]: Bezier splines with the via points
 //!   as control points (seed Eq. 7.15): the quadratic one (the seed's choice) joins the
 //!   midpoints of consecutive via points with parabolic arcs that the inner via points
@@ -14,9 +21,9 @@
 //!   at both ends. Both start at the first via point and end at the last, but only approach the
 //!   inner ones (they round the corners).
 //!
-//! Every path stays in the box of its via points (per joint, between their smallest and largest
-//! value): the linear and Bezier curves by the convex hull property, the spline by its
-//! monotonicity. Samples are clamped into that box, so rounding cannot step outside either: a
+//! Every path but the smooth one stays in the box of its via points (per joint, between their
+//! smallest and largest value): the linear and Bezier curves by the convex hull property, the
+//! monotone spline by its monotonicity. Samples are clamped into that box, so rounding cannot step outside either: a
 //! path through via points within the joint limits is within them everywhere.
 
 use crate::error::{Error, Result};
@@ -32,16 +39,20 @@ pub enum Interpolation {
     Bezier2,
     /// Clamped uniform cubic B-spline (cubic Bezier segments) with the via points as control points.
     Bezier3,
+    /// Natural cubic spline through the via points: continuous accelerations (may overshoot).
+    Smooth,
 }
 
 impl Interpolation {
-    /// The name the interpolation is selected by (`linear`, `spline`, `bezier`, `bezier3`).
+    /// The name the interpolation is selected by (`linear`, `spline`, `bezier`, `bezier3`,
+    /// `smooth`).
     pub fn name(self) -> &'static str {
         match self {
             Interpolation::Linear => "linear",
             Interpolation::CubicSpline => "spline",
             Interpolation::Bezier2 => "bezier",
             Interpolation::Bezier3 => "bezier3",
+            Interpolation::Smooth => "smooth",
         }
     }
 }
@@ -57,9 +68,10 @@ impl std::str::FromStr for Interpolation {
             "spline" => Ok(Interpolation::CubicSpline),
             "bezier" => Ok(Interpolation::Bezier2),
             "bezier3" => Ok(Interpolation::Bezier3),
+            "smooth" => Ok(Interpolation::Smooth),
             other => Err(Error::bad_argument(
                 "interpolation",
-                format!("must be 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"),
+                format!("must be 'smooth', 'linear', 'spline', 'bezier', 'bezier3' or 'cartesian', got '{other}'"),
             )),
         }
     }
@@ -71,10 +83,14 @@ pub struct JointPath {
     kind: Interpolation,
     points: Vec<Vec<f64>>,
     /// Spline slopes `dq/dt` at the via points (per joint, `t` the local parameter of a
-    /// segment), for `CubicSpline`.
+    /// segment), for `CubicSpline` and `Smooth`.
     slopes: Vec<Vec<f64>>,
-    /// Per joint: the smallest and the largest value over the via points.
+    /// Per joint: the smallest and the largest value over the via points (for `Smooth`, over
+    /// its Bezier control points).
     range: Vec<(f64, f64)>,
+    /// The parameter `s` of each via point: `i / n`, or for `Smooth` the via points' cumulative
+    /// joint-space distance over the whole (chord-length knots, where it is positive).
+    breaks: Vec<f64>,
 }
 
 impl JointPath {
@@ -96,14 +112,49 @@ impl JointPath {
                 return Err(Error::NonFinite { what: format!("via point {i}"), value: *v });
             }
         }
-        let slopes = if kind == Interpolation::CubicSpline { monotone_slopes(&points) } else { Vec::new() };
+        let n = points.len() - 1;
+        let mut breaks: Vec<f64> = (0..=n).map(|i| i as f64 / n.max(1) as f64).collect();
+        if kind == Interpolation::Smooth && n > 0 {
+            let mut at = vec![0.0];
+            for w in points.windows(2) {
+                let d: f64 = w[0].iter().zip(&w[1]).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
+                at.push(at[at.len() - 1] + d);
+            }
+            let total = at[n];
+            // Every piece gets a positive share (a repeated via point a thousandth of the mean).
+            if total > 0.0 && total.is_finite() {
+                let floor = 1e-3 * total / n as f64;
+                let mut acc = vec![0.0];
+                for w in at.windows(2) {
+                    acc.push(acc[acc.len() - 1] + (w[1] - w[0]).max(floor));
+                }
+                breaks = acc.iter().map(|a| a / acc[n]).collect();
+                breaks[n] = 1.0;
+            }
+        }
+        let slopes = match kind {
+            Interpolation::CubicSpline => monotone_slopes(&points),
+            Interpolation::Smooth => natural_slopes(&points, &breaks),
+            _ => Vec::new(),
+        };
         let range = (0..dof)
             .map(|j| points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[j]), hi.max(p[j]))))
             .collect();
-        Ok(JointPath { kind, points, slopes, range })
+        let mut path = JointPath { kind, points, slopes, range, breaks };
+        if kind == Interpolation::Smooth {
+            for i in 0..path.points.len() - 1 {
+                for j in 0..dof {
+                    for c in path.hermite_controls(i, j) {
+                        let r = &mut path.range[j];
+                        *r = (r.0.min(c), r.1.max(c));
+                    }
+                }
+            }
+        }
+        Ok(path)
     }
 
-    /// The via points.
+    /// The via points (via point `i` at `s = breaks()[i]`).
     pub fn points(&self) -> &[Vec<f64>] {
         &self.points
     }
@@ -128,8 +179,8 @@ impl JointPath {
                     *o = self.points[i][j] + t * (self.points[i + 1][j] - self.points[i][j]);
                 }
             }
-            Interpolation::CubicSpline => {
-                let (i, t) = segment(s, n);
+            Interpolation::CubicSpline | Interpolation::Smooth => {
+                let (i, t) = self.locate(s);
                 for (j, o) in out.iter_mut().enumerate() {
                     let [c0, c1, c2, c3] = self.hermite_controls(i, j);
                     let u = 1.0 - t;
@@ -147,7 +198,25 @@ impl JointPath {
     /// The cubic Bezier control values of spline segment `i` for joint `j`.
     fn hermite_controls(&self, i: usize, j: usize) -> [f64; 4] {
         let (y0, y1) = (self.points[i][j], self.points[i + 1][j]);
-        [y0, y0 + self.slopes[i][j] / 3.0, y1 - self.slopes[i + 1][j] / 3.0, y1]
+        // Monotone slopes are per segment parameter; natural ones per s, scaled to the piece.
+        let h = if self.kind == Interpolation::Smooth { self.breaks[i + 1] - self.breaks[i] } else { 1.0 };
+        [y0, y0 + h * self.slopes[i][j] / 3.0, y1 - h * self.slopes[i + 1][j] / 3.0, y1]
+    }
+
+    /// The parameter `s` of each via point.
+    pub fn breaks(&self) -> &[f64] {
+        &self.breaks
+    }
+
+    /// The piece holding `s` (clamped into `[0, 1]`) and the local parameter on it.
+    pub fn locate(&self, s: f64) -> (usize, f64) {
+        let n = self.points.len() - 1;
+        if self.kind != Interpolation::Smooth || n == 0 {
+            return segment(s.clamp(0.0, 1.0), n.max(1));
+        }
+        let i = self.breaks.partition_point(|&b| b <= s).saturating_sub(1).min(n - 1);
+        let (a, b) = (self.breaks[i], self.breaks[i + 1]);
+        (i, ((s - a) / (b - a)).clamp(0.0, 1.0))
     }
 
     /// Per joint, a bound on `|dq/ds|` over the whole path: the largest derivative control
@@ -168,11 +237,12 @@ impl JointPath {
                     (0..dof).for_each(|j| raise(j, (n - 1) as f64 * (w[1][j] - w[0][j])));
                 }
             }
-            Interpolation::CubicSpline => {
+            Interpolation::CubicSpline | Interpolation::Smooth => {
                 for i in 0..n - 1 {
                     for j in 0..dof {
                         let c = self.hermite_controls(i, j);
-                        c.windows(2).for_each(|w| raise(j, 3.0 * (n - 1) as f64 * (w[1] - w[0])));
+                        let h = self.breaks[i + 1] - self.breaks[i];
+                        c.windows(2).for_each(|w| raise(j, 3.0 * (w[1] - w[0]) / h));
                     }
                 }
             }
@@ -202,6 +272,27 @@ impl JointPath {
             }
         }
         bound
+    }
+
+    /// Per joint, the box `(lowest, highest)` that holds the whole path.
+    pub fn range(&self) -> &[(f64, f64)] {
+        &self.range
+    }
+
+    /// Piece `i` (between via points `i` and `i + 1`) of a `Smooth` or `CubicSpline` path as
+    /// its own path over `[0, 1]`: the cubic Bezier curve of its four control points (a
+    /// [`Interpolation::Bezier3`] of four points); of any other path, the linear segment
+    /// between the two via points.
+    pub fn piece(&self, i: usize) -> JointPath {
+        let dof = self.points[0].len();
+        let points = match self.kind {
+            Interpolation::CubicSpline | Interpolation::Smooth => {
+                (0..4).map(|c| (0..dof).map(|j| self.hermite_controls(i, j)[c]).collect()).collect()
+            }
+            _ => vec![self.points[i].clone(), self.points[i + 1].clone()],
+        };
+        let kind = if points.len() == 4 { Interpolation::Bezier3 } else { Interpolation::Linear };
+        JointPath::new(kind, points).expect("finite control points of a finite path")
     }
 
     /// The configuration at `s`.
@@ -319,6 +410,59 @@ fn monotone_slopes(points: &[Vec<f64>]) -> Vec<Vec<f64>> {
     m
 }
 
+/// Slopes `dq/ds` at the via points of the natural cubic spline with knots `breaks` (second
+/// derivative zero at both ends, continuous at inner via points): with piece lengths `h_i` and
+/// secants `d_i`, `h_i m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_{i-1} m_{i+1} = 3 (h_i d_{i-1} +
+/// h_{i-1} d_i)` inside, `2 m_0 + m_1 = 3 d_0` and its mirror at the end, by the Thomas
+/// algorithm.
+fn natural_slopes(points: &[Vec<f64>], breaks: &[f64]) -> Vec<Vec<f64>> {
+    let n = points.len();
+    let dof = points[0].len();
+    let mut m = vec![vec![0.0; dof]; n];
+    if n < 2 {
+        return m;
+    }
+    let h: Vec<f64> = breaks.windows(2).map(|w| w[1] - w[0]).collect();
+    // Row i: (sub, diag, sup) coefficients.
+    let row = |i: usize| -> (f64, f64, f64) {
+        if i == 0 {
+            (0.0, 2.0, 1.0)
+        } else if i == n - 1 {
+            (1.0, 2.0, 0.0)
+        } else {
+            (h[i], 2.0 * (h[i - 1] + h[i]), h[i - 1])
+        }
+    };
+    for j in 0..dof {
+        let d = |i: usize| (points[i + 1][j] - points[i][j]) / h[i];
+        let rhs = |i: usize| {
+            if i == 0 {
+                3.0 * d(0)
+            } else if i == n - 1 {
+                3.0 * d(n - 2)
+            } else {
+                3.0 * (h[i] * d(i - 1) + h[i - 1] * d(i))
+            }
+        };
+        let mut c = vec![0.0; n];
+        let mut e = vec![0.0; n];
+        let (_, b0, c0) = row(0);
+        c[0] = c0 / b0;
+        e[0] = rhs(0) / b0;
+        for i in 1..n {
+            let (a, b, cc) = row(i);
+            let w = b - a * c[i - 1];
+            c[i] = cc / w;
+            e[i] = (rhs(i) - a * e[i - 1]) / w;
+        }
+        m[n - 1][j] = e[n - 1];
+        for i in (0..n - 1).rev() {
+            m[i][j] = e[i] - c[i] * m[i + 1][j];
+        }
+    }
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -329,10 +473,10 @@ mod tests {
 
     #[test]
     fn linear_and_spline_pass_through_the_via_points() {
-        for kind in [Interpolation::Linear, Interpolation::CubicSpline] {
+        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Smooth] {
             let path = JointPath::new(kind, pts()).unwrap();
             for (i, p) in pts().iter().enumerate() {
-                let q = path.sample(i as f64 / 3.0);
+                let q = path.sample(path.breaks()[i]);
                 assert!((q[0] - p[0]).abs() < 1e-12 && (q[1] - p[1]).abs() < 1e-12, "{kind:?} at via point {i}");
             }
         }
@@ -365,8 +509,13 @@ mod tests {
 
     #[test]
     fn speed_bounds_hold_for_every_interpolation() {
-        for kind in [Interpolation::Linear, Interpolation::CubicSpline, Interpolation::Bezier2, Interpolation::Bezier3]
-        {
+        for kind in [
+            Interpolation::Linear,
+            Interpolation::CubicSpline,
+            Interpolation::Bezier2,
+            Interpolation::Bezier3,
+            Interpolation::Smooth,
+        ] {
             let path = JointPath::new(kind, pts()).unwrap();
             let bound = path.speed_bound();
             let h = 1e-5;
@@ -380,6 +529,37 @@ mod tests {
         }
         let lin = JointPath::new(Interpolation::Linear, vec![vec![0.0], vec![2.0]]).unwrap();
         assert_eq!(lin.speed_bound(), vec![2.0]);
+    }
+
+    #[test]
+    fn smooth_spline_has_continuous_acceleration_and_pieces_that_match_it() {
+        let path = JointPath::new(Interpolation::Smooth, pts()).unwrap();
+        let h = 1e-4;
+        let second = |s: f64| (path.sample(s + h)[1] - 2.0 * path.sample(s)[1] + path.sample(s - h)[1]) / (h * h);
+        let b = path.breaks().to_vec();
+        assert!(b[1] > 0.0 && b[1] < b[2] && b[3] == 1.0 && (b[1] - 1.0 / 3.0).abs() > 1e-3, "chord-length: {b:?}");
+        for knot in [b[1], b[2]] {
+            let (left, right) = (second(knot - 2.0 * h), second(knot + 2.0 * h));
+            assert!(
+                (left - right).abs() < 0.05 * left.abs().max(1.0),
+                "acceleration jumps at {knot}: {left} vs {right}"
+            );
+        }
+        // Natural ends: no curvature at the start and the end.
+        assert!(second(2.0 * h).abs() < 0.05 * second(b[1]).abs());
+        for i in 0..3 {
+            let piece = path.piece(i);
+            for k in 0..=10 {
+                let t = k as f64 / 10.0;
+                let (a, b) = (piece.sample(t), path.sample(b[i] + t * (b[i + 1] - b[i])));
+                assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "piece {i} at {t}");
+            }
+        }
+        // The range holds the overshoot.
+        for k in 0..=300 {
+            let q = path.sample(k as f64 / 300.0);
+            assert!(path.range().iter().zip(&q).all(|((lo, hi), v)| v >= lo && v <= hi));
+        }
     }
 
     #[test]
