@@ -69,7 +69,7 @@ def rewrite(text: str, docs: dict[tuple[str | None, str], str]) -> str:
             current = None
         if line.strip() == "#[pyfunction]":
             pyfunction = True
-        if m := re.match(r"\s*fn (\w+)", line):
+        if m := re.match(r"\s*fn (?:r#)?(\w+)", line):
             key: tuple[str | None, str] | None = None
             if current is not None and line.startswith("    fn "):
                 key = (current, m.group(1))

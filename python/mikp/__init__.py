@@ -17,18 +17,38 @@ Example:
 """
 
 from mikp import models
-from mikp._mikp import METHODS, JointChange, Plan, Posture, Robot, Solution, Stability, Step, Support, Target, __version__
+from mikp._mikp import (
+    METHODS,
+    Collision,
+    JointChange,
+    Obstacle,
+    PairDistance,
+    Plan,
+    Posture,
+    Robot,
+    SelfCollision,
+    Solution,
+    Stability,
+    Step,
+    Support,
+    Target,
+    __version__,
+)
 from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
 
 __all__ = [
+    "Collision",
     "JointChange",
     "METHODS",
     "MikpError",
     "ModelError",
     "ModelWarning",
+    "Obstacle",
+    "PairDistance",
     "Plan",
     "Posture",
     "Robot",
+    "SelfCollision",
     "Solution",
     "Stability",
     "Step",

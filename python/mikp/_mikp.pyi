@@ -171,6 +171,126 @@ class Posture:
     def priority(self) -> int: ...
 
 @final
+class Obstacle:
+    """A fixed obstacle in the world, for :class:`Collision` and :meth:`Robot.distances`.
+
+    Make one with the static constructors (sizes as in URDF: full box sides, cylinders and
+    capsules along their z axis with their full length). ``pose`` is a (4, 4) world transform
+    (identity by default); ``name`` appears in distance records (``"obstacle i"`` without one).
+
+    Example:
+        >>> import numpy as np, mikp
+        >>> table = mikp.Obstacle.box([0.8, 1.2, 0.05], pose=np.eye(4), name="table")
+        >>> floor = mikp.Obstacle.half_space([0, 0, 1], 0.0)
+        >>> table.kind, floor.name
+        ('box', None)
+
+    Raises:
+        ValueError: a size, radius or length that is not positive and finite (a capsule's
+            length may be 0), vertices without a hull of volume, a zero normal, a pose that is
+            not a rigid transform.
+    """
+
+    @staticmethod
+    def box(size: npt.ArrayLike, pose: npt.ArrayLike | None = None, name: str | None = None) -> Obstacle:
+        """A box of full side lengths ``size`` (3,) [m]."""
+    @staticmethod
+    def sphere(radius: float, pose: npt.ArrayLike | None = None, name: str | None = None) -> Obstacle:
+        """A sphere of ``radius`` [m] centred at ``pose``'s origin."""
+    @staticmethod
+    def capsule(radius: float, length: float, pose: npt.ArrayLike | None = None, name: str | None = None) -> Obstacle:
+        """A capsule along z: a cylinder of ``length`` [m] capped by half-spheres of ``radius``."""
+    @staticmethod
+    def cylinder(radius: float, length: float, pose: npt.ArrayLike | None = None, name: str | None = None) -> Obstacle:
+        """A cylinder along z of ``radius`` and full ``length`` [m]."""
+    @staticmethod
+    def convex(vertices: npt.ArrayLike, pose: npt.ArrayLike | None = None, name: str | None = None) -> Obstacle:
+        """The convex hull of ``vertices`` (n, 3) [m] (at least four, not all in a plane)."""
+    @staticmethod
+    def half_space(normal: npt.ArrayLike, offset: float = 0.0, name: str | None = None) -> Obstacle:
+        """The solid ``normal . x <= offset`` (the free side is ``normal . x >= offset``); the
+        floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports."""
+    @property
+    def name(self) -> str | None:
+        """The name given, or None."""
+    @property
+    def kind(self) -> Literal["box", "sphere", "capsule", "cylinder", "convex", "half_space"]:
+        """The shape's kind: ``"box"``, ``"sphere"``, ``"capsule"``, ``"cylinder"``, ``"convex"``
+        or ``"half_space"``."""
+    @property
+    def pose(self) -> _FloatArray:
+        """The obstacle frame in the world, (4, 4) (a half-space's: on its plane)."""
+
+@final
+class SelfCollision:
+    """No self-collision: every checked link pair (:attr:`Robot.collision_pairs`) at least
+    ``margin`` [m] apart, measured on the convex collision shapes.
+
+    Inequality rows ``d(q) >= margin`` linearised with the witness points' Jacobians; pairs
+    farther than ``margin + activation`` are not measured and cost nothing. ``success``
+    requires every pair's margin by a fresh check (within ``tol``), and
+    :attr:`Solution.min_distance` reports the smallest distance.
+
+    Args:
+        margin: Required distance [m].
+        activation: Distance beyond the margin within which pairs are measured [m].
+        priority: Priority level (default -1: before the targets' default 0).
+    """
+
+    def __new__(cls, margin: float = 0.01, *, activation: float = 0.05, priority: int | None = None) -> SelfCollision: ...
+    @property
+    def margin(self) -> float: ...
+    @property
+    def activation(self) -> float: ...
+    @property
+    def priority(self) -> int: ...
+
+@final
+class Collision:
+    """Every link with a collision shape at least ``margin`` [m] from every obstacle; half-spaces
+    (the floor) are not checked against the solve's supports.
+
+    Args:
+        obstacles: One :class:`Obstacle` or a sequence of them.
+        margin: Required distance [m].
+        activation: Distance beyond the margin within which pairs are measured [m].
+        priority: Priority level (default -1: before the targets' default 0).
+    """
+
+    def __new__(
+        cls, obstacles: Obstacle | Sequence[Obstacle], margin: float = 0.01, *, activation: float = 0.05, priority: int | None = None
+    ) -> Collision: ...
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The obstacles."""
+    @property
+    def margin(self) -> float: ...
+    @property
+    def activation(self) -> float: ...
+    @property
+    def priority(self) -> int: ...
+
+@final
+class PairDistance:
+    """One checked pair of :meth:`Robot.distances`: its signed distance and witness points."""
+
+    @property
+    def a(self) -> str:
+        """The link's name."""
+    @property
+    def b(self) -> str:
+        """The other link's or the obstacle's name."""
+    @property
+    def distance(self) -> float:
+        """Signed distance [m]: negative is the penetration depth."""
+    @property
+    def point_a(self) -> _FloatArray:
+        """Witness point on ``a``, (3,) in the world [m]."""
+    @property
+    def point_b(self) -> _FloatArray:
+        """Witness point on ``b``, (3,) in the world [m]."""
+
+@final
 class Solution:
     """The answer of :meth:`Robot.solve`. An unreachable target is ``success=False``, not an
     exception."""
@@ -227,6 +347,10 @@ class Solution:
     @property
     def stable(self) -> bool | None:
         """With :class:`Stability`: the seed's inside test at ``q``; else None."""
+    @property
+    def min_distance(self) -> float | None:
+        """With :class:`SelfCollision` or :class:`Collision` asked for: the smallest signed
+        distance over every pair they check at ``q`` [m] (a fresh check of every pair)."""
     def __bool__(self) -> bool: ...
 
 @final
@@ -398,6 +522,39 @@ class Robot:
         """
     def fk(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> dict[str, _FloatArray]:
         """World pose (4, 4) of every link, by link name."""
+    @property
+    def collision_pairs(self) -> list[tuple[str, str]]:
+        """The link pairs checked for self-collision, as ``(a, b)`` link names.
+
+        Every pair of links with a collision shape except adjacent ones (a link and its
+        nearest ancestor with a shape) and, with an SRDF, its ``disable_collisions`` pairs;
+        without an SRDF, the pairs in collision at the neutral configuration, at every one or
+        at none of 2000 random configurations (a fixed seed, as the MoveIt setup assistant
+        samples) are skipped. Mesh shapes are their convex hull."""
+    def distances(
+        self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None, obstacles: Obstacle | Sequence[Obstacle] | None = None
+    ) -> list[PairDistance]:
+        """Signed distances at ``q``, one record per checked pair: every pair of
+        :attr:`collision_pairs`, then every link with a collision shape against every
+        obstacle (a half-space too: here no link is a support). A link of several shapes
+        reports its closest one.
+
+        Example:
+            >>> import mikp
+            >>> robot = mikp.Robot.from_urdf_string(
+            ...     '<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/>'
+            ...     '</geometry></collision></link></robot>')
+            >>> [round(d.distance, 6) for d in robot.distances([], obstacles=mikp.Obstacle.half_space([0, 0, 1], -0.3))]
+            [0.2]
+        """
+    def in_collision(
+        self,
+        q: npt.ArrayLike,
+        base_pose: npt.ArrayLike | None = None,
+        obstacles: Obstacle | Sequence[Obstacle] | None = None,
+        margin: float = 0.0,
+    ) -> bool:
+        """Whether some pair of :meth:`distances` is closer than ``margin`` [m] at ``q``."""
     def link_pose(
         self, q: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
     ) -> _FloatArray:

@@ -26,6 +26,7 @@
 //! ```
 
 pub mod buffer;
+pub mod collision;
 pub mod constraints;
 pub mod error;
 pub mod kinematics;

@@ -1,6 +1,7 @@
 //! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`: the core's constraint specifications
 //! ([`ConstraintSpec`]) as Python values, passed as `constraints=[...]`.
 
+use crate::collision::{PyCollision, PySelfCollision};
 use crate::convert::{IntArg, array_to_py, matrix_rows, vector};
 use crate::errors::PyMikpError;
 use mikp_core::constraints::OBJECTIVE_PRIORITY;
@@ -171,8 +172,14 @@ pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Constrain
             Ok(ConstraintSpec::JointChange(s.get().inner))
         } else if let Ok(s) = item.cast::<PyPosture>() {
             Ok(ConstraintSpec::Posture { q: s.get().posture.clone(), objective: s.get().inner })
+        } else if let Ok(s) = item.cast::<PySelfCollision>() {
+            Ok(s.get().spec())
+        } else if let Ok(s) = item.cast::<PyCollision>() {
+            Ok(s.get().spec())
         } else {
-            Err(PyTypeError::new_err("constraints must hold mikp.Stability, mikp.JointChange or mikp.Posture objects"))
+            Err(PyTypeError::new_err(
+                "constraints must hold mikp.Stability, mikp.JointChange, mikp.Posture, mikp.SelfCollision or mikp.Collision objects",
+            ))
         }
     };
     if let Ok(s) = one(obj) {

@@ -3,6 +3,7 @@
 //! Thin by design: inputs are converted and checked (`convert`), the core computes, and core
 //! errors map to the Python exception tree once (`errors`). No algorithm lives here.
 
+mod collision;
 mod constraints;
 mod convert;
 mod defaults;
@@ -45,6 +46,18 @@ mod _mikp {
 
     #[pymodule_export]
     use crate::constraints::PyPosture;
+
+    #[pymodule_export]
+    use crate::collision::PyObstacle;
+
+    #[pymodule_export]
+    use crate::collision::PySelfCollision;
+
+    #[pymodule_export]
+    use crate::collision::PyCollision;
+
+    #[pymodule_export]
+    use crate::collision::PyPairDistance;
 
     #[pymodule_export]
     use crate::errors::MikpError;

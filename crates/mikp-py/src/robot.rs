@@ -292,7 +292,7 @@ impl PyRobot {
                         d.set_item("radius", radius)?;
                         d.set_item("length", length)?;
                     }
-                    Shape::Mesh { filename, scale } => {
+                    Shape::Mesh { filename, scale, .. } => {
                         d.set_item("type", "mesh")?;
                         d.set_item("filename", filename)?;
                         d.set_item("scale", scale.as_slice().to_vec())?;
@@ -310,6 +310,69 @@ impl PyRobot {
             let l = &self.model.links()[self.link(link)?];
             let flat: Vec<f64> = l.contacts.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
             Ok(matrix_to_py(py, flat, l.contacts.len(), 3))
+        })
+    }
+
+    /// The link pairs checked for self-collision, as ``(a, b)`` link names.
+    ///
+    /// Every pair of links with a collision shape except adjacent ones (a link and its
+    /// nearest ancestor with a shape) and, with an SRDF, its ``disable_collisions`` pairs;
+    /// without an SRDF, the pairs in collision at the neutral configuration, at every one or
+    /// at none of 2000 random configurations (a fixed seed, as the MoveIt setup assistant
+    /// samples) are skipped. Mesh shapes are their convex hull.
+    #[getter]
+    fn collision_pairs(&self) -> Vec<(String, String)> {
+        let links = self.model.links();
+        self.model.collision().pairs().iter().map(|&(a, b)| (links[a].name.clone(), links[b].name.clone())).collect()
+    }
+
+    /// Signed distances at ``q``, one record per checked pair: every pair of
+    /// :attr:`collision_pairs`, then every link with a collision shape against every
+    /// obstacle (a half-space too: here no link is a support). A link of several shapes
+    /// reports its closest one.
+    ///
+    /// Example:
+    ///     >>> import mikp
+    ///     >>> robot = mikp.Robot.from_urdf_string(
+    ///     ...     '<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/>'
+    ///     ...     '</geometry></collision></link></robot>')
+    ///     >>> [round(d.distance, 6) for d in robot.distances([], obstacles=mikp.Obstacle.half_space([0, 0, 1], -0.3))]
+    ///     [0.2]
+    #[pyo3(signature = (q, base_pose=None, obstacles=None), text_signature = "(q, base_pose=None, obstacles=None)")]
+    fn distances(
+        &self,
+        q: &Bound<'_, PyAny>,
+        base_pose: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<crate::collision::PyPairDistance>> {
+        guard(|| {
+            let data = self.data(q, base_pose)?;
+            let obstacles = crate::collision::obstacles_of(obstacles)?;
+            let cm = self.model.collision();
+            let own = cm.self_distances(&data.link_poses, f64::INFINITY).into_iter().map(|(_, p)| p);
+            let world = cm.obstacle_distances(&data.link_poses, &obstacles, &[], f64::INFINITY).into_iter().map(|(_, _, p)| p);
+            Ok(own.chain(world).map(|p| crate::collision::PyPairDistance::new(&self.model, &obstacles, &p)).collect())
+        })
+    }
+
+    /// Whether some pair of :meth:`distances` is closer than ``margin`` [m] at ``q``.
+    #[pyo3(signature = (q, base_pose=None, obstacles=None, margin=0.0), text_signature = "(q, base_pose=None, obstacles=None, margin=0.0)")]
+    fn in_collision(
+        &self,
+        q: &Bound<'_, PyAny>,
+        base_pose: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        margin: f64,
+    ) -> PyResult<bool> {
+        guard(|| {
+            if !margin.is_finite() {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!("margin must be finite, got {margin}")).into());
+            }
+            let data = self.data(q, base_pose)?;
+            let obstacles = crate::collision::obstacles_of(obstacles)?;
+            let cm = self.model.collision();
+            Ok(cm.self_distances(&data.link_poses, margin).iter().any(|(_, p)| p.distance < margin)
+                || cm.obstacle_distances(&data.link_poses, &obstacles, &[], margin).iter().any(|(_, _, p)| p.distance < margin))
         })
     }
 

@@ -297,6 +297,13 @@ impl PySolution {
         self.inner.margin
     }
 
+    /// With :class:`SelfCollision` or :class:`Collision` asked for: the smallest signed
+    /// distance over every pair they check at ``q`` [m] (a fresh check of every pair).
+    #[getter]
+    fn min_distance(&self) -> Option<f64> {
+        self.inner.min_distance
+    }
+
     /// With :class:`Stability`: the seed's inside test at ``q``; else None.
     #[getter]
     fn stable(&self) -> Option<bool> {

@@ -59,12 +59,17 @@ pub enum Shape {
         /// Length of the cylindrical part along z \[m\].
         length: f64,
     },
-    /// A mesh file (only its name is kept; the core never loads meshes).
+    /// A mesh file. Collision meshes are loaded by [`crate::Model::from_urdf_file`], which keeps
+    /// only the vertices of their convex hull (the collision checks use the hull); visual meshes
+    /// are never loaded.
     Mesh {
         /// The file name as written in the URDF.
         filename: String,
         /// Scale factors along x, y, z.
         scale: Vector3<f64>,
+        /// The vertices of the mesh's convex hull in the shape frame, scaled \[m\]; empty when the
+        /// mesh was not loaded (a visual, a model read from text, a file not found).
+        hull: Vec<Point3<f64>>,
     },
 }
 

@@ -9,6 +9,7 @@ mod chain;
 pub mod dh;
 mod joint;
 mod link;
+pub mod mesh;
 mod srdf;
 mod urdf;
 
@@ -57,6 +58,8 @@ pub struct Model {
     mass_scale: f64,
     /// Link pairs an SRDF exempts from collision checks (see [`Model::disabled_collisions`]).
     disabled_collisions: Vec<(usize, usize)>,
+    /// The collision model, built on first use ([`Model::collision`]).
+    collision: std::sync::OnceLock<std::sync::Arc<crate::collision::CollisionModel>>,
 }
 
 fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
@@ -466,6 +469,7 @@ impl Model {
             joint_index,
             warnings,
             disabled_collisions: Vec::new(),
+            collision: std::sync::OnceLock::new(),
             range,
             mass_scale,
         })
@@ -478,6 +482,11 @@ impl Model {
     /// Python loaders emit each as a `mikp.ModelWarning`.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// The cache behind [`Model::collision`].
+    pub(crate) fn collision_cache(&self) -> &std::sync::OnceLock<std::sync::Arc<crate::collision::CollisionModel>> {
+        &self.collision
     }
 
     /// The robot's name.

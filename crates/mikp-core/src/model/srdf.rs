@@ -182,6 +182,7 @@ impl Model {
         }
         self.disabled_collisions.sort_unstable();
         self.disabled_collisions.dedup();
+        self.collision = std::sync::OnceLock::new(); // its pairs depend on the disabled ones
         Ok(self)
     }
 

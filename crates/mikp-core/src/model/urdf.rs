@@ -13,7 +13,9 @@ use std::collections::HashSet;
 use std::path::Path;
 
 impl Model {
-    /// Reads a model from a URDF file.
+    /// Reads a model from a URDF file, with the convex hulls of its collision meshes (see
+    /// [`super::mesh`] for how mesh files are found and read; a mesh that cannot be found or read
+    /// is a warning in [`Model::warnings`], and its link has no collision shape from it).
     ///
     /// Errors: [`Error::Io`] with the path for a file that cannot be opened or read,
     /// [`Error::Urdf`] for text that is not UTF-8, malformed XML or elements nested more
@@ -24,7 +26,9 @@ impl Model {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let text = String::from_utf8(bytes).map_err(|e| Error::Urdf(format!("{}: {e}", path.display())))?;
-        Model::from_urdf_str(&text)
+        let mut model = Model::from_urdf_str(&text)?;
+        model.load_collision_meshes(path);
+        Ok(model)
     }
 
     /// Reads a model from URDF text.
@@ -148,7 +152,8 @@ fn geometry(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry) -> Geometry {
         urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: *radius, length: *length },
         urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: *radius, length: *length },
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            Shape::Mesh { filename: filename.clone(), scale: Vector3::from(scale.map(|s| s.0).unwrap_or([1.0; 3])) }
+            let scale = Vector3::from(scale.map(|s| s.0).unwrap_or([1.0; 3]));
+            Shape::Mesh { filename: filename.clone(), scale, hull: Vec::new() }
         }
     };
     Geometry { origin: pose_from_xyz_rpy(origin.xyz.0, origin.rpy.0), shape }

@@ -50,6 +50,50 @@ impl Default for Stability {
     }
 }
 
+/// How far apart collision constraints keep what they check: every checked pair's signed
+/// distance `d(q) >= margin`, measured on the convex collision shapes
+/// ([`crate::collision`]); pairs farther than `margin + activation` cost nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    /// Required distance \[m\] (default 0.01; 0 allows touching, negative values allow that
+    /// much penetration).
+    pub margin: f64,
+    /// Distance beyond the margin within which pairs are measured and linearised \[m\]
+    /// (default 0.05): a step rarely moves a link farther than this.
+    pub activation: f64,
+    /// Priority level (default [`STABILITY_PRIORITY`], before the targets).
+    pub priority: i64,
+}
+
+impl Clearance {
+    /// The default margin \[m\].
+    pub const DEFAULT_MARGIN: f64 = 0.01;
+    /// The default activation distance \[m\].
+    pub const DEFAULT_ACTIVATION: f64 = 0.05;
+
+    /// A clearance of `margin` \[m\] with the other defaults.
+    pub fn new(margin: f64) -> Self {
+        Clearance { margin, ..Clearance::default() }
+    }
+
+    /// Checks the values: a finite margin, a positive finite activation distance.
+    pub fn validate(&self) -> Result<()> {
+        if !self.margin.is_finite() {
+            return Err(Error::bad_argument("margin", format!("must be finite, got {}", self.margin)));
+        }
+        if !(self.activation.is_finite() && self.activation > 0.0) {
+            return Err(Error::bad_argument("activation", format!("must be positive and finite, got {}", self.activation)));
+        }
+        Ok(())
+    }
+}
+
+impl Default for Clearance {
+    fn default() -> Self {
+        Clearance { margin: Self::DEFAULT_MARGIN, activation: Self::DEFAULT_ACTIVATION, priority: STABILITY_PRIORITY }
+    }
+}
+
 /// The weight and priority of an optimisation term (seed Eq. 6.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Objective {
@@ -95,6 +139,17 @@ pub enum ConstraintSpec {
         /// Its weight and priority.
         objective: Objective,
     },
+    /// No self-collision: every checked link pair of the model
+    /// ([`crate::collision::CollisionModel::pairs`]) at least the margin apart.
+    SelfCollision(Clearance),
+    /// Every link with a collision shape at least the margin from every obstacle (half-spaces,
+    /// the floor, not checked against the supports).
+    Collision {
+        /// The obstacles.
+        obstacles: Arc<[crate::collision::Obstacle]>,
+        /// The margin and activation distance.
+        clearance: Clearance,
+    },
     /// Any other [`Constraint`] (validated against the model when the problem is built).
     Custom(Arc<dyn Constraint>),
 }
@@ -111,6 +166,7 @@ impl ConstraintSpec {
                 }
                 objective.validate()
             }
+            ConstraintSpec::SelfCollision(c) | ConstraintSpec::Collision { clearance: c, .. } => c.validate(),
             ConstraintSpec::Custom(_) => Ok(()),
         }
     }

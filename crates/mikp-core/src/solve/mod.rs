@@ -30,7 +30,7 @@ mod linalg;
 mod methods;
 mod multi_start;
 mod problem;
-mod rng;
+pub(crate) mod rng;
 mod solution;
 mod workspace;
 

@@ -242,6 +242,7 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
     }
     let report = problem.stability_report(&best.attempt.q, &best.base_pose);
     Ok(Solution {
+        min_distance: problem.min_distance(&best.attempt.q, &best.base_pose),
         margin: report.map(|r| r.0),
         stable: report.map(|r| r.1),
         q: best.attempt.q,

@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
+use crate::collision::CollisionConstraint;
 use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
 use crate::stability::{PlacedSupport, StabilityConstraint, SupportPolygon};
 use nalgebra::Vector3;
@@ -92,6 +93,8 @@ pub struct Problem<'m> {
     pub(crate) groups: usize,
     /// The stability constraint, kept for the margin report.
     stability: Option<Arc<StabilityConstraint>>,
+    /// The collision constraints, kept for the distance report.
+    collisions: Vec<Arc<CollisionConstraint>>,
 }
 
 fn check_pose(pose: &Pose, what: impl Fn() -> String) -> Result<()> {
@@ -266,6 +269,7 @@ impl<'m> Problem<'m> {
             rows: 0,
             groups: 1,
             stability: None,
+            collisions: Vec::new(),
         };
         problem.layout();
         Ok(problem)
@@ -296,8 +300,34 @@ impl<'m> Problem<'m> {
                 c.priority = objective.priority;
                 self.with_constraint(Arc::new(c))
             }
+            ConstraintSpec::SelfCollision(c) => {
+                let anchor = self.anchor.as_ref().map(|a| a.link);
+                let rows = CollisionConstraint::self_collision(self.model, c.margin, c.activation, c.priority, anchor);
+                self.with_collision(rows)
+            }
+            ConstraintSpec::Collision { obstacles, clearance: c } => {
+                let anchor = self.anchor.as_ref().map(|a| a.link);
+                let supports = self.supports.iter().map(|s| s.link).collect();
+                let rows = CollisionConstraint::obstacles(
+                    self.model,
+                    obstacles.clone(),
+                    supports,
+                    c.margin,
+                    c.activation,
+                    c.priority,
+                    anchor,
+                );
+                self.with_collision(rows)
+            }
             ConstraintSpec::Custom(c) => self.with_constraint(c.clone()),
         }
+    }
+
+    /// Adds collision rows, kept for the distance report.
+    fn with_collision(mut self, rows: CollisionConstraint) -> Result<Self> {
+        let rows = Arc::new(rows);
+        self.collisions.push(rows.clone());
+        self.with_constraint(rows)
     }
 
     /// Adds a constraint or optimisation term (seed section 6.1), after
@@ -465,6 +495,13 @@ impl<'m> Problem<'m> {
     /// The anchoring support, when the base is implied by the supports.
     pub fn anchor(&self) -> Option<&Anchor> {
         self.anchor.as_ref()
+    }
+
+    /// The smallest signed distance over every pair the problem's collision constraints check,
+    /// at `q` with the root at `base` (a fresh check of every pair) \[m\]; `None` without
+    /// collision constraints.
+    pub fn min_distance(&self, q: &[f64], base: &Pose) -> Option<f64> {
+        self.collisions.iter().map(|c| c.min_distance(self.model, q, base)).reduce(f64::min)
     }
 
     /// The stability report at `q` when the problem has a stability constraint: the signed

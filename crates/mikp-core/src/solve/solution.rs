@@ -69,6 +69,9 @@ pub struct Solution {
     /// With stability asked for: the signed distance of the GCoM to the support polygon's
     /// boundary at `q` \[m\] (positive inside).
     pub margin: Option<f64>,
+    /// With collision constraints asked for: the smallest signed distance over every pair they
+    /// check at `q` \[m\] (fresh check of every pair; negative is a penetration depth).
+    pub min_distance: Option<f64>,
     /// With stability asked for: the seed's inside test (Eq. 6.32-6.33) at `q`.
     pub stable: Option<bool>,
     /// Residual and step per iteration of the returned start (the repair pass not included).

@@ -1,0 +1,156 @@
+//! Collision avoidance as inequality rows (seed Eq. 6.2): one row per checked pair,
+//! `d(q) - margin >= 0`, linearised with the witness points' Jacobians:
+//! `dd/dq = n^T (J_b(p_b) - J_a(p_a))`, where `n` is the unit direction from `a` to `b` along
+//! which the distance grows and `J_x(p)` the translational Jacobian of the world point `p` fixed
+//! to `x` (zero for an obstacle). A pair farther than `margin + activation` is not measured
+//! (the broad phase drops it): its row reads `activation` with a zero Jacobian, so far pairs
+//! cost nothing, as in a velocity damper.
+
+use super::{CollisionModel, Obstacle, Party, Proximity};
+use crate::constraints::{Constraint, ConstraintInput, ConstraintKind};
+use crate::kinematics::KinematicsData;
+use crate::model::Model;
+use nalgebra::{Matrix6xX, Point3};
+use std::sync::Arc;
+
+/// What a [`CollisionConstraint`] checks.
+#[derive(Debug, Clone)]
+enum Checked {
+    /// The model's self-collision pairs.
+    SelfPairs,
+    /// Every link with a shape against every obstacle (half-spaces not against `floor_exempt`).
+    Obstacles { obstacles: Arc<[Obstacle]>, links: Vec<usize>, floor_exempt: Vec<usize> },
+}
+
+/// Self-collision or obstacle avoidance rows, bound to a model and a problem's supports.
+#[derive(Debug, Clone)]
+pub struct CollisionConstraint {
+    collision: Arc<CollisionModel>,
+    checked: Checked,
+    /// Required signed distance of every pair \[m\].
+    pub margin: f64,
+    /// Pairs farther than `margin + activation` \[m\] are not measured.
+    pub activation: f64,
+    /// Priority level.
+    pub priority: i64,
+    /// The anchoring support's link: with supports the base moves with `q`, and points move
+    /// relative to it.
+    anchor: Option<usize>,
+}
+
+impl CollisionConstraint {
+    /// Self-collision rows over `model`'s checked pairs ([`CollisionModel::pairs`]).
+    pub fn self_collision(model: &Model, margin: f64, activation: f64, priority: i64, anchor: Option<usize>) -> Self {
+        CollisionConstraint { collision: model.collision().clone(), checked: Checked::SelfPairs, margin, activation, priority, anchor }
+    }
+
+    /// Rows for every link with a shape against every obstacle; half-spaces (the floor) are not
+    /// checked against the links in `floor_exempt` (the supports).
+    pub fn obstacles(
+        model: &Model,
+        obstacles: Arc<[Obstacle]>,
+        floor_exempt: Vec<usize>,
+        margin: f64,
+        activation: f64,
+        priority: i64,
+        anchor: Option<usize>,
+    ) -> Self {
+        let collision = model.collision().clone();
+        let links = collision.links_with_geometry();
+        CollisionConstraint {
+            collision,
+            checked: Checked::Obstacles { obstacles, links, floor_exempt },
+            margin,
+            activation,
+            priority,
+            anchor,
+        }
+    }
+
+    /// The measured pairs closer than `cutoff` at the world link poses, with their row.
+    fn proximities(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> Vec<(usize, Proximity)> {
+        match &self.checked {
+            Checked::SelfPairs => self.collision.self_distances(link_poses, cutoff),
+            Checked::Obstacles { obstacles, links, floor_exempt } => {
+                let per_link = obstacles.len();
+                self.collision
+                    .obstacle_distances(link_poses, obstacles, floor_exempt, cutoff)
+                    .into_iter()
+                    .map(|(link, k, p)| {
+                        let i = links.binary_search(&link).expect("only links with shapes are measured");
+                        (i * per_link + k, p)
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The smallest signed distance over every checked pair at `q` with the root at `base`
+    /// (a fresh check: every pair measured); `f64::INFINITY` when nothing is checked.
+    pub fn min_distance(&self, model: &Model, q: &[f64], base: &crate::math::Pose) -> f64 {
+        let mut data = KinematicsData::new(model);
+        data.update_unchecked(model, q, base);
+        self.proximities(&data.link_poses, f64::INFINITY).iter().map(|(_, p)| p.distance).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Adds `scale` times the translational Jacobian of the world point `p` fixed to `link`
+    /// (relative to the anchor when there is one) to `row`.
+    fn add_point_jacobian(
+        &self,
+        input: &ConstraintInput<'_>,
+        link: usize,
+        p: &Point3<f64>,
+        normal: &nalgebra::Vector3<f64>,
+        buffer: &mut Matrix6xX<f64>,
+        row: &mut [f64],
+    ) {
+        let local = input.data.link_poses[link].inverse_transform_point(p);
+        match self.anchor {
+            Some(anchor) => input.data.relative_jacobian_into(input.model, anchor, link, &local, buffer),
+            None => input.data.jacobian_into(input.model, link, &local, buffer),
+        }
+        for (c, v) in row.iter_mut().enumerate() {
+            *v += normal.x * buffer[(0, c)] + normal.y * buffer[(1, c)] + normal.z * buffer[(2, c)];
+        }
+    }
+}
+
+impl Constraint for CollisionConstraint {
+    fn name(&self) -> &str {
+        match self.checked {
+            Checked::SelfPairs => "self-collision",
+            Checked::Obstacles { .. } => "collision",
+        }
+    }
+    fn kind(&self) -> ConstraintKind {
+        ConstraintKind::Inequality
+    }
+    fn priority(&self) -> i64 {
+        self.priority
+    }
+    fn dim(&self) -> usize {
+        match &self.checked {
+            Checked::SelfPairs => self.collision.pairs().len(),
+            Checked::Obstacles { obstacles, links, .. } => links.len() * obstacles.len(),
+        }
+    }
+    /// Active within 4 mm of the margin, held 2 mm beyond it.
+    fn activation(&self) -> f64 {
+        4e-3
+    }
+    fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
+        value.fill(self.activation);
+        jacobian.fill(0.0);
+        let n = input.q.len();
+        let mut buffer = Matrix6xX::zeros(n);
+        for (r, p) in self.proximities(&input.data.link_poses, self.margin + self.activation) {
+            value[r] = p.distance - self.margin;
+            let row = &mut jacobian[r * n..(r + 1) * n];
+            // d' = n . (v_b(p_b) - v_a(p_a)); an obstacle does not move.
+            self.add_point_jacobian(input, p.a, &p.point_a, &(-p.normal), &mut buffer, row);
+            if let Party::Link(b) = p.b {
+                self.add_point_jacobian(input, b, &p.point_b, &p.normal, &mut buffer, row);
+            }
+        }
+    }
+}
