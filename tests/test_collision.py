@@ -125,3 +125,87 @@ def test_bad_obstacles_are_value_errors(bad: dict[str, list[float]]) -> None:
         mikp.Obstacle.half_space([0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="vertices"):
         mikp.Obstacle.convex(np.eye(3))
+
+
+def _table_scene() -> tuple[list[mikp.Obstacle], list[tuple[object, object, bool]]]:
+    """A table and a shelf post in front of the Panda, and the floor 2 cm below its base (a
+    fixed base is no support: a floor through it would be a collision): mikp's and coal's."""
+    boxes = [("table", [0.6, 1.2, 0.04], [0.6, 0.0, 0.25]), ("post", [0.1, 0.1, 1.2], [0.45, 0.45, 0.6])]
+    obstacles, refs = [], []
+    for name, size, centre in boxes:
+        pose = np.eye(4)
+        pose[:3, 3] = centre
+        obstacles.append(mikp.Obstacle.box(size, pose=pose, name=name))
+        refs.append((*coal_obstacle("box", pose, size=size), False))
+    obstacles.append(mikp.Obstacle.half_space([0.0, 0.0, 1.0], -0.02, name="floor"))
+    refs.append((*coal_obstacle("half_space", np.eye(4), normal=[0.0, 0.0, 1.0], offset=-0.02), True))
+    return obstacles, refs
+
+
+def _free_configuration(robot: mikp.Robot, rng: np.random.Generator, obstacles: list[mikp.Obstacle]) -> np.ndarray:
+    while True:
+        q = random_q(robot, rng)
+        if not robot.in_collision(q, obstacles=obstacles, margin=0.015):
+            return q
+
+
+def test_arm_among_obstacles_never_succeeds_in_collision() -> None:
+    """1000 random reachable collision-free hand poses around a table and a post: every
+    success keeps 1 cm from the obstacles, the floor and itself by coal's check."""
+    robot, oracle = load("panda")
+    obstacles, refs = _table_scene()
+    margin = 0.01
+    cons = [mikp.SelfCollision(margin), mikp.Collision(obstacles, margin)]
+    rng = np.random.default_rng(3)
+    targets = [mikp.Target("panda_hand", robot.link_pose(_free_configuration(robot, rng, obstacles), "panda_hand")) for _ in range(1000)]
+    sols = robot.solve_batch(targets, constraints=cons, restarts=10, seed=1)
+    successes = [s for s in sols if s.success]
+    assert len(successes) >= 900, f"{len(successes)} of 1000"
+    for s in successes:
+        assert s.min_distance is not None and s.min_distance >= margin - 1e-6
+        d = oracle.min_distance(s.q, robot.collision_pairs, refs)
+        assert d >= margin - SEPARATED_TOL, (d, s.min_distance)
+    # The same problems one at a time give the same answers.
+    for t, s in zip(targets[:20], sols[:20]):
+        assert robot.solve(t, constraints=cons, restarts=10, seed=1).success == s.success
+
+
+def test_target_inside_an_obstacle_fails_without_error() -> None:
+    robot, _ = load("panda")
+    obstacles, _ = _table_scene()
+    inside = np.eye(4)
+    inside[:3, 3] = [0.6, 0.0, 0.25]  # the table's centre
+    sol = robot.solve(mikp.Target("panda_hand", inside, mask="position"), constraints=mikp.Collision(obstacles), restarts=5)
+    assert not sol.success
+    assert sol.min_distance is not None
+    # Without the obstacle the target is reachable: the obstacle is what fails it.
+    assert robot.solve(mikp.Target("panda_hand", inside, mask="position"), restarts=5).success
+
+
+SOLE = [[0.1, 0.05, 0.0], [0.1, -0.05, 0.0], [-0.1, 0.05, 0.0], [-0.1, -0.05, 0.0]]
+
+
+def test_humanoid_on_both_feet_never_succeeds_in_self_collision() -> None:
+    """Talos on both feet from half-sitting, CoM 1 cm inside the polygon, 1 cm self-collision
+    margin, 1000 random hand targets (either hand): no success is closer than the margin by
+    coal's check, and every success is stable."""
+    robot, oracle = load("talos")
+    q0 = robot.postures["half_sitting"]
+    supports = [mikp.Support("left_sole_link", contacts=SOLE), mikp.Support("right_sole_link", contacts=SOLE)]
+    margin = 0.01
+    cons = [mikp.Stability(0.01), mikp.SelfCollision(margin)]
+    rng = np.random.default_rng(4)
+    targets = []
+    for k in range(1000):
+        hand = ("arm_left_7_link", "arm_right_7_link")[k % 2]
+        p = robot.link_pose(q0, hand)
+        p[:3, 3] += rng.uniform(-0.3, 0.3, 3)
+        targets.append(mikp.Target(hand, p, mask="position"))
+    sols = robot.solve_batch(targets, supports=supports, q0=q0, constraints=cons, restarts=2, seed=2)
+    successes = [s for s in sols if s.success]
+    assert len(successes) >= 700, f"{len(successes)} of 1000"
+    for s in successes:
+        assert s.margin is not None and s.margin >= 0.01 - 1e-6
+        assert s.min_distance is not None and s.min_distance >= margin - 1e-6
+        d = oracle.min_distance(s.q, robot.collision_pairs)
+        assert d >= margin - SEPARATED_TOL, (d, s.min_distance)

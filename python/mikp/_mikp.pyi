@@ -26,7 +26,7 @@ _Method: TypeAlias = Literal[
     "damped",
 ]
 _Select: TypeAlias = Literal["first", "min_change", "min_residual"]
-_ConstraintSpec: TypeAlias = "Stability | JointChange | Posture"
+_ConstraintSpec: TypeAlias = "Stability | JointChange | Posture | SelfCollision | Collision"
 _MaskSpec: TypeAlias = Literal["position", "orientation", "full", "pose"] | Sequence[bool]
 
 _FloatArray: TypeAlias = npt.NDArray[np.float64]
@@ -394,7 +394,10 @@ class Plan:
     @property
     def metrics(self) -> dict[str, float | bool | None]:
         """``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-        ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``."""
+        ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and with
+        :class:`SelfCollision` or :class:`Collision` in ``constraints``: ``min_distance``, the
+        smallest distance of their pairs at the instants the collision certificate checked
+        (every instant between via points is certified collision-free; None without them)."""
     def sample(self, t: float) -> tuple[_FloatArray, _FloatArray]:
         """``(q, base_pose)`` at time ``t`` [s] (clamped into the plan)."""
     def dense(self, m: int) -> tuple[_FloatArray, _FloatArray]:

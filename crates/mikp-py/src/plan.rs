@@ -121,7 +121,10 @@ impl PyPlan {
     }
 
     /// ``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``.
+    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and with
+    /// :class:`SelfCollision` or :class:`Collision` in ``constraints``: ``min_distance``, the
+    /// smallest distance of their pairs at the instants the collision certificate checked
+    /// (every instant between via points is certified collision-free; None without them).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;
@@ -135,6 +138,7 @@ impl PyPlan {
         d.set_item("max_deviation", m.max_deviation)?;
         d.set_item("accuracy", m.accuracy)?;
         d.set_item("feasible", m.feasible)?;
+        d.set_item("min_distance", m.min_distance)?;
         Ok(d)
     }
 

@@ -85,6 +85,12 @@ impl CollisionConstraint {
         }
     }
 
+    /// The smallest signed distance over the checked pairs at the world link poses, as
+    /// `cutoff` when every pair is farther.
+    pub fn closest(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> f64 {
+        self.proximities(link_poses, cutoff).iter().map(|(_, p)| p.distance).fold(cutoff, f64::min)
+    }
+
     /// The smallest signed distance over every checked pair at `q` with the root at `base`
     /// (a fresh check: every pair measured); `f64::INFINITY` when nothing is checked.
     pub fn min_distance(&self, model: &Model, q: &[f64], base: &crate::math::Pose) -> f64 {

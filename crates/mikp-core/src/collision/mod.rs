@@ -149,6 +149,20 @@ impl CollisionModel {
         !self.link_bodies[link].is_empty()
     }
 
+    /// The radius about `link`'s origin of a ball holding all its shapes \[m\] (0 without
+    /// shapes).
+    pub fn link_radius(&self, link: usize) -> f64 {
+        self.link_bodies[link]
+            .clone()
+            .map(|i| {
+                let b = &self.bodies[i];
+                let sphere = b.shape.compute_local_bounding_sphere();
+                let c = sphere.center();
+                (b.origin * Point3::new(c.x, c.y, c.z)).coords.norm() + sphere.radius()
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Indices of the links with a collision shape.
     pub fn links_with_geometry(&self) -> Vec<usize> {
         (0..self.link_bodies.len()).filter(|&l| self.has_geometry(l)).collect()

@@ -1,8 +1,9 @@
 //! Which link pairs the self-collision checks look at.
 //!
-//! Never checked: a link without collision shape, and adjacent links (a link and the nearest
+//! Never checked: a link without collision shape, adjacent links (a link and the nearest
 //! ancestor that has a shape: links without shape in between, such as frames on fixed
-//! joints, do not separate them). With an SRDF ([`Model::disabled_collisions`] not empty),
+//! joints, do not separate them), and links rigidly attached to each other (only fixed joints
+//! between them: their distance never changes, as for Talos's fixed gripper fingers). With an SRDF ([`Model::disabled_collisions`] not empty),
 //! its `<disable_collisions>` pairs are skipped and every other pair is checked. Without one,
 //! the pairs are sampled as the MoveIt setup assistant does: a pair in collision at the
 //! neutral configuration ("default"), in collision at every one of [`SAMPLES`] random
@@ -13,7 +14,7 @@
 use super::CollisionModel;
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
-use crate::model::Model;
+use crate::model::{JointKind, Model};
 use crate::solve::rng::Stream;
 
 /// Random configurations sampled to find the pairs that never or always collide.
@@ -35,13 +36,28 @@ pub fn adjacent(model: &Model, cm: &CollisionModel, a: usize, b: usize) -> bool 
     shaped_parent(model, cm, a) == Some(b) || shaped_parent(model, cm, b) == Some(a)
 }
 
+/// Whether only fixed joints lie on the tree path between `a` and `b`.
+pub fn rigid(model: &Model, a: usize, b: usize) -> bool {
+    let common = model.common_ancestor(a, b);
+    [a, b].into_iter().all(|mut l| {
+        while l != common {
+            let Some(j) = model.links()[l].parent_joint else { return true };
+            if model.joints()[j].kind != JointKind::Fixed {
+                return false;
+            }
+            l = model.joints()[j].parent;
+        }
+        true
+    })
+}
+
 /// The link pairs to check (see the module docs), `(a, b)` with `a < b`, sorted.
 pub(crate) fn checked_pairs(model: &Model, cm: &CollisionModel) -> Vec<(usize, usize)> {
     let links = cm.links_with_geometry();
     let mut candidates = Vec::new();
     for (i, &a) in links.iter().enumerate() {
         for &b in &links[i + 1..] {
-            if !adjacent(model, cm, a, b) {
+            if !adjacent(model, cm, a, b) && !rigid(model, a, b) {
                 candidates.push((a, b));
             }
         }

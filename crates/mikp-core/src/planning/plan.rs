@@ -22,6 +22,8 @@
 //! within the box of its via points, hence within the joint limits.
 
 use super::certify::SpeedBounds;
+use crate::collision::CollisionConstraint;
+use std::sync::Arc;
 use super::interpolate::{Interpolation, JointPath};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
@@ -154,6 +156,10 @@ pub struct PlanMetrics {
     pub joint_motion: f64,
     /// Smallest stability margin along the plan \[m\] (when stability was asked for).
     pub min_margin: Option<f64>,
+    /// With collision constraints: the smallest distance over their pairs at the instants the
+    /// certificate checked \[m\] (every instant in between is certified collision-free, see
+    /// [`super::collision`]).
+    pub min_distance: Option<f64>,
     /// Smallest ZMP margin of the timed plan \[m\] (when stability was asked for).
     pub min_zmp_margin: Option<f64>,
     /// Smallest singular value of the target point's position Jacobian along the plan.
@@ -179,6 +185,8 @@ struct StepFrame {
     line: Option<Line>,
     /// The further supports: (link, local point, world position at the step's start).
     loops: Vec<(usize, Point3<f64>, Point3<f64>)>,
+    /// The plan's collision constraints, certified between via points.
+    collisions: Vec<Arc<CollisionConstraint>>,
 }
 
 impl StepFrame {
@@ -303,6 +311,8 @@ struct Check {
     min_margin: f64,
     max_deviation: f64,
     max_drift: f64,
+    /// With collision constraints: the smallest distance at the checked instants.
+    min_distance: Option<f64>,
 }
 
 impl Checker<'_> {
@@ -341,7 +351,7 @@ impl Checker<'_> {
                 ok &= d <= self.opts.support_tolerance - slack_drift;
             }
         }
-        Check { ok: ok && stable && feasible, stable, feasible, min_margin, max_deviation: max_dev, max_drift }
+        Check { ok: ok && stable && feasible, stable, feasible, min_margin, max_deviation: max_dev, max_drift, min_distance: None }
     }
 
     /// Certifies the linear joint segment `a -> b` (see the module docs).
@@ -371,7 +381,20 @@ impl Checker<'_> {
         // Up to 8192 samples per piece between via points (a linear segment is one piece).
         let most = 8192 * path.points().len().saturating_sub(1).max(1);
         let n = (need(vg, room_g).max(need(vp, room_p)).max(need(vl, room_l)).ceil() as usize).clamp(4, most);
-        self.check(frame, path, n, vg / (2.0 * n as f64), vp / (2.0 * n as f64), vl / (2.0 * n as f64))
+        let check = self.check(frame, path, n, vg / (2.0 * n as f64), vp / (2.0 * n as f64), vl / (2.0 * n as f64));
+        self.certify_clear(frame, path, check)
+    }
+
+    /// `check` with the collision certificate of `path` ([`super::collision`]) added, when the
+    /// plan has collision constraints.
+    fn certify_clear(&mut self, frame: &StepFrame, path: &JointPath, check: Check) -> Check {
+        if frame.collisions.is_empty() || !check.ok {
+            return check;
+        }
+        let model = self.model;
+        let base_at = |q: &[f64], d: &mut KinematicsData| frame.base_at(model, q, d);
+        let clear = super::collision::certify_clear(model, &self.bounds, &frame.collisions, path, &mut self.data, &base_at);
+        Check { ok: clear.ok, min_distance: Some(clear.min_distance), ..check }
     }
 }
 
@@ -428,6 +451,7 @@ pub fn plan(
         });
         let frame = StepFrame {
             anchor: problem.anchor().copied(),
+            collisions: problem.collisions().to_vec(),
             base,
             polygon: problem.stability().map(|s| s.polygon.clone()),
             line,
@@ -541,6 +565,12 @@ pub fn plan(
                 out.stable &= check.stable && curve.as_ref().is_none_or(|c| c.stable);
             }
             out.metrics.max_deviation = out.metrics.max_deviation.max(check.max_deviation);
+            if !frame.collisions.is_empty() {
+                let clear = checker.certify_clear(&frame, &seg.path, Check { ok: true, ..check });
+                out.success &= clear.ok;
+                let d = clear.min_distance.unwrap_or(f64::INFINITY);
+                out.metrics.min_distance = Some(out.metrics.min_distance.map_or(d, |m: f64| m.min(d)));
+            }
             if let Some((link, point, _, _)) = frame.line {
                 let m = super::metrics::path_metrics_anchored(
                     model,

@@ -487,6 +487,11 @@ impl<'m> Problem<'m> {
         &self.q0
     }
 
+    /// The collision constraints (self-collision and obstacles) added.
+    pub fn collisions(&self) -> &[Arc<CollisionConstraint>] {
+        &self.collisions
+    }
+
     /// The stability constraint, when one was added.
     pub fn stability(&self) -> Option<&StabilityConstraint> {
         self.stability.as_deref()
