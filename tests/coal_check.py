@@ -50,6 +50,7 @@ class CoalCollision:
         self.data = self.model.createData()
         self.geom = pin.buildGeomFromUrdf(self.model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(package_dir)])
         self.gdata = self.geom.createData()
+        self._registered: tuple[tuple[str, str], ...] | None = None
         self.by_link: dict[str, list[int]] = {}
         for k, g in enumerate(self.geom.geometryObjects):
             if isinstance(g.geometry, coal.BVHModelBase):
@@ -87,9 +88,24 @@ class CoalCollision:
         exempt: Sequence[str] = (),
     ) -> float:
         """The smallest distance over ``pairs`` and every link against ``obstacles`` ((shape,
-        placement, is_half_space); half-spaces skip the ``exempt`` links) at ``q``."""
-        self.place(q)
-        ds = [self.link_distance(a, b) for a, b in pairs]
+        placement, is_half_space); half-spaces skip the ``exempt`` links) at ``q``. The link
+        pairs go through ``pin.computeDistances`` (every pair of their shapes registered once)."""
+        key = tuple(pairs)
+        if key != self._registered:
+            self.geom.removeAllCollisionPairs()
+            for a, b in pairs:
+                for i in self.by_link[a]:
+                    for j in self.by_link[b]:
+                        self.geom.addCollisionPair(pin.CollisionPair(i, j))
+            self.gdata = self.geom.createData()
+            self._registered = key
+        qp = pin_configuration(self.model, self.robot, self.facts, np.asarray(q, dtype=float))
+        ds = []
+        if pairs:
+            pin.computeDistances(self.model, self.data, self.geom, self.gdata, qp)
+            ds = [r.min_distance for r in self.gdata.distanceResults]
+        else:
+            pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, qp)
         for shape, placement, half in obstacles:
             ds += [self.obstacle_distance(a, shape, placement) for a in self.by_link if not (half and a in exempt)]
         return min(ds, default=float("inf"))

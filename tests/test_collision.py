@@ -209,3 +209,36 @@ def test_humanoid_on_both_feet_never_succeeds_in_self_collision() -> None:
         assert s.min_distance is not None and s.min_distance >= margin - 1e-6
         d = oracle.min_distance(s.q, robot.collision_pairs)
         assert d >= margin - SEPARATED_TOL, (d, s.min_distance)
+
+
+def test_plan_goes_around_a_ball_its_straight_motion_would_cross() -> None:
+    """A ball put on link 5's path halfway through a plain plan: the plan with the ball goes
+    around it (more via points), and coal's check of 1000 samples of the motion finds it clear
+    of the ball and of itself, as the certificate promised, while the plain motion hits it."""
+    robot, oracle = load("panda")
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        qa, qb = random_q(robot, rng), random_q(robot, rng)
+        if robot.in_collision(qa, margin=0.03) or robot.in_collision(qb, margin=0.03):
+            continue
+        step = [mikp.Step([mikp.Target("panda_hand", robot.link_pose(qb, "panda_hand"), mask="position")])]
+        plain = robot.plan(qa, step, constraints=[mikp.SelfCollision(0.01)], max_deviation=0.05)
+        if not plain.success:
+            continue
+        qs, _ = plain.dense(201)
+        centre = robot.link_pose(qs[100], "panda_link5")
+        ball = mikp.Obstacle.sphere(0.05, pose=centre, name="ball")
+        if robot.in_collision(qs[0], obstacles=ball, margin=0.03) or robot.in_collision(qs[-1], obstacles=ball, margin=0.03):
+            continue
+        plan = robot.plan(qa, step, constraints=[mikp.SelfCollision(0.01), mikp.Collision(ball, 0.02)], max_deviation=0.05)
+        if not plan.success:
+            continue  # not every scene has a way around within the via point budget
+        reference = [(*coal_obstacle("sphere", centre, radius=0.05), False)]
+        assert oracle.min_distance(qs[100], obstacles=reference) < 0, "the plain motion crosses the ball"
+        dense, _ = plan.dense(1000)
+        clear = min(oracle.min_distance(q, robot.collision_pairs, reference) for q in dense)
+        assert clear > 0, clear
+        assert plan.metrics["min_distance"] is not None and plan.metrics["min_distance"] > 0
+        assert len(plan.waypoints) > 2
+        return
+    pytest.fail("no scene of the 40 was planned around its ball")
