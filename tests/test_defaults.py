@@ -23,6 +23,8 @@ CALLABLES = [
     ("Stability", "__new__", ["Stability"]),
     ("JointChange", "__new__", ["JointChange"]),
     ("Posture", "__new__", ["Posture"]),
+    ("SelfCollision", "__new__", ["SelfCollision"]),
+    ("Collision", "__new__", ["Collision"]),
 ]
 
 
@@ -57,7 +59,7 @@ def test_stub_and_runtime_defaults_are_the_cores() -> None:
                 if name == "gravity":  # shown as None: the core's -z
                     assert shown.get(name) is None, (cls, fn, where)
                     continue
-                if cls == "Stability" and name == "priority":
+                if cls in ("Stability", "SelfCollision", "Collision") and name == "priority":
                     assert shown.get(name) is None, (cls, fn, where)  # None: the core's -1
                     continue
                 assert name in shown, f"{cls}.{fn} ({where}) does not show {name}"
@@ -87,4 +89,7 @@ def test_omitted_keywords_take_the_core_defaults() -> None:
     assert implicit.q.tolist() == explicit.q.tolist() and implicit.iterations == explicit.iterations
     assert mikp.Stability().margin == _mikp.defaults()["Stability"]["margin"]
     assert mikp.Stability().priority == _mikp.defaults()["Stability"]["priority"]
+    for cls in (mikp.SelfCollision(), mikp.Collision([])):
+        core = _mikp.defaults()[type(cls).__name__]
+        assert (cls.margin, cls.activation, cls.priority) == (core["margin"], core["activation"], core["priority"])
     assert mikp.JointChange().weight == _mikp.defaults()["JointChange"]["weight"]

@@ -212,7 +212,10 @@ impl PyCollision {
     #[pyo3(text_signature = "(obstacles, margin=0.01, *, activation=0.05, priority=None)")]
     #[pyo3(signature = (obstacles, margin=Clearance::DEFAULT_MARGIN, *, activation=Clearance::DEFAULT_ACTIVATION, priority=None))]
     fn new(obstacles: &Bound<'_, PyAny>, margin: f64, activation: f64, priority: Option<IntArg>) -> PyResult<Self> {
-        Ok(PyCollision { obstacles: obstacles_of(Some(obstacles))?.into(), inner: clearance_of(margin, activation, priority)? })
+        Ok(PyCollision {
+            obstacles: obstacles_of(Some(obstacles))?.into(),
+            inner: clearance_of(margin, activation, priority)?,
+        })
     }
 
     /// The obstacles.

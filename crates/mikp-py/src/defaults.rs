@@ -2,12 +2,12 @@
 //! stub and the docs can be checked against them (they are defined once, in the core).
 
 use mikp_core::planning::PlanOptions;
-use mikp_core::problem::{Objective, SolveOptions, Stability, Target};
+use mikp_core::problem::{Clearance, Objective, SolveOptions, Stability, Target};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// `{"solve": {...}, "plan": {...}, "Target": {...}, "Stability": {...}, "JointChange": {...},
-/// "Posture": {...}}`, keyword -> default value.
+/// "Posture": {...}, "SelfCollision": {...}, "Collision": {...}}`, keyword -> default value.
 pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let s = SolveOptions::default();
     let solve = PyDict::new(py);
@@ -40,6 +40,11 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let objective = PyDict::new(py);
     objective.set_item("weight", o.weight)?;
     objective.set_item("priority", o.priority)?;
+    let c = Clearance::default();
+    let clearance = PyDict::new(py);
+    clearance.set_item("margin", c.margin)?;
+    clearance.set_item("activation", c.activation)?;
+    clearance.set_item("priority", c.priority)?;
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;
@@ -47,5 +52,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;
     out.set_item("Posture", objective)?;
+    out.set_item("SelfCollision", clearance.copy()?)?;
+    out.set_item("Collision", clearance)?;
     Ok(out)
 }

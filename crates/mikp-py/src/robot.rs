@@ -350,7 +350,8 @@ impl PyRobot {
             let obstacles = crate::collision::obstacles_of(obstacles)?;
             let cm = self.model.collision();
             let own = cm.self_distances(&data.link_poses, f64::INFINITY).into_iter().map(|(_, p)| p);
-            let world = cm.obstacle_distances(&data.link_poses, &obstacles, &[], f64::INFINITY).into_iter().map(|(_, _, p)| p);
+            let world =
+                cm.obstacle_distances(&data.link_poses, &obstacles, &[], f64::INFINITY).into_iter().map(|(_, _, p)| p);
             Ok(own.chain(world).map(|p| crate::collision::PyPairDistance::new(&self.model, &obstacles, &p)).collect())
         })
     }
@@ -366,13 +367,16 @@ impl PyRobot {
     ) -> PyResult<bool> {
         guard(|| {
             if !margin.is_finite() {
-                return Err(pyo3::exceptions::PyValueError::new_err(format!("margin must be finite, got {margin}")).into());
+                return Err(pyo3::exceptions::PyValueError::new_err(format!("margin must be finite, got {margin}")));
             }
             let data = self.data(q, base_pose)?;
             let obstacles = crate::collision::obstacles_of(obstacles)?;
             let cm = self.model.collision();
             Ok(cm.self_distances(&data.link_poses, margin).iter().any(|(_, p)| p.distance < margin)
-                || cm.obstacle_distances(&data.link_poses, &obstacles, &[], margin).iter().any(|(_, _, p)| p.distance < margin))
+                || cm
+                    .obstacle_distances(&data.link_poses, &obstacles, &[], margin)
+                    .iter()
+                    .any(|(_, _, p)| p.distance < margin))
         })
     }
 

@@ -41,7 +41,14 @@ pub struct CollisionConstraint {
 impl CollisionConstraint {
     /// Self-collision rows over `model`'s checked pairs ([`CollisionModel::pairs`]).
     pub fn self_collision(model: &Model, margin: f64, activation: f64, priority: i64, anchor: Option<usize>) -> Self {
-        CollisionConstraint { collision: model.collision().clone(), checked: Checked::SelfPairs, margin, activation, priority, anchor }
+        CollisionConstraint {
+            collision: model.collision().clone(),
+            checked: Checked::SelfPairs,
+            margin,
+            activation,
+            priority,
+            anchor,
+        }
     }
 
     /// Rows for every link with a shape against every obstacle; half-spaces (the floor) are not

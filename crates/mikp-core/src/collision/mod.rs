@@ -120,7 +120,7 @@ impl std::fmt::Debug for CollisionModel {
 }
 
 impl CollisionModel {
-    /// The collision shapes of `model`'s links and its checked pairs ([`pairs::checked_pairs`]).
+    /// The collision shapes of `model`'s links and its checked pairs (see [`pairs`]).
     /// Prefer [`Model::collision`], which builds it once.
     pub fn new(model: &Model) -> Self {
         let mut bodies = Vec::new();
@@ -193,7 +193,8 @@ impl CollisionModel {
                 if !reach.intersects(bbox) {
                     continue;
                 }
-                let Ok(Some(c)) = parry3d_f64::query::contact(&placed.poses[i], &*self.bodies[i].shape, pose, &***shape, cutoff)
+                let Ok(Some(c)) =
+                    parry3d_f64::query::contact(&placed.poses[i], &*self.bodies[i].shape, pose, &***shape, cutoff)
                 else {
                     continue;
                 };
@@ -219,7 +220,15 @@ impl CollisionModel {
     /// solid on the side opposite `normal`), if below `cutoff`: the lowest support point of
     /// each body along `normal`, exact for convex shapes. (parry 0.31's half-space contact
     /// gives wrong witness points for shapes turned in the world.)
-    fn to_plane(&self, placed: &Placed, a: usize, normal: &Vector3<f64>, offset: f64, k: usize, cutoff: f64) -> Option<Proximity> {
+    fn to_plane(
+        &self,
+        placed: &Placed,
+        a: usize,
+        normal: &Vector3<f64>,
+        offset: f64,
+        k: usize,
+        cutoff: f64,
+    ) -> Option<Proximity> {
         let down = parry3d_f64::math::Vector::new(-normal.x, -normal.y, -normal.z);
         let mut best: Option<Proximity> = None;
         for i in self.link_bodies[a].clone() {
@@ -278,7 +287,9 @@ impl CollisionModel {
                     continue;
                 }
                 let found = match o.shape {
-                    ObstacleShape::HalfSpace { normal, offset } => self.to_plane(&placed, a, &normal, offset, k, cutoff),
+                    ObstacleShape::HalfSpace { normal, offset } => {
+                        self.to_plane(&placed, a, &normal, offset, k, cutoff)
+                    }
                     _ => {
                         let other = std::iter::once((world[k].0, world[k].1, boxes[k]));
                         self.closest(&placed, a, other, Party::Obstacle(k), cutoff)
@@ -371,12 +382,29 @@ mod tests {
             Some("ball".into()),
         )
         .unwrap();
-        let floor = Obstacle::new(ObstacleShape::HalfSpace { normal: Vector3::z(), offset: -0.05 }, Pose::identity(), None).unwrap();
+        let floor =
+            Obstacle::new(ObstacleShape::HalfSpace { normal: Vector3::z(), offset: -0.05 }, Pose::identity(), None)
+                .unwrap();
         let d = cm.obstacle_distances(&data.link_poses, &[ball, floor], &[], f64::INFINITY);
         let get = |l: usize, o: usize| d.iter().find(|x| x.0 == l && x.1 == o).unwrap().2;
         assert!((get(2, 0).distance - (-0.05)).abs() < 1e-6, "{:?}", get(2, 0));
         assert!((get(0, 1).distance - (-0.05)).abs() < 1e-9, "base sphere 5 cm into the floor: {:?}", get(0, 1));
         assert!((get(3, 1).distance - (1.8 + 0.05)).abs() < 1e-9, "cylinder bottom at z = 1.8: {:?}", get(3, 1));
-        assert!(cm.obstacle_distances(&data.link_poses, &[Obstacle::new(ObstacleShape::HalfSpace { normal: Vector3::z(), offset: 0.0 }, Pose::identity(), None).unwrap()], &[0], 1.0).iter().all(|x| x.0 != 0), "supports are exempt from half-spaces");
+        assert!(
+            cm.obstacle_distances(
+                &data.link_poses,
+                &[Obstacle::new(
+                    ObstacleShape::HalfSpace { normal: Vector3::z(), offset: 0.0 },
+                    Pose::identity(),
+                    None
+                )
+                .unwrap()],
+                &[0],
+                1.0
+            )
+            .iter()
+            .all(|x| x.0 != 0),
+            "supports are exempt from half-spaces"
+        );
     }
 }

@@ -67,7 +67,11 @@ pub struct Obstacle {
 
 impl std::fmt::Debug for Obstacle {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Obstacle").field("name", &self.name).field("shape", &self.shape).field("pose", &self.pose).finish()
+        f.debug_struct("Obstacle")
+            .field("name", &self.name)
+            .field("shape", &self.shape)
+            .field("pose", &self.pose)
+            .finish()
     }
 }
 
@@ -111,19 +115,30 @@ impl Obstacle {
                 (convex_shape(&Shape::Cylinder { radius, length }), shape)
             }
             ObstacleShape::Convex { vertices } => {
-                let hull = crate::model::mesh::hull_vertices(&vertices, &Vector3::repeat(1.0))
-                    .map_err(|_| Error::bad_argument("vertices", "must be finite, with a hull of volume (at least four points not all in a plane)"))?;
-                (convex_shape(&Shape::Mesh { filename: String::new(), scale: Vector3::repeat(1.0), hull }), ObstacleShape::Convex { vertices })
+                let hull = crate::model::mesh::hull_vertices(&vertices, &Vector3::repeat(1.0)).map_err(|_| {
+                    Error::bad_argument(
+                        "vertices",
+                        "must be finite, with a hull of volume (at least four points not all in a plane)",
+                    )
+                })?;
+                (
+                    convex_shape(&Shape::Mesh { filename: String::new(), scale: Vector3::repeat(1.0), hull }),
+                    ObstacleShape::Convex { vertices },
+                )
             }
             ObstacleShape::HalfSpace { normal, offset } => {
-                let n = unit_direction(&normal).ok_or_else(|| Error::bad_argument("normal", "must be finite and non-zero"))?;
+                let n = unit_direction(&normal)
+                    .ok_or_else(|| Error::bad_argument("normal", "must be finite and non-zero"))?;
                 if !offset.is_finite() {
                     return Err(Error::bad_argument("offset", format!("must be finite, got {offset}")));
                 }
                 // parry's half-space is `n . x <= 0` in its frame: put that frame on the plane.
                 pose = Pose::from_parts(Translation3::from(n.into_inner() * offset), UnitQuaternion::identity());
                 let v = parry3d_f64::math::Vector::new(n.x, n.y, n.z);
-                (Some((SharedShape::halfspace(v), Pose::identity())), ObstacleShape::HalfSpace { normal: n.into_inner(), offset })
+                (
+                    Some((SharedShape::halfspace(v), Pose::identity())),
+                    ObstacleShape::HalfSpace { normal: n.into_inner(), offset },
+                )
             }
         };
         let (parry, fix) = parry.expect("every obstacle shape is convex");

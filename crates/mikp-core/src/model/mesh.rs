@@ -47,8 +47,9 @@ pub fn read_vertices(path: &Path) -> Result<Vec<Point3<f64>>> {
             Ok(mesh.vertices.iter().map(|v| Point3::new(v[0].into(), v[1].into(), v[2].into())).collect())
         }
         "obj" => {
-            let (models, _) = tobj::load_obj(path, &tobj::LoadOptions::default())
-                .map_err(|e| Error::bad_argument(&path.display().to_string(), format!("is not a readable OBJ file: {e}")))?;
+            let (models, _) = tobj::load_obj(path, &tobj::LoadOptions::default()).map_err(|e| {
+                Error::bad_argument(&path.display().to_string(), format!("is not a readable OBJ file: {e}"))
+            })?;
             Ok(models
                 .iter()
                 .flat_map(|m| m.mesh.positions.chunks_exact(3))
@@ -66,14 +67,16 @@ pub fn read_vertices(path: &Path) -> Result<Vec<Point3<f64>>> {
 /// for fewer than four points not all in one plane.
 pub fn hull_vertices(points: &[Point3<f64>], scale: &Vector3<f64>) -> Result<Vec<Point3<f64>>> {
     use parry3d_f64::math::Vector;
-    let scaled: Vec<Vector> =
-        points.iter().map(|p| Vector::new(p.x * scale.x, p.y * scale.y, p.z * scale.z)).collect();
+    let scaled: Vec<Vector> = points.iter().map(|p| Vector::new(p.x * scale.x, p.y * scale.y, p.z * scale.z)).collect();
     if scaled.iter().any(|v| !v.is_finite()) {
         return Err(Error::bad_argument("mesh vertices", "must be finite"));
     }
     match parry3d_f64::transformation::try_convex_hull(&scaled) {
         Ok((vertices, _)) if vertices.len() >= 4 => Ok(vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect()),
-        _ => Err(Error::bad_argument("mesh vertices", "have no convex hull with volume (fewer than four points, or all in a plane)")),
+        _ => Err(Error::bad_argument(
+            "mesh vertices",
+            "have no convex hull with volume (fewer than four points, or all in a plane)",
+        )),
     }
 }
 

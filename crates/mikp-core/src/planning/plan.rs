@@ -22,9 +22,8 @@
 //! within the box of its via points, hence within the joint limits.
 
 use super::certify::SpeedBounds;
-use crate::collision::CollisionConstraint;
-use std::sync::Arc;
 use super::interpolate::{Interpolation, JointPath};
+use crate::collision::CollisionConstraint;
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
@@ -33,6 +32,7 @@ use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
 use crate::solve::{Anchor, Problem, solve_from};
 use crate::stability::SupportPolygon;
 use nalgebra::{Point3, Vector3};
+use std::sync::Arc;
 
 /// Standard gravity [m/s^2], for the ZMP.
 const G: f64 = 9.80665;
@@ -351,7 +351,15 @@ impl Checker<'_> {
                 ok &= d <= self.opts.support_tolerance - slack_drift;
             }
         }
-        Check { ok: ok && stable && feasible, stable, feasible, min_margin, max_deviation: max_dev, max_drift, min_distance: None }
+        Check {
+            ok: ok && stable && feasible,
+            stable,
+            feasible,
+            min_margin,
+            max_deviation: max_dev,
+            max_drift,
+            min_distance: None,
+        }
     }
 
     /// Certifies the linear joint segment `a -> b` (see the module docs).
@@ -393,7 +401,8 @@ impl Checker<'_> {
         }
         let model = self.model;
         let base_at = |q: &[f64], d: &mut KinematicsData| frame.base_at(model, q, d);
-        let clear = super::collision::certify_clear(model, &self.bounds, &frame.collisions, path, &mut self.data, &base_at);
+        let clear =
+            super::collision::certify_clear(model, &self.bounds, &frame.collisions, path, &mut self.data, &base_at);
         Check { ok: clear.ok, min_distance: Some(clear.min_distance), ..check }
     }
 }

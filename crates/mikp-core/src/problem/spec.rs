@@ -82,7 +82,10 @@ impl Clearance {
             return Err(Error::bad_argument("margin", format!("must be finite, got {}", self.margin)));
         }
         if !(self.activation.is_finite() && self.activation > 0.0) {
-            return Err(Error::bad_argument("activation", format!("must be positive and finite, got {}", self.activation)));
+            return Err(Error::bad_argument(
+                "activation",
+                format!("must be positive and finite, got {}", self.activation),
+            ));
         }
         Ok(())
     }

@@ -13,12 +13,12 @@
 //! the anchored form has the same solutions with fewer, better conditioned rows.
 
 use super::assembly::Evaluation;
+use crate::collision::CollisionConstraint;
 use crate::constraints::{Constraint, ConstraintKind, JointChange, PostureRegularization};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
-use crate::collision::CollisionConstraint;
 use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
 use crate::stability::{PlacedSupport, StabilityConstraint, SupportPolygon};
 use nalgebra::Vector3;
