@@ -163,3 +163,16 @@ def test_solve_json_is_strict_even_with_an_infinite_residual() -> None:
     text = json.dumps(_finite_or_none({"residual": float("inf"), "q": [1.0, float("nan")]}), allow_nan=False)
     assert strict_json(text) == {"residual": None, "q": [1.0, None]}
     assert "null" in mikp_cli("solve", "--help").stdout
+
+
+def test_talos_on_its_soles_with_stability_and_self_collision() -> None:
+    """The issue's command: supports without ``contacts=`` take their sole outlines from the
+    collision meshes fixed to the sole frames; ``--self-collision`` keeps the pairs apart."""
+    urdf = str(urdf_path("talos").with_name("talos_reduced.urdf"))
+    base = ["solve", "--urdf", urdf, "--support", "left_sole_link", "--support", "right_sole_link",
+            "--stability", "0.01", "--target", "arm_right_7_link", "0.3", "-0.3", "0.9"]
+    plain = mikp_cli(*base)
+    assert plain.returncode == 0, plain.stderr
+    out = json.loads(mikp_cli(*base, "--self-collision").stdout)
+    assert out["success"] and out["margin"] >= 0.01 - 1e-6
+    assert out["min_distance"] >= mikp._mikp.defaults()["SelfCollision"]["margin"] - 1e-6

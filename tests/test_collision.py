@@ -242,3 +242,27 @@ def test_plan_goes_around_a_ball_its_straight_motion_would_cross() -> None:
         assert len(plan.waypoints) > 2
         return
     pytest.fail("no scene of the 40 was planned around its ball")
+
+
+def test_sole_contacts_come_from_the_meshes_fixed_to_the_sole_frames() -> None:
+    """Talos's sole frames have no shape; their support polygon is the outline of the lowest
+    vertices (within 5 mm) of the ankle links' collision meshes, read here with trimesh."""
+    import trimesh
+
+    robot, _ = load("talos")
+    q = robot.neutral()
+    feet = [mikp.Support("left_sole_link"), mikp.Support("right_sole_link")]
+    hull = robot.support_polygon(q, feet)
+    lowest = []
+    for ankle in ("leg_left_6_link", "leg_right_6_link"):
+        (geometry,) = [g for g in robot.geometries("collision") if g["link"] == ankle]
+        mesh = trimesh.load_mesh(robots_dir().parent.parent / str(geometry["filename"]).removeprefix("package://"))
+        pose = robot.link_pose(q, ankle) @ np.asarray(geometry["origin"])
+        local = mesh.vertices * np.asarray(geometry["scale"])  # the right foot is the left one mirrored
+        world = local @ pose[:3, :3].T + pose[:3, 3]
+        lowest.append(world[world[:, 2] <= world[:, 2].min() + 0.005])
+    points = np.vstack(lowest)[:, :2]
+    assert hull[:, 0].min() == pytest.approx(points[:, 0].min(), abs=1e-9)
+    assert hull[:, 0].max() == pytest.approx(points[:, 0].max(), abs=1e-9)
+    assert hull[:, 1].min() == pytest.approx(points[:, 1].min(), abs=1e-9)
+    assert hull[:, 1].max() == pytest.approx(points[:, 1].max(), abs=1e-9)

@@ -4,7 +4,8 @@
   built-in NAO, solved by every method with and without stability, as a table; with ``--out``
   the plots (posture, convergence, GCoM path, via-point metrics) as PNG files. ``mikp`` alone
   runs ``mikp demo raise-hand``.
-- ``mikp solve [--urdf FILE] --target LINK X Y Z [--support LINK ...] [--method M]``: one IK
+- ``mikp solve [--urdf FILE] --target LINK X Y Z [--support LINK ...] [--stability MARGIN]
+  [--self-collision [MARGIN]] [--method M]``: one IK
   solve, printed as a JSON object (or ``--format table``); exit code 0 when solved, 1 when not.
   The JSON is strictly valid: a non-finite number (an infinite residual) is written as ``null``.
 - ``mikp info [--urdf FILE]``: chains, joints with limits, mass, and effector positions.
@@ -126,6 +127,8 @@ def _solution_json(robot: mikp.Robot, sol: mikp.Solution) -> dict[str, object]:
     }
     if sol.margin is not None:
         out["margin"] = sol.margin
+    if sol.min_distance is not None:
+        out["min_distance"] = sol.min_distance
     return out
 
 
@@ -133,7 +136,9 @@ def _solve(args: argparse.Namespace) -> int:
     robot = _robot(args.urdf)
     targets = [mikp.Target(link, [float(v) for v in xyz]) for link, *xyz in args.target]
     supports = [mikp.Support(link) for link in args.support]
-    constraints = [mikp.Stability(args.stability)] if args.stability is not None else None
+    constraints = [mikp.Stability(args.stability)] if args.stability is not None else []
+    if args.self_collision is not None:
+        constraints.append(mikp.SelfCollision(args.self_collision))
     for link in [t.link for t in targets] + args.support:
         robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any output
     print(f"solving {len(targets)} target(s) on {robot.name} with {args.method}...", file=sys.stderr)
@@ -153,6 +158,8 @@ def _solve(args: argparse.Namespace) -> int:
               f"residual {sol.residual:.3e}, {sol.time * 1e3:.3f} ms")
         if sol.margin is not None:
             print(f"stability margin {sol.margin:+.4f} m")
+        if sol.min_distance is not None:
+            print(f"smallest distance {sol.min_distance:+.4f} m")
         for name, v in zip(sol.joint_names, sol.q):
             print(f"  {name:<24} {v:+.6f}")
     if not sol.success:
@@ -175,6 +182,9 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--support", action="append", default=[], metavar="LINK", help="a link that stays put (repeatable)")
     solve.add_argument("--method", default=core["method"], choices=mikp.METHODS)
     solve.add_argument("--stability", type=float, metavar="MARGIN", help="keep the GCoM this far inside the support polygon [m]")
+    clearance = mikp._mikp.defaults()["SelfCollision"]["margin"]
+    solve.add_argument("--self-collision", type=float, nargs="?", const=clearance, metavar="MARGIN",
+                       help=f"keep every checked link pair this far apart [m] (default {clearance})")
     solve.add_argument("--tol", type=float, default=core["tol"], help=f"tolerance [m, rad] (default {core['tol']})")
     solve.add_argument("--restarts", type=int, default=core["restarts"], help="random restarts after the first start")
     solve.add_argument("--timeout", type=float, help="time budget [s]")

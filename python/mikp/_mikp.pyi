@@ -109,7 +109,9 @@ class Support:
             offset: The support frame, a (4, 4) pose in the link frame.
             contacts: (k, 3) contact points in the link frame for the support polygon; by
                 default the model's own (the NAO's sole outline) or the corners and rims of the
-                link's primitive collision shapes.
+                link's collision shapes (a mesh's lowest hull vertices along gravity, within
+                5 mm: a sole's outline); a link without shapes, such as a sole frame, takes
+                those of the links fixed to it.
         """
     @property
     def link(self) -> str: ...

@@ -150,7 +150,9 @@ impl PyTarget {
 /// offset: The support frame, a (4, 4) pose in the link frame.
 /// contacts: (k, 3) contact points in the link frame for the support polygon; by
 ///     default the model's own (the NAO's sole outline) or the corners and rims of the
-///     link's primitive collision shapes.
+///     link's collision shapes (a mesh's lowest hull vertices along gravity, within
+///     5 mm: a sole's outline); a link without shapes, such as a sole frame, takes
+///     those of the links fixed to it.
 #[pyclass(frozen, module = "mikp._mikp", name = "Support")]
 #[derive(Clone)]
 pub(crate) struct PySupport {
