@@ -125,6 +125,8 @@ def test_bad_obstacles_are_value_errors(bad: dict[str, list[float]]) -> None:
         mikp.Obstacle.half_space([0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="vertices"):
         mikp.Obstacle.convex(np.eye(3))
+    with pytest.raises(ValueError, match="vertices"):
+        mikp.Obstacle.convex([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])  # flat
 
 
 def _table_scene() -> tuple[list[mikp.Obstacle], list[tuple[object, object, bool]]]:

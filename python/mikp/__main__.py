@@ -136,7 +136,7 @@ def _solve(args: argparse.Namespace) -> int:
     robot = _robot(args.urdf)
     targets = [mikp.Target(link, [float(v) for v in xyz]) for link, *xyz in args.target]
     supports = [mikp.Support(link) for link in args.support]
-    constraints = [mikp.Stability(args.stability)] if args.stability is not None else []
+    constraints: list[mikp.Stability | mikp.SelfCollision] = [mikp.Stability(args.stability)] if args.stability is not None else []
     if args.self_collision is not None:
         constraints.append(mikp.SelfCollision(args.self_collision))
     for link in [t.link for t in targets] + args.support:

@@ -103,6 +103,11 @@ impl PyRobot {
     /// A mimic follower's limits bound its leader: the leader's limits are narrowed so that
     /// ``multiplier * leader + offset`` stays within the follower's.
     ///
+    /// Collision meshes (STL, OBJ) are read and kept as their convex hulls, for the collision
+    /// checks and default support contacts; files are found as the viewer finds visuals
+    /// (``package://pkg/...`` in the URDF's ancestor directories named ``pkg``, then
+    /// ``ROS_PACKAGE_PATH``; ``file://``, absolute, or relative to the URDF).
+    ///
     /// With ``srdf``, every ``<group_state>`` becomes a named posture of
     /// :attr:`postures` (joints the state does not name take their neutral value, values
     /// beyond the limits are clamped), so Algorithm 2's posture library works on real robots;
@@ -115,7 +120,7 @@ impl PyRobot {
     ///
     /// Warns:
     ///     ModelWarning: for what loads but looks wrong, one warning per finding naming the
-    ///         element: an inertia tensor that is not symmetric or not positive semi-definite
+    ///         element: a collision mesh that cannot be found or read, an inertia tensor that is not symmetric or not positive semi-definite
     ///         (mikp uses only the mass), a leader's limits narrowed by its mimic follower's,
     ///         SRDF joints or links the model does not have, SRDF values clamped to limits.
     ///
@@ -144,7 +149,8 @@ impl PyRobot {
         })
     }
 
-    /// Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`).
+    /// Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`; with no
+    /// file to resolve them against, collision meshes are not read).
     #[staticmethod]
     fn from_urdf_string(py: Python<'_>, xml: &str) -> PyResult<Self> {
         guard(|| {

@@ -141,7 +141,7 @@ impl Obstacle {
                 )
             }
         };
-        let (parry, fix) = parry.expect("every obstacle shape is convex");
+        let (parry, fix) = parry.ok_or_else(|| Error::bad_argument("vertices", "have no convex hull with volume"))?;
         Ok(Obstacle { name, shape, pose, parry, placement: pose * fix })
     }
 

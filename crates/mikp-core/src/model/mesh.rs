@@ -4,8 +4,10 @@
 //! Files are found as ROS tools find them, and as the Python viewer finds visuals:
 //! `package://pkg/rest` in the URDF's ancestor directories named `pkg`, then in
 //! `ROS_PACKAGE_PATH` (an entry named `pkg`, or containing `pkg`); `file://` and absolute paths as
-//! they are; other names relative to the URDF's directory. STL (binary or ASCII) and OBJ are read;
-//! other formats (COLLADA) are reported as unsupported.
+//! they are; other names relative to the URDF's directory. STL (binary or ASCII), OBJ and
+//! COLLADA are read; of a COLLADA file only the vertex positions of its geometries count, scaled
+//! by its `<unit meter>` and turned from its `<up_axis>` to z up as ROS viewers (and the Python
+//! viewer) do; its scene's node transforms are not applied.
 
 use super::{Model, Shape};
 use crate::error::{Error, Result};
@@ -56,11 +58,76 @@ pub fn read_vertices(path: &Path) -> Result<Vec<Point3<f64>>> {
                 .map(|p| Point3::new(p[0].into(), p[1].into(), p[2].into()))
                 .collect())
         }
+        "dae" => collada_vertices(&std::fs::read_to_string(path).map_err(io)?).map_err(|why| {
+            Error::bad_argument(&path.display().to_string(), format!("is not a readable COLLADA file: {why}"))
+        }),
         _ => Err(Error::bad_argument(
             &path.display().to_string(),
-            "has a mesh format mikp does not read for collisions (STL and OBJ are read)",
+            "has a mesh format mikp does not read for collisions (STL, OBJ and COLLADA are read)",
         )),
     }
+}
+
+/// The vertex positions of COLLADA text: every `<float_array>` of a `<source>` that a
+/// `<vertices>` element names as its `POSITION`, times `<unit meter>`, turned to z up.
+fn collada_vertices(text: &str) -> std::result::Result<Vec<Point3<f64>>, String> {
+    use quick_xml::events::Event;
+    use std::collections::HashMap;
+    let mut reader = quick_xml::Reader::from_str(text);
+    let (mut arrays, mut positions) = (HashMap::new(), Vec::new());
+    let (mut source, mut in_array, mut in_up) = (None::<String>, false, false);
+    let (mut meter, mut up) = (1.0f64, "Y_UP".to_string());
+    let attr = |e: &quick_xml::events::BytesStart<'_>, name: &[u8]| -> Option<String> {
+        e.attributes()
+            .flatten()
+            .find(|a| a.key.as_ref() == name)
+            .map(|a| String::from_utf8_lossy(&a.value).into_owned())
+    };
+    loop {
+        match reader.read_event().map_err(|e| e.to_string())? {
+            Event::Start(e) | Event::Empty(e) => match e.local_name().as_ref() {
+                b"source" => source = attr(&e, b"id"),
+                b"float_array" => in_array = true,
+                b"up_axis" => in_up = true,
+                b"unit" => meter = attr(&e, b"meter").and_then(|m| m.trim().parse().ok()).unwrap_or(1.0),
+                b"input" if attr(&e, b"semantic").as_deref() == Some("POSITION") => {
+                    if let Some(id) = attr(&e, b"source") {
+                        positions.push(id.trim_start_matches('#').to_string());
+                    }
+                }
+                _ => {}
+            },
+            Event::Text(t) if in_array || in_up => {
+                let text = String::from_utf8_lossy(t.as_ref()).into_owned();
+                if in_up {
+                    up = text.trim().to_string();
+                } else if let Some(id) = &source {
+                    let values: Vec<f64> = text.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+                    arrays.entry(id.clone()).or_insert_with(Vec::new).extend(values);
+                }
+            }
+            Event::End(e) => match e.local_name().as_ref() {
+                b"float_array" => in_array = false,
+                b"up_axis" => in_up = false,
+                b"source" => source = None,
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    let turn = |x: f64, y: f64, z: f64| match up.as_str() {
+        "X_UP" => Point3::new(-y, -z, x),
+        "Z_UP" => Point3::new(x, y, z),
+        _ => Point3::new(x, -z, y),
+    };
+    let points: Vec<Point3<f64>> = positions
+        .iter()
+        .filter_map(|id| arrays.get(id))
+        .flat_map(|a| a.chunks_exact(3))
+        .map(|c| turn(c[0] * meter, c[1] * meter, c[2] * meter))
+        .collect();
+    if points.is_empty() { Err("no vertex positions".into()) } else { Ok(points) }
 }
 
 /// The vertices of the convex hull of `points` scaled by `scale` (parry's hull), or an error
@@ -100,5 +167,40 @@ impl Model {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collada_positions_scaled_and_turned_to_z_up() {
+        let dae = r##"<COLLADA><asset><unit meter="0.01"/><up_axis>Y_UP</up_axis></asset>
+          <library_geometries><geometry><mesh>
+            <source id="m-positions"><float_array id="m-positions-array" count="6">1 2 3 4 5 6</float_array></source>
+            <source id="m-normals"><float_array id="m-normals-array" count="3">0 0 1</float_array></source>
+            <vertices id="m-vertices"><input semantic="POSITION" source="#m-positions"/></vertices>
+          </mesh></geometry></library_geometries></COLLADA>"##;
+        let v = collada_vertices(dae).unwrap();
+        // y up becomes z up: (x, y, z) -> (x, -z, y); centimetres become metres; normals skipped.
+        assert_eq!(v.len(), 2);
+        assert!((v[0] - Point3::new(0.01, -0.03, 0.02)).norm() < 1e-15);
+        assert!((v[1] - Point3::new(0.04, -0.06, 0.05)).norm() < 1e-15);
+        assert!(collada_vertices("<COLLADA/>").is_err());
+    }
+
+    #[test]
+    fn package_paths_resolve_in_ancestor_directories() {
+        let dir = std::env::temp_dir().join(format!("mikp-mesh-{}", std::process::id()));
+        let mesh = dir.join("pkg/meshes/a.stl");
+        std::fs::create_dir_all(mesh.parent().unwrap()).unwrap();
+        std::fs::write(&mesh, b"solid a\nendsolid a\n").unwrap();
+        let urdf = dir.join("pkg/urdf/r.urdf");
+        std::fs::create_dir_all(urdf.parent().unwrap()).unwrap();
+        assert_eq!(resolve_mesh_path("package://pkg/meshes/a.stl", &urdf), Some(mesh.clone()));
+        assert_eq!(resolve_mesh_path("../meshes/a.stl", &urdf), Some(dir.join("pkg/urdf/../meshes/a.stl")));
+        assert_eq!(resolve_mesh_path("package://other/meshes/a.stl", &urdf), None);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
