@@ -378,7 +378,8 @@ def test_continuous_joints_ur5(tmp_path) -> None:  # type: ignore[no-untyped-def
     text = re.sub(r'type="revolute"', 'type="continuous"', text)
     path = tmp_path / "ur5_continuous.urdf"
     path.write_text(text)
-    robot = mikp.Robot.from_urdf(path)
+    with pytest.warns(mikp.ModelWarning, match="collision mesh .* was not found"):  # copied away from its meshes
+        robot = mikp.Robot.from_urdf(path)
     model = pin.buildModelFromUrdf(str(path))
     assert robot.dof == 6 and model.nq == 12 and model.nv == 6
     assert np.all(robot.lower == -np.inf) and np.all(robot.upper == np.inf)

@@ -344,7 +344,7 @@ impl PyRobot {
     ///     ...     '</geometry></collision></link></robot>')
     ///     >>> [round(d.distance, 6) for d in robot.distances([], obstacles=mikp.Obstacle.half_space([0, 0, 1], -0.3))]
     ///     [0.2]
-    #[pyo3(signature = (q, base_pose=None, obstacles=None), text_signature = "(q, base_pose=None, obstacles=None)")]
+    #[pyo3(signature = (q, base_pose=None, obstacles=None), text_signature = "(self, q, base_pose=None, obstacles=None)")]
     fn distances(
         &self,
         q: &Bound<'_, PyAny>,
@@ -363,7 +363,7 @@ impl PyRobot {
     }
 
     /// Whether some pair of :meth:`distances` is closer than ``margin`` [m] at ``q``.
-    #[pyo3(signature = (q, base_pose=None, obstacles=None, margin=0.0), text_signature = "(q, base_pose=None, obstacles=None, margin=0.0)")]
+    #[pyo3(signature = (q, base_pose=None, obstacles=None, margin=0.0), text_signature = "(self, q, base_pose=None, obstacles=None, margin=0.0)")]
     fn in_collision(
         &self,
         q: &Bound<'_, PyAny>,

@@ -138,13 +138,22 @@ pub fn hull_vertices(points: &[Point3<f64>], scale: &Vector3<f64>) -> Result<Vec
     if scaled.iter().any(|v| !v.is_finite()) {
         return Err(Error::bad_argument("mesh vertices", "must be finite"));
     }
-    match parry3d_f64::transformation::try_convex_hull(&scaled) {
-        Ok((vertices, _)) if vertices.len() >= 4 => Ok(vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect()),
-        _ => Err(Error::bad_argument(
+    let flat = || {
+        Error::bad_argument(
             "mesh vertices",
             "have no convex hull with volume (fewer than four points, or all in a plane)",
-        )),
-    }
+        )
+    };
+    let hull: Vec<Point3<f64>> = match parry3d_f64::transformation::try_convex_hull(&scaled) {
+        Ok((vertices, _)) if vertices.len() >= 4 => vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect(),
+        _ => return Err(flat()),
+    };
+    // parry also hulls points in a plane (a flat polyhedron): refuse a spread with no thickness.
+    let mean = hull.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / hull.len() as f64;
+    let spread =
+        hull.iter().fold(nalgebra::Matrix3::zeros(), |s, p| s + (p.coords - mean) * (p.coords - mean).transpose());
+    let eig = spread.symmetric_eigenvalues();
+    if eig.min() <= 1e-12 * eig.max() { Err(flat()) } else { Ok(hull) }
 }
 
 impl Model {
