@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -38,8 +39,7 @@ def table_and_shelf() -> list[mikp.Obstacle]:
     return out
 
 
-def panda(n: int) -> None:
-    d = robots_dir()
+def panda(d: Path, n: int, budget: float) -> None:
     robot = mikp.Robot.from_urdf(d / "panda_description/urdf/panda.urdf", srdf=d / "panda_description/srdf/panda.srdf")
     scene = table_and_shelf()
     rng = np.random.default_rng(0)
@@ -50,21 +50,20 @@ def panda(n: int) -> None:
         if not robot.in_collision(q, obstacles=scene, margin=0.015):
             targets.append(mikp.Target("panda_hand", robot.link_pose(q, "panda_hand")))
     cons = [mikp.SelfCollision(0.01), mikp.Collision(scene, 0.01)]
-    robot.solve_batch(targets[:50], constraints=cons, restarts=1000, timeout=0.005)  # warm-up
+    robot.solve_batch(targets[:50], constraints=cons, restarts=1000, timeout=budget)  # warm-up
     t = time.perf_counter()
-    sols = robot.solve_batch(targets, constraints=cons, restarts=1000, timeout=0.005)
+    sols = robot.solve_batch(targets, constraints=cons, restarts=1000, timeout=budget)
     wall = time.perf_counter() - t
     ok = [s for s in sols if s.success]
     clear = all(s.min_distance is not None and s.min_distance >= 0.01 - 1e-6 for s in ok)
     times = np.array([s.time for s in sols]) * 1e3
-    print(f"Panda, table + shelf + floor, {n} targets, 5 ms budget, {nproc()} threads")
+    print(f"Panda, table + shelf + floor, {n} targets, {budget * 1e3:g} ms budget, {nproc()} threads")
     print(f"  success {len(ok) / n:.2%}, every success >= 1 cm clear: {clear}")
     print(f"  {len(ok) / wall:.0f} collision-free solutions per second (wall {wall:.2f} s)")
     print(f"  per solve: median {np.median(times):.2f} ms, p95 {np.percentile(times, 95):.2f} ms")
 
 
-def talos(n: int) -> None:
-    d = robots_dir()
+def talos(d: Path, n: int) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mikp.ModelWarning)
         robot = mikp.Robot.from_urdf(d / "talos_data/robots/talos_reduced.urdf", srdf=d / "talos_data/srdf/talos.srdf")
@@ -86,11 +85,16 @@ def talos(n: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2000, help="Panda targets")
+    parser.add_argument("--budget", type=float, default=0.005, help="time budget of one Panda solve [s]")
     parser.add_argument("--n-talos", type=int, default=200, help="Talos targets")
+    parser.add_argument("--robots-dir", help="example-robot-data's robots/ folder")
     args = parser.parse_args()
+    d = robots_dir(args.robots_dir)
+    if d is None:
+        raise SystemExit("example-robot-data not found: pip install example-robot-data, or pass --robots-dir")
     print(f"mikp {mikp.__version__}, {cpu_model()}, {nproc()} CPUs")
-    panda(args.n)
-    talos(args.n_talos)
+    panda(d, args.n, args.budget)
+    talos(d, args.n_talos)
 
 
 if __name__ == "__main__":
