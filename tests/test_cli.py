@@ -328,3 +328,16 @@ def test_solve_contacts_define_the_support_polygon(nao: mikp.Robot, tmp_path: Pa
     (tmp_path / "two.txt").write_text("0 0\n1 1\n")
     flat = mikp_cli("solve", "--target", "r_gripper", "0", "0", "0", "--support", "l_sole", "--contacts", "l_sole", str(tmp_path / "two.txt"))
     assert flat.returncode == 2 and "rows of 3 numbers" in flat.stderr
+
+
+def test_talos_on_its_soles_with_stability_and_self_collision() -> None:
+    """The issue's command: supports without ``contacts=`` take their sole outlines from the
+    collision meshes fixed to the sole frames; ``--self-collision`` keeps the pairs apart."""
+    urdf = str(urdf_path("talos").with_name("talos_reduced.urdf"))
+    base = ["solve", "--urdf", urdf, "--support", "left_sole_link", "--support", "right_sole_link",
+            "--stability", "0.01", "--target", "arm_right_7_link", "0.3", "-0.3", "0.9"]
+    plain = mikp_cli(*base)
+    assert plain.returncode == 0, plain.stderr
+    out = json.loads(mikp_cli(*base, "--self-collision").stdout)
+    assert out["success"] and out["margin"] >= 0.01 - 1e-6
+    assert out["min_distance"] >= mikp._mikp.defaults()["SelfCollision"]["margin"] - 1e-6

@@ -5,7 +5,8 @@
   the plots (posture, convergence, GCoM path, via-point metrics) as PNG files. ``mikp`` alone
   runs ``mikp demo raise-hand``.
 - ``mikp solve [--urdf FILE [--srdf FILE]] --target LINK X Y Z [--quat W X Y Z | --rpy R P Y]
-  [--support LINK ...] [--contacts LINK FILE] [--q0 FILE | --posture NAME] [--method M]
+  [--support LINK ...] [--contacts LINK FILE] [--stability MARGIN]
+  [--self-collision [MARGIN]] [--q0 FILE | --posture NAME] [--method M]
   [--max-iter N] [--timeout S]``: one IK solve, printed as a JSON object (or ``--format
   table``); exit code 0 when solved, 1 when not. ``--quat``/``--rpy`` after a ``--target`` make
   it a full pose target. The JSON is strictly valid: a non-finite number (an infinite residual)
@@ -171,6 +172,8 @@ def _solution_json(robot: mikp.Robot, sol: mikp.Solution) -> dict[str, object]:
     }
     if sol.margin is not None:
         out["margin"] = sol.margin
+    if sol.min_distance is not None:
+        out["min_distance"] = sol.min_distance
     return out
 
 
@@ -286,7 +289,9 @@ def _solve(args: argparse.Namespace) -> int:
     targets = _targets(args)
     supports = _supports(args)
     q0, base_pose = _start(robot, args)
-    constraints = [mikp.Stability(args.stability)] if args.stability is not None else None
+    constraints: list[mikp.Stability | mikp.SelfCollision] = [mikp.Stability(args.stability)] if args.stability is not None else []
+    if args.self_collision is not None:
+        constraints.append(mikp.SelfCollision(args.self_collision))
     for link in [t.link for t in targets] + args.support:
         robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any output
     print(f"solving {len(targets)} target(s) on {robot.name} with {args.method}...", file=sys.stderr)
@@ -309,6 +314,8 @@ def _solve(args: argparse.Namespace) -> int:
               f"residual {sol.residual:.3e}, {sol.time * 1e3:.3f} ms")
         if sol.margin is not None:
             print(f"stability margin {sol.margin:+.4f} m")
+        if sol.min_distance is not None:
+            print(f"smallest distance {sol.min_distance:+.4f} m")
         for line in _columns([(name, f"{v:+.6f}") for name, v in zip(sol.joint_names, sol.q)], right=frozenset({1})):
             print("  " + line)
     if not sol.success:
@@ -367,6 +374,9 @@ def _parser() -> argparse.ArgumentParser:
     start.add_argument("--posture", metavar="NAME", help="start from the robot's named posture (the NAO's, or an SRDF's group_state)")
     solve.add_argument("--method", default=core["method"], choices=mikp.METHODS)
     solve.add_argument("--stability", type=float, metavar="MARGIN", help="keep the GCoM this far inside the support polygon [m]")
+    clearance = mikp._mikp.defaults()["SelfCollision"]["margin"]
+    solve.add_argument("--self-collision", type=float, nargs="?", const=clearance, metavar="MARGIN",
+                       help=f"keep every checked link pair this far apart [m] (default {clearance})")
     solve.add_argument("--tol", type=float, default=core["tol"], help=f"tolerance [m, rad] (default {core['tol']})")
     solve.add_argument("--max-iter", type=int, default=core["max_iter"], metavar="N",
                        help=f"iterations per start (default {core['max_iter']})")

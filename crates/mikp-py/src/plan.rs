@@ -128,7 +128,10 @@ impl PyPlan {
     /// speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
     /// the integral of the squared Cartesian jerk of the first step's first target point
     /// [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
-    /// of its world positions every millisecond.
+    /// of its world positions every millisecond; with :class:`SelfCollision` or
+    /// :class:`Collision` in ``constraints``, ``min_distance``: the smallest distance of their
+    /// pairs at the instants the collision certificate checked (every instant between via
+    /// points is certified collision-free; None without them).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;
@@ -145,6 +148,7 @@ impl PyPlan {
         d.set_item("max_velocity_ratio", m.max_velocity_ratio)?;
         d.set_item("max_acceleration_ratio", m.max_acceleration_ratio)?;
         d.set_item("jerk", m.jerk)?;
+        d.set_item("min_distance", m.min_distance)?;
         Ok(d)
     }
 

@@ -150,7 +150,9 @@ impl PyTarget {
 /// offset: The support frame, a (4, 4) pose in the link frame.
 /// contacts: (k, 3) contact points in the link frame for the support polygon; by
 ///     default the model's own (the NAO's sole outline) or the corners and rims of the
-///     link's primitive collision shapes.
+///     link's collision shapes (a mesh's lowest hull vertices along gravity, within
+///     5 mm: a sole's outline); a link without shapes, such as a sole frame, takes
+///     those of the links fixed to it.
 #[pyclass(frozen, module = "mikp._mikp", name = "Support")]
 #[derive(Clone)]
 pub(crate) struct PySupport {
@@ -303,6 +305,13 @@ impl PySolution {
     #[getter]
     fn margin(&self) -> Option<f64> {
         self.inner.margin
+    }
+
+    /// With :class:`SelfCollision` or :class:`Collision` asked for: the smallest signed
+    /// distance over every pair they check at ``q`` [m] (a fresh check of every pair).
+    #[getter]
+    fn min_distance(&self) -> Option<f64> {
+        self.inner.min_distance
     }
 
     /// With :class:`Stability`: the seed's inside test at ``q``; else None.

@@ -9,6 +9,7 @@ mod chain;
 pub mod dh;
 mod joint;
 mod link;
+pub mod mesh;
 mod srdf;
 mod urdf;
 
@@ -59,6 +60,8 @@ pub struct Model {
     disabled_collisions: Vec<(usize, usize)>,
     /// Other names users know links by (see [`Model::with_link_aliases`]): alias, link index.
     link_aliases: Vec<(String, usize)>,
+    /// The collision model, built on first use ([`Model::collision`]).
+    collision: std::sync::OnceLock<std::sync::Arc<crate::collision::CollisionModel>>,
 }
 
 fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
@@ -469,6 +472,7 @@ impl Model {
             warnings,
             disabled_collisions: Vec::new(),
             link_aliases: Vec::new(),
+            collision: std::sync::OnceLock::new(),
             range,
             mass_scale,
         })
@@ -481,6 +485,11 @@ impl Model {
     /// Python loaders emit each as a `mikp.ModelWarning`.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// The cache behind [`Model::collision`].
+    pub(crate) fn collision_cache(&self) -> &std::sync::OnceLock<std::sync::Arc<crate::collision::CollisionModel>> {
+        &self.collision
     }
 
     /// The robot's name.

@@ -1,10 +1,12 @@
 //! Motion between postures (seed chapter 7): joint-space interpolation through via points
 //! ([`interpolate`]), the path metrics of section 7.1 ([`metrics`]), speed bounds that certify
-//! sampled checks ([`certify`]), time-optimal parameterisation ([`timing`]) and timed
-//! segments ([`trajectory`]), and plans with stable via points, one smooth path through them,
-//! its time law within the joint limits and the ZMP ([`plan()`]).
+//! sampled checks ([`certify`]), collision-free motion between via points ([`collision`]),
+//! time-optimal parameterisation ([`timing`]) and timed segments ([`trajectory`]), and plans
+//! with stable via points, one smooth path through them, its time law within the joint limits
+//! and the ZMP ([`plan()`]).
 
 pub mod certify;
+pub mod collision;
 pub mod interpolate;
 pub mod metrics;
 mod plan;

@@ -58,6 +58,8 @@ pub(crate) struct StepFrame {
     pub(crate) line: Option<Line>,
     /// The further supports: (link, local point, world position at the step's start).
     pub(crate) loops: Vec<(usize, Point3<f64>, Point3<f64>)>,
+    /// The plan's collision constraints, certified between via points.
+    pub(crate) collisions: Vec<std::sync::Arc<crate::collision::CollisionConstraint>>,
 }
 
 impl StepFrame {

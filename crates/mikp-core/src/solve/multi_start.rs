@@ -264,6 +264,7 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
         status = Status::Stalled; // met by the solver's own test but not by the fresh check
     }
     Ok(Solution {
+        min_distance: problem.min_distance(&best.attempt.q, &best.base_pose),
         margin: best.report.map(|r| r.0),
         stable: best.report.map(|r| r.1),
         q: best.attempt.q,
