@@ -36,6 +36,7 @@ pub mod planning;
 pub mod problem;
 pub mod solve;
 pub mod stability;
+pub mod tracking;
 
 pub use error::{Error, Result};
 

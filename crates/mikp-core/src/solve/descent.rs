@@ -99,11 +99,11 @@ pub(crate) trait StepRule {
     }
 }
 
-/// Clamps `q` into the model's limits, and into the values it represents
-/// ([`crate::Model::representable`]), in place.
+/// Clamps `q` into the problem's joint bounds ([`Problem::lower`]), and into the values it
+/// represents ([`crate::Model::representable`]), in place.
 pub(crate) fn clamp(problem: &Problem<'_>, q: &mut [f64]) {
     let m = problem.model;
-    for (((v, &lo), &hi), &(rlo, rhi)) in q.iter_mut().zip(m.lower()).zip(m.upper()).zip(m.representable()) {
+    for (((v, &lo), &hi), &(rlo, rhi)) in q.iter_mut().zip(problem.lower()).zip(problem.upper()).zip(m.representable()) {
         *v = v.clamp(lo.max(rlo), hi.min(rhi));
     }
 }
@@ -118,7 +118,7 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
 /// Zeroes the Jacobian columns of the joints at a limit whose gradient `J^T L` points outwards
 /// (before the step: for the one-level rules, whose steps follow that gradient).
 fn release_blocked_joints(problem: &Problem<'_>, q: &[f64], ws: &mut Workspace) {
-    let (lower, upper) = (problem.model.lower(), problem.model.upper());
+    let (lower, upper) = (problem.lower(), problem.upper());
     let ev = &mut ws.current;
     for c in 0..q.len() {
         let span = 1e-9 * (1.0 + q[c].abs());
@@ -138,7 +138,7 @@ fn release_blocked_joints(problem: &Problem<'_>, q: &[f64], ws: &mut Workspace) 
 /// Zeroes the Jacobian columns of the joints at a limit that `dq` would push further out, so
 /// that the step is computed again without them; returns whether any was zeroed.
 fn fix_blocked_joints(problem: &Problem<'_>, q: &[f64], dq: &[f64], ws: &mut Workspace) -> bool {
-    let (lower, upper) = (problem.model.lower(), problem.model.upper());
+    let (lower, upper) = (problem.lower(), problem.upper());
     let jac = &mut ws.current.jacobian;
     let mut any = false;
     for c in 0..q.len() {

@@ -78,12 +78,12 @@ fn run_start(
             let fraction = 0.1 * (1 + (i - 1) % 4) as f64;
             Stream::new(opts.seed, index as u64).perturbation(
                 q0,
-                problem.model.lower(),
-                problem.model.upper(),
+                problem.lower(),
+                problem.upper(),
                 fraction,
             )
         }
-        _ => Stream::new(opts.seed, index as u64).configuration(problem.model.lower(), problem.model.upper()),
+        _ => Stream::new(opts.seed, index as u64).configuration(problem.lower(), problem.upper()),
     };
     let ctx = Ctx { problem, opts, cancel };
     let mut attempt = methods::run(method, &ctx, &start, ws);

@@ -92,6 +92,9 @@ pub struct Problem<'m> {
     pub(crate) groups: usize,
     /// The stability constraint, kept for the margin report.
     stability: Option<Arc<StabilityConstraint>>,
+    /// Joint bounds of this problem inside the model's limits (a tracker's per-frame motion),
+    /// or `None` for the model's limits.
+    bounds: Option<Arc<(Vec<f64>, Vec<f64>)>>,
 }
 
 fn check_pose(pose: &Pose, what: impl Fn() -> String) -> Result<()> {
@@ -266,6 +269,7 @@ impl<'m> Problem<'m> {
             rows: 0,
             groups: 1,
             stability: None,
+            bounds: None,
         };
         problem.layout();
         Ok(problem)
@@ -481,5 +485,73 @@ impl<'m> Problem<'m> {
         let s = self.stability.as_ref()?;
         let g = s.polygon.project(&data.com(self.model)?);
         Some((s.polygon.signed_distance(&g), s.polygon.contains_seed(&g)))
+    }
+
+    /// The lower joint bounds the solvers keep: the problem's own ([`Problem::with_bounds`]) or
+    /// the model's limits.
+    pub fn lower(&self) -> &[f64] {
+        self.bounds.as_ref().map_or(self.model.lower(), |b| &b.0)
+    }
+
+    /// The upper joint bounds the solvers keep (see [`Problem::lower`]).
+    pub fn upper(&self) -> &[f64] {
+        self.bounds.as_ref().map_or(self.model.upper(), |b| &b.1)
+    }
+
+    /// The same problem with the joints kept in `[lower, upper]` intersected with the model's
+    /// limits, in every iterate, the repair and the restarts (seed Eq. 6.1 with tighter
+    /// ranges, e.g. a tracker's `velocity * dt` around the previous frame).
+    ///
+    /// Errors: bounds of another length than the dof, NaN, or an empty range.
+    pub fn with_bounds(mut self, lower: &[f64], upper: &[f64]) -> Result<Self> {
+        let dof = self.model.dof();
+        for (name, b) in [("lower", lower), ("upper", upper)] {
+            if b.len() != dof {
+                return Err(Error::bad_argument(name, format!("has {} values, the model has {dof} joints", b.len())));
+            }
+        }
+        let (m_lo, m_hi) = (self.model.lower(), self.model.upper());
+        let lo: Vec<f64> = lower.iter().zip(m_lo).map(|(a, b)| a.max(*b)).collect();
+        let hi: Vec<f64> = upper.iter().zip(m_hi).map(|(a, b)| a.min(*b)).collect();
+        if let Some(i) = (0..dof).find(|&i| lower[i].is_nan() || upper[i].is_nan() || lo[i] > hi[i]) {
+            return Err(Error::bad_argument(
+                "bounds",
+                format!("joint {i}: [{}, {}] is empty within the model's limits", lower[i], upper[i]),
+            ));
+        }
+        self.bounds = Some(Arc::new((lo, hi)));
+        Ok(self)
+    }
+
+    /// Replaces the targets (the supports and constraints stay as bound at the start).
+    pub(crate) fn set_targets(&mut self, targets: &[Target], tol: f64) -> Result<()> {
+        self.equations.retain(|e| e.priority == i64::MIN);
+        for t in targets {
+            t.validate()?;
+            check_translation(&t.pose, || format!("pose of target '{}'", t.link), tol)?;
+            check_translation(&t.offset, || format!("offset of target '{}'", t.link), tol)?;
+            let link = self.model.link_id(&t.link)?;
+            self.equations.push(Equation {
+                link,
+                offset: t.offset,
+                goal: t.pose,
+                mask: t.mask,
+                weight: t.weight,
+                priority: i64::from(t.priority),
+                group: 0,
+                row: 0,
+            });
+        }
+        self.layout();
+        Ok(())
+    }
+
+    /// Replaces the start (what the joint-change term measures from; the supports keep the
+    /// world poses they had at the first start).
+    pub(crate) fn set_start(&mut self, q: &[f64]) -> Result<()> {
+        self.model.check_configuration(q)?;
+        self.q0.clear();
+        self.q0.extend_from_slice(q);
+        Ok(())
     }
 }

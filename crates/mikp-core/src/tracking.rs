@@ -1,0 +1,219 @@
+//! Real-time tracking: a [`Tracker`] that solves one frame of a control loop from the previous
+//! answer, and [`velocity_step`], the same frame as joint velocities and a base twist (the
+//! differential-IK step of Pink- and mink-style loops).
+//!
+//! Every frame is a [`Spec`] problem (seed section 4.1.2) built at the tracker's first start, so
+//! the supports keep the world poses they had there and the stability polygon stays the one of
+//! that start (anchoring to the previous frame instead would let the solver's tolerance
+//! accumulate over thousands of frames). The frame's start is the previous answer, and its joint
+//! bounds ([`Problem::with_bounds`]) are the model's limits intersected with
+//! `q_prev ± velocity_limit * dt`: every iterate, the repair and any restart stay inside, so
+//! the answer is a motion the joints can make in one control period. A target out of reach is
+//! followed as closely as the bounds and constraints allow, with `success == false` and the
+//! residual; a frame never trades the supports or a constraint for a target (if the solver's
+//! best answer breaks them more than the previous frame did, the previous frame is kept).
+
+use crate::error::{Error, Result};
+use crate::math::Pose;
+use crate::model::Model;
+use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
+use crate::solve::{Problem, Solution, Workspace, solve_from};
+use nalgebra::Vector6;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Joint speed \[rad/s or m/s\] assumed for a joint whose URDF gives no velocity limit (or 0,
+/// which URDF readers take as "none"): about a servo's no-load speed, so a frame at 100 Hz moves
+/// such a joint at most 0.03 rad.
+pub const DEFAULT_VELOCITY_LIMIT: f64 = 3.0;
+
+/// The per-joint speed limits a tracker uses: the model's velocity limits, with
+/// [`DEFAULT_VELOCITY_LIMIT`] where a limit is missing, infinite or not positive.
+pub fn velocity_limits(model: &Model) -> Vec<f64> {
+    model
+        .velocity_limits()
+        .into_iter()
+        .map(|v| if v.is_finite() && v > 0.0 { v } else { DEFAULT_VELOCITY_LIMIT })
+        .collect()
+}
+
+fn check_dt(dt: f64) -> Result<()> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::bad_argument("dt", format!("must be positive and finite, got {dt}")))
+    }
+}
+
+/// The frame problem of `spec` (built at its own start) with `targets`, starting at `q` and
+/// bounded to `q ± speed * dt`.
+fn frame<'m>(model: &'m Model, spec: &Spec, targets: &[Target], q: &[f64], speed: &[f64], dt: f64) -> Result<Problem<'m>> {
+    let mut problem = spec.build(model)?;
+    problem.set_targets(targets, spec.options.tolerance)?;
+    problem.set_start(q)?;
+    let lower: Vec<f64> = q.iter().zip(speed).map(|(v, s)| v - s * dt).collect();
+    let upper: Vec<f64> = q.iter().zip(speed).map(|(v, s)| v + s * dt).collect();
+    problem.with_bounds(&lower, &upper)
+}
+
+/// How far `q` breaks the problem's supports and constraints beyond the tolerance (0 when all
+/// hold).
+fn broken(problem: &Problem<'_>, q: &[f64], tol: f64, ws: &mut Workspace) -> Result<f64> {
+    let ev = problem.verify_in(q, ws)?;
+    Ok(problem.hard_violation(ev, tol))
+}
+
+/// Solves one frame from `q`: the solver's answer, or `q` itself (checked afresh) when the
+/// answer would break the supports or constraints more than `q` does.
+fn solve_frame(problem: &Problem<'_>, q: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
+    let sol = solve_from(problem, q, opts, t0)?;
+    if sol.success {
+        return Ok(sol);
+    }
+    let mut ws = Workspace::new(problem);
+    if broken(problem, &sol.q, opts.tolerance, &mut ws)? > broken(problem, q, opts.tolerance, &mut ws)? {
+        let hold = SolveOptions { max_iterations: 0, restarts: 0, ..opts.clone() };
+        return solve_from(problem, q, &hold, t0);
+    }
+    Ok(sol)
+}
+
+/// A tracking loop at a fixed control period: [`Tracker::update`] takes the frame's targets
+/// and returns a configuration reachable from the previous one in `dt`.
+///
+/// ```
+/// use mikp_core::problem::{ConstraintSpec, Spec, Stability, Support, Target};
+/// use mikp_core::tracking::Tracker;
+/// use nalgebra::Vector3;
+/// use std::sync::Arc;
+///
+/// let nao = Arc::new(mikp_core::models::nao());
+/// let spec = Spec::default()
+///     .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
+///     .constraint(ConstraintSpec::Stability(Stability::new(0.01)));
+/// let mut tracker = Tracker::new(nao.clone(), &spec, 0.01).unwrap();
+/// for i in 0..50 {
+///     let goal = Vector3::new(0.10, -0.10, 0.10 + 0.001 * i as f64);
+///     let sol = tracker.update(&[Target::position("r_gripper", goal)]).unwrap();
+///     assert!(sol.margin.unwrap() >= 0.01 - 1e-6);
+/// }
+/// ```
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    model: Arc<Model>,
+    /// Supports, constraints, options, the first start and base pose (no targets).
+    spec: Spec,
+    dt: f64,
+    speed: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl Tracker {
+    /// A tracker of `spec`'s supports, constraints and solve options from its `q0` (default the
+    /// neutral configuration) with the root at its `base_pose`, at control period `dt` \[s\].
+    /// The spec's targets are ignored: each [`Tracker::update`] brings its own.
+    ///
+    /// Errors: a `dt` that is not positive and finite, and whatever [`Spec::build`] refuses.
+    pub fn new(model: Arc<Model>, spec: &Spec, dt: f64) -> Result<Self> {
+        check_dt(dt)?;
+        let spec = Spec { targets: Vec::new(), ..spec.clone() };
+        let q = spec.start(&model);
+        spec.build(&model)?;
+        let speed = velocity_limits(&model);
+        Ok(Tracker { model, q, spec, dt, speed })
+    }
+
+    /// A tracker from its parts (see [`Tracker::new`]).
+    pub fn from_parts(
+        model: Arc<Model>,
+        supports: Vec<Support>,
+        constraints: Vec<ConstraintSpec>,
+        dt: f64,
+        q0: Option<Vec<f64>>,
+        base_pose: Pose,
+        options: SolveOptions,
+    ) -> Result<Self> {
+        let spec = Spec { targets: Vec::new(), supports, constraints, q0, base_pose, options };
+        Tracker::new(model, &spec, dt)
+    }
+
+    /// Solves the next frame: `targets` from the previous answer, each joint moving at most
+    /// `velocity_limit * dt` ([`velocity_limits`]), the supports at their world poses of the
+    /// first start, every constraint kept. An unreachable target gives the closest answer the
+    /// bounds and constraints allow, with `success == false`; the tracker moves on from it.
+    ///
+    /// Errors: bad targets (unknown links, non-finite or out-of-scale poses, bad weights or
+    /// masks); the tracker's state is then unchanged.
+    pub fn update(&mut self, targets: &[Target]) -> Result<Solution> {
+        let t0 = Instant::now();
+        let problem = frame(&self.model, &self.spec, targets, &self.q, &self.speed, self.dt)?;
+        let sol = solve_frame(&problem, &self.q, &self.spec.options, t0)?;
+        self.q.clone_from(&sol.q);
+        Ok(sol)
+    }
+
+    /// Restarts the tracker at `q`, with the root at `base_pose`: the supports are taken again
+    /// there. Errors: a `q` of the wrong length or non-finite, a non-rigid base pose, or
+    /// anything [`Spec::build`] refuses at the new start (the tracker is then unchanged).
+    pub fn reset(&mut self, q: Vec<f64>, base_pose: Pose) -> Result<()> {
+        let spec = Spec { q0: Some(q.clone()), base_pose, ..self.spec.clone() };
+        spec.build(&self.model)?;
+        (self.spec, self.q) = (spec, q);
+        Ok(())
+    }
+
+    /// The last answer (the start of the next frame).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// The control period \[s\].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The per-joint speed limits the frames keep ([`velocity_limits`]).
+    pub fn speed_limits(&self) -> &[f64] {
+        &self.speed
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+}
+
+/// One differential-IK step: joint velocities and the base twist that take `spec`'s start
+/// towards its targets in `dt`.
+#[derive(Debug, Clone)]
+pub struct VelocityStep {
+    /// Joint velocities (dof), within the speed limits ([`velocity_limits`]).
+    pub qd: Vec<f64>,
+    /// The root's twist in the world `[vx, vy, vz, wx, wy, wz]` (linear velocity of its origin
+    /// and angular velocity, both in world axes); non-zero only with supports, which move the
+    /// root as the legs move.
+    pub base_twist: Vector6<f64>,
+    /// The frame's solution (the configuration reached after `dt`).
+    pub solution: Solution,
+}
+
+/// The tracker's frame as a velocity (for Pink/mink-style loops that integrate velocities):
+/// solves `spec`'s targets from its `q0` with each joint moving at most `velocity_limit * dt`,
+/// keeping the supports and constraints, and returns `(q_next - q0) / dt` with the root's
+/// twist over the step. The step is exact in configuration space (the loop integrating
+/// `q0 + qd * dt` lands on [`VelocityStep::solution`]'s `q`).
+///
+/// Errors: a `dt` that is not positive and finite, and whatever [`Spec::build`] refuses.
+pub fn velocity_step(model: &Model, spec: &Spec, dt: f64) -> Result<VelocityStep> {
+    check_dt(dt)?;
+    let t0 = Instant::now();
+    let q0 = spec.start(model);
+    let base = Spec { targets: Vec::new(), ..spec.clone() };
+    let problem = frame(model, &base, &spec.targets, &q0, &velocity_limits(model), dt)?;
+    let solution = solve_frame(&problem, &q0, &spec.options, t0)?;
+    let qd = solution.q.iter().zip(&q0).map(|(a, b)| (a - b) / dt).collect();
+    let (b0, b1) = (problem.base_pose_at(&q0), solution.base_pose);
+    let v = (b1.translation.vector - b0.translation.vector) / dt;
+    let w = (b1.rotation * b0.rotation.inverse()).scaled_axis() / dt;
+    Ok(VelocityStep { qd, base_twist: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z), solution })
+}
