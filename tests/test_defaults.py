@@ -19,6 +19,8 @@ CALLABLES = [
     ("Robot", "solve", ["solve"]),
     ("Robot", "solve_batch", ["solve"]),
     ("Robot", "plan", ["solve", "plan"]),
+    ("Robot", "tracker", ["solve", "tracker"]),
+    ("Robot", "velocity_step", ["solve"]),
     ("Target", "__new__", ["Target"]),
     ("Stability", "__new__", ["Stability"]),
     ("JointChange", "__new__", ["JointChange"]),

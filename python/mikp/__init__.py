@@ -17,7 +17,7 @@ Example:
 """
 
 from mikp import models
-from mikp._mikp import METHODS, JointChange, Plan, Posture, Robot, Solution, Stability, Step, Support, Target, __version__
+from mikp._mikp import METHODS, JointChange, Plan, Posture, Robot, Solution, Stability, Step, Support, Target, Tracker, __version__
 from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "Step",
     "Support",
     "Target",
+    "Tracker",
     "UnknownJointError",
     "UnknownLinkError",
     "__version__",

@@ -284,6 +284,55 @@ class Plan:
         """
 
 @final
+class Tracker:
+    """A tracking loop at a fixed control period, made by :meth:`Robot.tracker`.
+
+    Every :meth:`update` solves the frame's targets from the previous answer, each joint moving
+    at most ``velocity_limit * dt`` (the URDF's velocity limits; 3.0 rad/s or m/s where the
+    URDF gives none or 0), with the supports at their world poses of the tracker's start and
+    every constraint kept. A target out of reach is followed as closely as the limits and
+    constraints allow: the solution then has ``success=False`` and the residual, never an
+    exception or a jump.
+    """
+
+    def update(self, targets: Target | Sequence[Target]) -> Solution:
+        """Solves the next frame.
+
+        Args:
+            targets: A :class:`Target` or a sequence of them (this frame's goals).
+
+        Returns:
+            The frame's solution; ``success`` is checked by fresh forward kinematics, and the
+            next frame starts from its ``q``.
+
+        Raises:
+            UnknownLinkError: a target names an unknown link (the tracker is unchanged).
+            ValueError: a bad target pose, weight or mask (the tracker is unchanged).
+        """
+    def reset(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> None:
+        """Restarts the tracker at ``q`` with the root at ``base_pose`` (the supports are taken
+        again there).
+
+        Args:
+            q: The configuration, shape (dof,).
+            base_pose: The root's (4, 4) world pose at ``q`` (default identity).
+
+        Raises:
+            ValueError: a ``q`` of the wrong shape or non-finite, a non-rigid ``base_pose``, a
+                start where the tracker's constraints cannot be set up (the tracker is then
+                unchanged).
+        """
+    @property
+    def q(self) -> _FloatArray:
+        """The last answer (the start of the next frame), shape (dof,)."""
+    @property
+    def dt(self) -> float:
+        """The control period [s]."""
+    @property
+    def velocity_limits(self) -> _FloatArray:
+        """The per-joint speed limits every frame keeps [rad/s or m/s], shape (dof,)."""
+
+@final
 class Robot:
     """An immutable robot model: a kinematic tree of links and joints.
 
@@ -644,6 +693,85 @@ class Robot:
         postures: Mapping[str, npt.ArrayLike] | None = None,
     ) -> list[Solution]:
         """:meth:`solve` for each target list, in parallel (same supports, start and options)."""
+    def tracker(
+        self,
+        *,
+        supports: Support | Sequence[Support] | None = None,
+        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
+        dt: float = 0.01,
+        q0: npt.ArrayLike | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        method: _Method = "auto",
+        tol: float = 1e-6,
+        max_iter: int = 200,
+        restarts: int = 0,
+        seed: int = 0,
+        timeout: float | None = None,
+        select: _Select = "first",
+        top_k: int = 3,
+        line_search: bool = True,
+        max_step: float = 0.5,
+        postures: Mapping[str, npt.ArrayLike] | None = None,
+    ) -> Tracker:
+        """A tracking loop at control period ``dt`` (see :class:`Tracker`).
+
+        Args:
+            supports: Links that keep their world poses at ``q0`` for the whole run.
+            constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms, kept
+                at every frame.
+            dt: The control period [s] (> 0): each frame moves each joint at most
+                ``velocity_limit * dt``.
+            q0: The start (default :meth:`neutral`).
+            base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
+            method: The solve options of every frame, as in :meth:`solve` (a ``timeout``
+                bounds each frame's latency).
+
+        Raises:
+            ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
+                constraints, start and options.
+        """
+    def velocity_step(
+        self,
+        q: npt.ArrayLike,
+        targets: Target | Sequence[Target],
+        dt: float,
+        *,
+        supports: Support | Sequence[Support] | None = None,
+        constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        method: _Method = "auto",
+        tol: float = 1e-6,
+        max_iter: int = 200,
+        restarts: int = 0,
+        seed: int = 0,
+        timeout: float | None = None,
+        select: _Select = "first",
+        top_k: int = 3,
+        line_search: bool = True,
+        max_step: float = 0.5,
+        postures: Mapping[str, npt.ArrayLike] | None = None,
+    ) -> tuple[_FloatArray, _FloatArray]:
+        """One differential-IK step (as in Pink or mink loops): the :class:`Tracker` frame from
+        ``q`` as velocities.
+
+        Args:
+            q: The current configuration (dof,).
+            targets: The goals to move towards.
+            dt: The step's duration [s] (> 0).
+            supports: Links that stay at their world poses at ``q`` (the root then moves).
+            constraints: Terms kept after the step, as in :meth:`solve`.
+            base_pose: The root's (4, 4) world pose at ``q`` (default identity).
+            method: The solve options, as in :meth:`solve`.
+
+        Returns:
+            ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``
+            (3.0 where the URDF gives none), and the root's twist (6,) ``[vx, vy, vz, wx, wy,
+            wz]`` in world axes (zero without supports). ``q + qd * dt`` is exactly the step's
+            configuration.
+
+        Raises:
+            ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses.
+        """
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
@@ -651,7 +779,7 @@ class Robot:
 def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
-    ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    ``"tracker"``, ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
     defaults are defined once, in the Rust core; these stubs show the same values."""
 
 def _internal_error_for_tests(in_thread: bool = False) -> None:

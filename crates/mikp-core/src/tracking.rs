@@ -22,6 +22,9 @@ use nalgebra::Vector6;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The default control period \[s\] (100 Hz).
+pub const DEFAULT_DT: f64 = 0.01;
+
 /// Joint speed \[rad/s or m/s\] assumed for a joint whose URDF gives no velocity limit (or 0,
 /// which URDF readers take as "none"): about a servo's no-load speed, so a frame at 100 Hz moves
 /// such a joint at most 0.03 rad.

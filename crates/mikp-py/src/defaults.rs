@@ -40,9 +40,12 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let objective = PyDict::new(py);
     objective.set_item("weight", o.weight)?;
     objective.set_item("priority", o.priority)?;
+    let tracker = PyDict::new(py);
+    tracker.set_item("dt", mikp_core::tracking::DEFAULT_DT)?;
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;
+    out.set_item("tracker", tracker)?;
     out.set_item("Target", target)?;
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;

@@ -11,6 +11,7 @@ mod plan;
 mod robot;
 mod signals;
 mod solve;
+mod tracking;
 
 use pyo3::prelude::*;
 
@@ -45,6 +46,9 @@ mod _mikp {
 
     #[pymodule_export]
     use crate::constraints::PyPosture;
+
+    #[pymodule_export]
+    use crate::tracking::PyTracker;
 
     #[pymodule_export]
     use crate::errors::MikpError;
@@ -86,7 +90,7 @@ mod _mikp {
 
     /// The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     /// options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
-    /// ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    /// ``"tracker"``, ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
     /// defaults are defined once, in the Rust core; these stubs show the same values.
     #[pyfunction]
     fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {

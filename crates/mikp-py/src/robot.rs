@@ -627,6 +627,125 @@ impl PyRobot {
         solve_many(py, &self.model, target_lists, spec)
     }
 
+    /// A tracking loop at control period ``dt`` (see :class:`Tracker`).
+    ///
+    /// Args:
+    ///     supports: Links that keep their world poses at ``q0`` for the whole run.
+    ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms, kept
+    ///         at every frame.
+    ///     dt: The control period [s] (> 0): each frame moves each joint at most
+    ///         ``velocity_limit * dt``.
+    ///     q0: The start (default :meth:`neutral`).
+    ///     base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
+    ///     method: The solve options of every frame, as in :meth:`solve` (a ``timeout``
+    ///         bounds each frame's latency).
+    ///
+    /// Raises:
+    ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
+    ///         constraints, start and options.
+    #[pyo3(text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(signature = (*, supports=None, constraints=None, dt=mikp_core::tracking::DEFAULT_DT, q0=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn tracker(
+        &self,
+        supports: Option<&Bound<'_, PyAny>>,
+        constraints: Option<&Bound<'_, PyAny>>,
+        dt: f64,
+        q0: Option<&Bound<'_, PyAny>>,
+        base_pose: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        tol: f64,
+        max_iter: IntArg,
+        restarts: IntArg,
+        seed: IntArg,
+        timeout: Option<f64>,
+        select: &str,
+        top_k: IntArg,
+        line_search: bool,
+        max_step: f64,
+        postures: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::tracking::PyTracker> {
+        let options = SolveKeywords {
+            method,
+            tol,
+            max_iter,
+            restarts,
+            seed,
+            timeout,
+            select,
+            top_k,
+            line_search,
+            max_step,
+            postures,
+        }
+        .options(&self.model)?;
+        let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
+        crate::tracking::PyTracker::new(self.model.clone(), &spec, dt)
+    }
+
+    /// One differential-IK step (as in Pink or mink loops): the :class:`Tracker` frame from
+    /// ``q`` as velocities.
+    ///
+    /// Args:
+    ///     q: The current configuration (dof,).
+    ///     targets: The goals to move towards.
+    ///     dt: The step's duration [s] (> 0).
+    ///     supports: Links that stay at their world poses at ``q`` (the root then moves).
+    ///     constraints: Terms kept after the step, as in :meth:`solve`.
+    ///     base_pose: The root's (4, 4) world pose at ``q`` (default identity).
+    ///     method: The solve options, as in :meth:`solve`.
+    ///
+    /// Returns:
+    ///     ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``
+    ///     (3.0 where the URDF gives none), and the root's twist (6,) ``[vx, vy, vz, wx, wy,
+    ///     wz]`` in world axes (zero without supports). ``q + qd * dt`` is exactly the step's
+    ///     configuration.
+    ///
+    /// Raises:
+    ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses.
+    #[pyo3(text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(signature = (q, targets, dt, *, supports=None, constraints=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn velocity_step<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        targets: &Bound<'py, PyAny>,
+        dt: f64,
+        supports: Option<&Bound<'py, PyAny>>,
+        constraints: Option<&Bound<'py, PyAny>>,
+        base_pose: Option<&Bound<'py, PyAny>>,
+        method: &str,
+        tol: f64,
+        max_iter: IntArg,
+        restarts: IntArg,
+        seed: IntArg,
+        timeout: Option<f64>,
+        select: &str,
+        top_k: IntArg,
+        line_search: bool,
+        max_step: f64,
+        postures: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let options = SolveKeywords {
+            method,
+            tol,
+            max_iter,
+            restarts,
+            seed,
+            timeout,
+            select,
+            top_k,
+            line_search,
+            max_step,
+            postures,
+        }
+        .options(&self.model)?;
+        let targets = crate::solve::targets_of(targets)?;
+        let spec = spec_of(&self.model, targets, supports, Some(q), base_pose, constraints, options)?;
+        crate::tracking::step(py, &self.model, spec, dt)
+    }
+
     /// The support polygon at ``q``: (h, 2) hull vertices, counter-clockwise as seen from
     /// above, in the plane normal to gravity (for the default ``-z``: world x, y).
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]

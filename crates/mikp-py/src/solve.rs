@@ -365,7 +365,7 @@ impl SolveKeywords<'_, '_> {
     }
 }
 
-fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {
+pub(crate) fn targets_of(targets: &Bound<'_, PyAny>) -> PyResult<Vec<Target>> {
     if let Ok(t) = targets.cast::<PyTarget>() {
         return Ok(vec![t.get().inner.clone()]);
     }
@@ -423,7 +423,7 @@ pub(crate) fn spec_of(
     })
 }
 
-fn wrap(model: &Model, sol: Solution) -> PySolution {
+pub(crate) fn wrap(model: &Model, sol: Solution) -> PySolution {
     PySolution { inner: sol, joint_names: model.joint_names().into_iter().map(String::from).collect() }
 }
 
