@@ -34,6 +34,7 @@ import numpy as np
 import pinocchio as pin  # type: ignore[import-untyped]
 
 import mikp
+import mikp._mikp
 from benchenv import cpu_model, nproc, robots_dir, version
 
 FEET = ("left_ankle_roll_link", "right_ankle_roll_link")
@@ -57,15 +58,20 @@ def stats(ns: list[int]) -> tuple[float, float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=100_000)
+    ap.add_argument("--robots-dir", default=None)
+    ap.add_argument("--max-iter", type=int, default=mikp._mikp.defaults()["solve"]["max_iter"], help="per frame")
     args = ap.parse_args()
     import pink  # type: ignore[import-untyped]
     from pink.tasks import ComTask, FrameTask, PostureTask  # type: ignore[import-untyped]
 
-    urdf = str(robots_dir() / "g1_description/urdf/g1_29dof_rev_1_0.urdf")
+    robots = robots_dir(args.robots_dir)
+    if robots is None:
+        raise SystemExit("example-robot-data not found: pip install example-robot-data or pass --robots-dir")
+    urdf = str(robots / "g1_description/urdf/g1_29dof_rev_1_0.urdf")
     robot = mikp.Robot.from_urdf(urdf)
     q0 = robot.neutral()
     supports = [mikp.Support(f) for f in FEET]
-    tracker = robot.tracker(supports=supports, constraints=[mikp.Stability(0.01)], dt=DT, q0=q0)
+    tracker = robot.tracker(supports=supports, constraints=[mikp.Stability(0.01)], dt=DT, q0=q0, max_iter=args.max_iter)
     starts = {h: robot.link_pose(q0, h)[:3, 3] for h in HANDS}
 
     model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
@@ -86,6 +92,7 @@ def main() -> None:
     mikp_ns: list[int] = []
     pink_ns: list[int] = []
     mikp_fail = 0
+    mikp_ok: list[bool] = []
     pink_err = mikp_err = 0.0
     pink_drift = 0.0
     for k in range(args.frames):
@@ -98,6 +105,7 @@ def main() -> None:
             sol = tracker.update(targets)
             mikp_ns.append(time.perf_counter_ns() - t0)
             mikp_fail += not sol.success
+            mikp_ok.append(sol.success)
 
         def run_pink() -> None:
             t0 = time.perf_counter_ns()
@@ -126,6 +134,12 @@ def main() -> None:
     print("|---|---|---|---|")
     print(f"| mikp tracker.update | {m[0]:.1f} | {m[1]:.1f} | {m[2]:.1f} |")
     print(f"| Pink solve_ik + integrate | {p[0]:.1f} | {p[1]:.1f} | {p[2]:.1f} |")
+    ok = [t for t, s in zip(mikp_ns, mikp_ok) if s]
+    bad = [t for t, s in zip(mikp_ns, mikp_ok) if not s]
+    for name, part in (("reached", ok), ("out of reach", bad)):
+        if part:
+            a = stats(part)
+            print(f"| mikp, frames {name} ({len(part)}) | {a[0]:.1f} | {a[1]:.1f} | {a[2]:.1f} |")
     print(f"| ratio Pink/mikp | {p[0] / m[0]:.1f}x | {p[1] / m[1]:.1f}x | {p[2] / m[2]:.1f}x |")
     print(f"\nmikp: {mikp_fail} frames success=False (the excursions); worst in-reach hand error {mikp_err:.2e} m")
     print(f"Pink: worst in-reach hand error {pink_err:.2e} m, worst feet drift {pink_drift:.2e} m")

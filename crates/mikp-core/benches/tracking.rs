@@ -18,7 +18,8 @@ const DT: f64 = 0.01;
 /// Frame `k` of the hand trajectory: a 4 cm circle at 0.5 Hz, a 1.2 m reach every 1000 frames.
 fn goal(start: Vector3<f64>, side: f64, k: usize) -> Vector3<f64> {
     let (t, j) = (k as f64 * DT, (k % 1000) as f64);
-    let circle = 0.04 * Vector3::new(0.0, side * (std::f64::consts::PI * t).sin(), (std::f64::consts::PI * t).cos() - 1.0);
+    let circle =
+        0.04 * Vector3::new(0.0, side * (std::f64::consts::PI * t).sin(), (std::f64::consts::PI * t).cos() - 1.0);
     let ramp = ((j - 150.0) / 50.0).clamp(0.0, 1.0) - ((j - 300.0) / 50.0).clamp(0.0, 1.0);
     start + circle + Vector3::new(1.2 * ramp, 0.0, 0.0)
 }
@@ -37,7 +38,8 @@ fn main() {
     let mut data = KinematicsData::new(&g1);
     data.update(&g1, &g1.neutral(), &Pose::identity()).unwrap();
     let hands = ["left_rubber_hand", "right_rubber_hand"];
-    let starts: Vec<Vector3<f64>> = hands.iter().map(|h| data.link_poses[g1.link_id(h).unwrap()].translation.vector).collect();
+    let starts: Vec<Vector3<f64>> =
+        hands.iter().map(|h| data.link_poses[g1.link_id(h).unwrap()].translation.vector).collect();
     let mut ns = Vec::with_capacity(frames);
     let mut failed = 0;
     for k in 0..frames {

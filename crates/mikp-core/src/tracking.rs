@@ -50,7 +50,14 @@ fn check_dt(dt: f64) -> Result<()> {
 
 /// The frame problem of `spec` (built at its own start) with `targets`, starting at `q` and
 /// bounded to `q ± speed * dt`.
-fn frame<'m>(model: &'m Model, spec: &Spec, targets: &[Target], q: &[f64], speed: &[f64], dt: f64) -> Result<Problem<'m>> {
+fn frame<'m>(
+    model: &'m Model,
+    spec: &Spec,
+    targets: &[Target],
+    q: &[f64],
+    speed: &[f64],
+    dt: f64,
+) -> Result<Problem<'m>> {
     let mut problem = spec.build(model)?;
     problem.set_targets(targets, spec.options.tolerance)?;
     problem.set_start(q)?;

@@ -643,7 +643,9 @@ impl PyRobot {
     /// Raises:
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
     ///         constraints, start and options.
-    #[pyo3(text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(
+        text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+    )]
     #[pyo3(signature = (*, supports=None, constraints=None, dt=mikp_core::tracking::DEFAULT_DT, q0=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn tracker(
@@ -703,7 +705,9 @@ impl PyRobot {
     ///
     /// Raises:
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses.
-    #[pyo3(text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)")]
+    #[pyo3(
+        text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+    )]
     #[pyo3(signature = (q, targets, dt, *, supports=None, constraints=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn velocity_step<'py>(
@@ -726,7 +730,7 @@ impl PyRobot {
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<crate::tracking::StepArrays<'py>> {
         let options = SolveKeywords {
             method,
             tol,

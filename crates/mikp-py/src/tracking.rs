@@ -97,6 +97,9 @@ impl PyTracker {
     }
 }
 
+/// `Robot.velocity_step`'s answer: joint velocities (dof,) and the base twist (6,).
+pub(crate) type StepArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// `Robot.velocity_step`: the core's [`velocity_step`] of `spec` (targets set), as
 /// `(qd, base_twist)` arrays.
 pub(crate) fn step<'py>(
@@ -104,7 +107,7 @@ pub(crate) fn step<'py>(
     model: &Model,
     spec: Spec,
     dt: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<StepArrays<'py>> {
     let s = enter(py, Runs::Here, |_| velocity_step(model, &spec, dt))?;
     Ok((PyArray1::from_vec(py, s.qd), PyArray1::from_slice(py, s.base_twist.as_slice())))
 }

@@ -103,7 +103,8 @@ pub(crate) trait StepRule {
 /// represents ([`crate::Model::representable`]), in place.
 pub(crate) fn clamp(problem: &Problem<'_>, q: &mut [f64]) {
     let m = problem.model;
-    for (((v, &lo), &hi), &(rlo, rhi)) in q.iter_mut().zip(problem.lower()).zip(problem.upper()).zip(m.representable()) {
+    for (((v, &lo), &hi), &(rlo, rhi)) in q.iter_mut().zip(problem.lower()).zip(problem.upper()).zip(m.representable())
+    {
         *v = v.clamp(lo.max(rlo), hi.min(rhi));
     }
 }

@@ -76,12 +76,7 @@ fn run_start(
         // joint's range in turn (clipped).
         i if problem.is_anchored() => {
             let fraction = 0.1 * (1 + (i - 1) % 4) as f64;
-            Stream::new(opts.seed, index as u64).perturbation(
-                q0,
-                problem.lower(),
-                problem.upper(),
-                fraction,
-            )
+            Stream::new(opts.seed, index as u64).perturbation(q0, problem.lower(), problem.upper(), fraction)
         }
         _ => Stream::new(opts.seed, index as u64).configuration(problem.lower(), problem.upper()),
     };

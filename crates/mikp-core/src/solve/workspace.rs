@@ -8,7 +8,7 @@ use nalgebra::{Matrix3xX, Matrix6xX};
 /// Reusable buffers for evaluating one problem (one per thread).
 ///
 /// The dof-wide Jacobian buffers (`j6` and each evaluation's stacked Jacobian) are allocated on
-/// the first evaluation that needs them ([`Workspace::size_jacobians`]): a fresh check needs
+/// the first evaluation that needs them (`Workspace::size_jacobians`): a fresh check needs
 /// none, and on a model of 200,000 joints allocating them took longer than an FK pass.
 #[derive(Debug, Clone)]
 pub struct Workspace {
