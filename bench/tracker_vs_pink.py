@@ -59,6 +59,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--frames", type=int, default=100_000)
     ap.add_argument("--robots-dir", default=None)
+    ap.add_argument("--timeout", type=float, default=None, help="per frame [s]")
     ap.add_argument("--max-iter", type=int, default=mikp._mikp.defaults()["solve"]["max_iter"], help="per frame")
     args = ap.parse_args()
     import pink  # type: ignore[import-untyped]
@@ -71,7 +72,7 @@ def main() -> None:
     robot = mikp.Robot.from_urdf(urdf)
     q0 = robot.neutral()
     supports = [mikp.Support(f) for f in FEET]
-    tracker = robot.tracker(supports=supports, constraints=[mikp.Stability(0.01)], dt=DT, q0=q0, max_iter=args.max_iter)
+    tracker = robot.tracker(supports=supports, constraints=[mikp.Stability(0.01)], dt=DT, q0=q0, max_iter=args.max_iter, timeout=args.timeout)
     starts = {h: robot.link_pose(q0, h)[:3, 3] for h in HANDS}
 
     model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
