@@ -102,12 +102,7 @@ pub(crate) type StepArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray
 
 /// `Robot.velocity_step`: the core's [`velocity_step`] of `spec` (targets set), as
 /// `(qd, base_twist)` arrays.
-pub(crate) fn step<'py>(
-    py: Python<'py>,
-    model: &Model,
-    spec: Spec,
-    dt: f64,
-) -> PyResult<StepArrays<'py>> {
+pub(crate) fn step<'py>(py: Python<'py>, model: &Model, spec: Spec, dt: f64) -> PyResult<StepArrays<'py>> {
     let s = enter(py, Runs::Here, |_| velocity_step(model, &spec, dt))?;
     Ok((PyArray1::from_vec(py, s.qd), PyArray1::from_slice(py, s.base_twist.as_slice())))
 }
