@@ -703,7 +703,7 @@ class Robot:
         base_pose: npt.ArrayLike | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
-        max_iter: int = 200,
+        max_iter: int = 40,
         restarts: int = 0,
         seed: int = 0,
         timeout: float | None = None,
@@ -723,8 +723,9 @@ class Robot:
                 ``velocity_limit * dt``.
             q0: The start (default :meth:`neutral`).
             base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
-            method: The solve options of every frame, as in :meth:`solve` (a ``timeout``
-                bounds each frame's latency).
+            method: The solve options of every frame, as in :meth:`solve`, except
+                ``max_iter``: 40 by default, which bounds the latency of the frames whose
+                target is out of reach (a reachable one converges in a few iterations).
 
         Raises:
             ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
@@ -741,7 +742,7 @@ class Robot:
         base_pose: npt.ArrayLike | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
-        max_iter: int = 200,
+        max_iter: int = 40,
         restarts: int = 0,
         seed: int = 0,
         timeout: float | None = None,
@@ -761,7 +762,8 @@ class Robot:
             supports: Links that stay at their world poses at ``q`` (the root then moves).
             constraints: Terms kept after the step, as in :meth:`solve`.
             base_pose: The root's (4, 4) world pose at ``q`` (default identity).
-            method: The solve options, as in :meth:`solve`.
+            method: The solve options, as in :meth:`solve` (``max_iter`` 40 by default, as
+                for a :class:`Tracker` frame).
 
         Returns:
             ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``
@@ -779,7 +781,8 @@ class Robot:
 def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
-    ``"tracker"``, ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    ``"tracker"``, ``"frame"`` (the solve options of :meth:`Robot.tracker` and
+    :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
     defaults are defined once, in the Rust core; these stubs show the same values."""
 
 def _internal_error_for_tests(in_thread: bool = False) -> None:

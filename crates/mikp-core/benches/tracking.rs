@@ -5,7 +5,7 @@
 
 use mikp_core::math::Pose;
 use mikp_core::problem::{ConstraintSpec, Spec, Stability, Support, Target};
-use mikp_core::tracking::Tracker;
+use mikp_core::tracking::{Tracker, frame_options};
 use mikp_core::{KinematicsData, Model};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -32,6 +32,7 @@ fn main() {
     let frames: usize = std::env::var("TRACK_FRAMES").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
     let g1 = Arc::new(Model::from_urdf_file(dir.join("g1_description/urdf/g1_29dof_rev_1_0.urdf")).unwrap());
     let spec = Spec::default()
+        .options(frame_options())
         .supports(vec![Support::new("left_ankle_roll_link"), Support::new("right_ankle_roll_link")])
         .constraint(ConstraintSpec::Stability(Stability::new(0.01)));
     let mut tracker = Tracker::new(g1.clone(), &spec, DT).unwrap();

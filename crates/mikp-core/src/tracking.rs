@@ -25,6 +25,18 @@ use std::time::Instant;
 /// The default control period \[s\] (100 Hz).
 pub const DEFAULT_DT: f64 = 0.01;
 
+/// Iterations a frame runs at most by default ([`frame_options`]): a frame starts at the previous
+/// answer and moves within a small box, so a reachable target converges in a few iterations,
+/// and the cap bounds the latency of the frames whose target is out of reach (which otherwise
+/// run until the descent stalls).
+pub const FRAME_MAX_ITERATIONS: usize = 40;
+
+/// The default solve options of a tracker frame and a [`velocity_step`]: [`SolveOptions`]'s
+/// defaults with at most [`FRAME_MAX_ITERATIONS`] iterations.
+pub fn frame_options() -> SolveOptions {
+    SolveOptions { max_iterations: FRAME_MAX_ITERATIONS, ..SolveOptions::default() }
+}
+
 /// Joint speed \[rad/s or m/s\] assumed for a joint whose URDF gives no velocity limit (or 0,
 /// which URDF readers take as "none"): about a servo's no-load speed, so a frame at 100 Hz moves
 /// such a joint at most 0.03 rad.
@@ -99,6 +111,7 @@ fn solve_frame(problem: &Problem<'_>, q: &[f64], opts: &SolveOptions, t0: Instan
 ///
 /// let nao = Arc::new(mikp_core::models::nao());
 /// let spec = Spec::default()
+///     .options(mikp_core::tracking::frame_options())
 ///     .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
 ///     .constraint(ConstraintSpec::Stability(Stability::new(0.01)));
 /// let mut tracker = Tracker::new(nao.clone(), &spec, 0.01).unwrap();

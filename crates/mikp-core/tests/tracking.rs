@@ -4,12 +4,13 @@
 use mikp_core::KinematicsData;
 use mikp_core::math::Pose;
 use mikp_core::problem::{ConstraintSpec, Spec, Stability, Support, Target};
-use mikp_core::tracking::{Tracker, velocity_limits, velocity_step};
+use mikp_core::tracking::{Tracker, frame_options, velocity_limits, velocity_step};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
 fn feet_spec() -> Spec {
     Spec::default()
+        .options(frame_options())
         .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
         .constraint(ConstraintSpec::Stability(Stability::new(0.01)))
 }

@@ -42,10 +42,13 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     objective.set_item("priority", o.priority)?;
     let tracker = PyDict::new(py);
     tracker.set_item("dt", mikp_core::tracking::DEFAULT_DT)?;
+    let frame = PyDict::new(py);
+    frame.set_item("max_iter", mikp_core::tracking::FRAME_MAX_ITERATIONS)?;
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;
     out.set_item("tracker", tracker)?;
+    out.set_item("frame", frame)?;
     out.set_item("Target", target)?;
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;

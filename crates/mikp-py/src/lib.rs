@@ -90,7 +90,8 @@ mod _mikp {
 
     /// The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     /// options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
-    /// ``"tracker"``, ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    /// ``"tracker"``, ``"frame"`` (the solve options of :meth:`Robot.tracker` and
+    /// :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
     /// defaults are defined once, in the Rust core; these stubs show the same values.
     #[pyfunction]
     fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
