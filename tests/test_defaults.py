@@ -19,6 +19,8 @@ CALLABLES = [
     ("Robot", "solve", ["solve"]),
     ("Robot", "solve_batch", ["solve"]),
     ("Robot", "plan", ["solve", "plan"]),
+    ("Robot", "tracker", ["solve", "tracker", "frame"]),
+    ("Robot", "velocity_step", ["solve", "frame"]),
     ("Target", "__new__", ["Target"]),
     ("Stability", "__new__", ["Stability"]),
     ("JointChange", "__new__", ["JointChange"]),

@@ -32,6 +32,7 @@ from mikp._mikp import (
     Step,
     Support,
     Target,
+    Tracker,
     __version__,
 )
 from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
@@ -54,6 +55,7 @@ __all__ = [
     "Step",
     "Support",
     "Target",
+    "Tracker",
     "UnknownJointError",
     "UnknownLinkError",
     "__version__",

@@ -37,6 +37,7 @@ pub mod planning;
 pub mod problem;
 pub mod solve;
 pub mod stability;
+pub mod tracking;
 
 pub use error::{Error, Result};
 /// The nalgebra mikp's types are made of (poses, vectors, Jacobians), re-exported so that a

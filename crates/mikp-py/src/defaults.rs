@@ -55,10 +55,16 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     clearance.set_item("margin", c.margin)?;
     clearance.set_item("activation", c.activation)?;
     clearance.set_item("priority", c.priority)?;
+    let tracker = PyDict::new(py);
+    tracker.set_item("dt", mikp_core::tracking::DEFAULT_DT)?;
+    let frame = PyDict::new(py);
+    frame.set_item("max_iter", mikp_core::tracking::FRAME_MAX_ITERATIONS)?;
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;
     out.set_item("export", export)?;
+    out.set_item("tracker", tracker)?;
+    out.set_item("frame", frame)?;
     out.set_item("Target", target)?;
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;

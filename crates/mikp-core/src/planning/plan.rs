@@ -39,7 +39,6 @@
 use super::certify::SpeedBounds;
 use super::interpolate::{Interpolation, JointPath};
 use super::trajectory::{Law, State, StepFrame, Timer, Verdict};
-use crate::collision::CollisionConstraint;
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
@@ -47,7 +46,6 @@ use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
 use crate::solve::{Problem, solve_from};
 use nalgebra::{Point3, Vector3};
-use std::sync::Arc;
 
 pub use super::trajectory::Segment;
 

@@ -104,6 +104,9 @@ pub struct Problem<'m> {
     stability: Option<Arc<StabilityConstraint>>,
     /// The collision constraints, kept for the distance report.
     collisions: Vec<Arc<CollisionConstraint>>,
+    /// Joint bounds of this problem inside the model's limits (a tracker's per-frame motion),
+    /// or `None` for the model's limits.
+    bounds: Option<Arc<(Vec<f64>, Vec<f64>)>>,
 }
 
 fn check_pose(pose: &Pose, what: impl Fn() -> String) -> Result<()> {
@@ -271,19 +274,7 @@ impl<'m> Problem<'m> {
             world: e.goal,
         });
         for (index, t) in targets.iter().enumerate() {
-            t.validate()?;
-            let link = model.link_id(&t.link)?;
-            equations.push(Equation {
-                link,
-                offset: t.offset,
-                goal: t.pose,
-                mask: t.mask,
-                weight: t.weight,
-                priority: i64::from(t.priority),
-                group: 0,
-                row: 0,
-                origin: EquationOf::Target(index),
-            });
+            equations.push(target_equation(model, index, t)?);
         }
         let mut problem = Problem {
             model,
@@ -297,6 +288,7 @@ impl<'m> Problem<'m> {
             groups: 1,
             stability: None,
             collisions: Vec::new(),
+            bounds: None,
         };
         problem.layout();
         Ok(problem)
@@ -551,4 +543,77 @@ impl<'m> Problem<'m> {
         let g = s.polygon.project(&data.com(self.model)?);
         Some((s.polygon.signed_distance(&g), s.polygon.contains_seed(&g)))
     }
+
+    /// The lower joint bounds the solvers keep: the problem's own ([`Problem::with_bounds`]) or
+    /// the model's limits.
+    pub fn lower(&self) -> &[f64] {
+        self.bounds.as_ref().map_or(self.model.lower(), |b| &b.0)
+    }
+
+    /// The upper joint bounds the solvers keep (see [`Problem::lower`]).
+    pub fn upper(&self) -> &[f64] {
+        self.bounds.as_ref().map_or(self.model.upper(), |b| &b.1)
+    }
+
+    /// The same problem with the joints kept in `[lower, upper]` intersected with the model's
+    /// limits, in every iterate, the repair and the restarts (seed Eq. 6.1 with tighter
+    /// ranges, e.g. a tracker's `velocity * dt` around the previous frame).
+    ///
+    /// Errors: bounds of another length than the dof, NaN, or an empty range.
+    pub fn with_bounds(mut self, lower: &[f64], upper: &[f64]) -> Result<Self> {
+        let dof = self.model.dof();
+        for (name, b) in [("lower", lower), ("upper", upper)] {
+            if b.len() != dof {
+                return Err(Error::bad_argument(name, format!("has {} values, the model has {dof} joints", b.len())));
+            }
+        }
+        let (m_lo, m_hi) = (self.model.lower(), self.model.upper());
+        let lo: Vec<f64> = lower.iter().zip(m_lo).map(|(a, b)| a.max(*b)).collect();
+        let hi: Vec<f64> = upper.iter().zip(m_hi).map(|(a, b)| a.min(*b)).collect();
+        if let Some(i) = (0..dof).find(|&i| lower[i].is_nan() || upper[i].is_nan() || lo[i] > hi[i]) {
+            return Err(Error::bad_argument(
+                "bounds",
+                format!("joint {i}: [{}, {}] is empty within the model's limits", lower[i], upper[i]),
+            ));
+        }
+        self.bounds = Some(Arc::new((lo, hi)));
+        Ok(self)
+    }
+
+    /// Replaces the targets (the supports and constraints stay as bound at the start).
+    pub(crate) fn set_targets(&mut self, targets: &[Target], tol: f64) -> Result<()> {
+        self.equations.retain(|e| e.priority == i64::MIN);
+        for (index, t) in targets.iter().enumerate() {
+            check_translation(&t.pose, || format!("pose of target '{}'", t.link), tol)?;
+            check_translation(&t.offset, || format!("offset of target '{}'", t.link), tol)?;
+            self.equations.push(target_equation(self.model, index, t)?);
+        }
+        self.layout();
+        Ok(())
+    }
+
+    /// Replaces the start (what the joint-change term measures from; the supports keep the
+    /// world poses they had at the first start).
+    pub(crate) fn set_start(&mut self, q: &[f64]) -> Result<()> {
+        self.model.check_configuration(q)?;
+        self.q0.clear();
+        self.q0.extend_from_slice(q);
+        Ok(())
+    }
+}
+
+/// The equation of target `index`: its link's offset point and frame to its goal (seed Eq. 4.6).
+fn target_equation(model: &Model, index: usize, t: &Target) -> Result<Equation> {
+    t.validate()?;
+    Ok(Equation {
+        link: model.link_id(&t.link)?,
+        offset: t.offset,
+        goal: t.pose,
+        mask: t.mask,
+        weight: t.weight,
+        priority: i64::from(t.priority),
+        group: 0,
+        row: 0,
+        origin: EquationOf::Target(index),
+    })
 }
