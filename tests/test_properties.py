@@ -160,6 +160,11 @@ contact = st.one_of(vec(-0.2, 0.2), st.tuples(*[st.integers(-4, 4)] * 3).map(lam
 
 @settings(max_examples=80, deadline=None)
 @given(points=st.lists(contact, min_size=1, max_size=10), at=fractions)
+# A sliver 1.2e-7 m wide, where parry's polygon distance was 2.6e-9 m off.
+@example(
+    points=[np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, -0.125]), np.array([0.0, 1.192092896e-07, 0.0])],
+    at=np.array([0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0.375, 0.25, 0.75, 1, 0.5, 1, 0, 0.25, 0, 0, 0, 0.0]),
+)
 def test_margin_sign_and_polygon_agree_with_the_monotone_chain(nao: mikp.Robot, points: list[np.ndarray], at: np.ndarray) -> None:
     """Random contact points under the left sole at a random posture: the polygon is the
     monotone-chain hull of the projected points, counter-clockwise and strictly convex, and the

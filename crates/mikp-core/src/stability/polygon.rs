@@ -116,7 +116,7 @@ impl SupportPolygon {
 
     /// Signed distance of the plane point `p` to the hull boundary: positive inside (the
     /// distance to the nearest edge line, exact from the edge normals), negative outside (minus
-    /// parry's distance to the hull), zero on the boundary. A degenerate hull has no inside: the
+    /// the distance to the nearest edge segment), zero on the boundary. A degenerate hull has no inside: the
     /// result is never positive. (parry's own distance inside a polygon is an EPA estimate,
     /// which is off by the sagitta on round outlines of many vertices.)
     pub fn signed_distance(&self, p: &Vector2<f64>) -> f64 {
@@ -129,7 +129,18 @@ impl SupportPolygon {
                     .zip(convex.normals())
                     .map(|(a, n)| -(n.x * (p.x - a.x) + n.y * (p.y - a.y)))
                     .fold(f64::INFINITY, f64::min);
-                if inside >= 0.0 { inside } else { -convex.distance_to_local_point(at, true) }
+                if inside >= 0.0 {
+                    inside
+                } else {
+                    // The nearest edge, each in closed form (parry's polygon query iterates, and
+                    // was 2.6e-9 m off on a sliver 1.2e-7 m wide that the property test drew).
+                    let edge = |i: usize| {
+                        let (a, b) = (vs[i], vs[(i + 1) % vs.len()]);
+                        Segment::new(PlanePoint::new(a.x, a.y), PlanePoint::new(b.x, b.y))
+                            .distance_to_local_point(at, true)
+                    };
+                    -(0..vs.len()).map(edge).fold(f64::INFINITY, f64::min)
+                }
             }
             // parry asserts a segment's squared length is not zero, which ends 1e-170 apart (or
             // at coordinates so small that they are subnormal) break: then it is a point.
