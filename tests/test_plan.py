@@ -233,3 +233,45 @@ def test_success_means_within_limits_and_stable_at_every_dense_sample(nao: mikp.
     polygon = hull(np.array(contacts))
     worst = min(signed_distance(polygon, nao.com(q, base_pose=base)[:2]) for q, base in zip(qs, bases))
     assert worst >= demo.margin - 1e-9, f"{name} {interpolation}: GCoM margin {worst} < {demo.margin}"
+
+
+def test_path_metrics_on_a_support_measure_the_motion_the_robot_makes(nao: mikp.Robot) -> None:
+    """Stand to sit moves the torso, which is the root: with the root fixed its path has no
+    length; standing on the left sole, L is the length of the torso's world path, computed here
+    from the implied base at dense samples, and D the straight distance."""
+    demo = demos.stand_to_sit(nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    waypoints = plan.waypoints
+    fixed = nao.path_metrics(waypoints, "torso")
+    assert fixed["L"] == 0.0 and fixed["D"] == 0.0
+    for support in ("l_sole", mikp.Support("l_sole")):
+        m = nao.path_metrics(waypoints, "torso", support=support, samples=2000)
+        world_sole = nao.link_pose(waypoints[0], "l_sole")
+        points = []
+        for k in range(len(waypoints) - 1):
+            for s in np.linspace(0.0, 1.0, 2001)[:-1]:
+                q = (1.0 - s) * waypoints[k] + s * waypoints[k + 1]
+                base = world_sole @ np.linalg.inv(nao.link_pose(q, "l_sole"))
+                points.append((base @ nao.link_pose(q, "torso"))[:3, 3])
+        points.append((world_sole @ np.linalg.inv(nao.link_pose(waypoints[-1], "l_sole")) @ nao.link_pose(waypoints[-1], "torso"))[:3, 3])
+        length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+        assert m["L"] == pytest.approx(length, rel=1e-3)
+        assert m["D"] == pytest.approx(float(np.linalg.norm(points[-1] - points[0])), abs=1e-9)
+        assert m["D"] == pytest.approx(np.hypot(0.09, 0.05), abs=1e-5)  # the demo's 9 cm back and 5 cm down
+    with pytest.raises(TypeError, match="one Support"):
+        nao.path_metrics(waypoints, "torso", support=["l_sole", "r_sole"])
+    with pytest.raises(mikp.UnknownLinkError):
+        nao.path_metrics(waypoints, "torso", support="nope")
+
+
+def test_via_point_study_keeps_the_feet_and_measures_the_real_motion(nao: mikp.Robot) -> None:
+    """Seed chapter 7 / Appendix C: whatever the via-point count, the hand's world path runs
+    from its start to its goal (D is the straight distance, the same for every count), because
+    each via point's solve carries the base where the feet put it."""
+    demo = demos.reach(nao)
+    rows = demos.via_point_study(nao, demo, counts=[0, 1, 5, 10], kinds=("linear",))["linear"]
+    straight = float(np.linalg.norm(demo.targets[0].goal[:3, 3] - nao.link_pose(demo.q0, "r_gripper")[:3, 3]))
+    assert straight == pytest.approx(np.hypot(0.2, 0.1), abs=1e-12)
+    for row in rows:
+        assert row["D"] == pytest.approx(straight, abs=1e-5)
+        assert row["L"] >= row["D"] - 1e-9

@@ -847,16 +847,23 @@ class Robot:
         base_pose: npt.ArrayLike | None = None,
         samples: int | None = None,
         joint_precision: float = 1e-3,
+        support: _SupportSpec | None = None,
     ) -> dict[str, float | bool]:
         """Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
         ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
         ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
         from ``samples`` intervals (``None``: 400).
 
+        With ``support`` (a :class:`Support` or a link name), the metrics are those of the
+        motion the robot really makes standing on it: the root moves so that the support keeps
+        its world pose at the first waypoint (the root at ``base_pose`` there), as in a
+        :class:`Plan`; a point on the root then travels too.
+
         Raises:
             ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
             TypeError: ``samples`` is not an integer.
             MemoryError: ``samples`` or the rows of ``waypoints`` do not fit in memory.
+            UnknownLinkError: an unknown ``link`` or support link.
         """
     @property
     def postures(self) -> dict[str, _FloatArray]:

@@ -1031,11 +1031,17 @@ impl PyRobot {
     /// ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
     /// from ``samples`` intervals (``None``: 400).
     ///
+    /// With ``support`` (a :class:`Support` or a link name), the metrics are those of the
+    /// motion the robot really makes standing on it: the root moves so that the support keeps
+    /// its world pose at the first waypoint (the root at ``base_pose`` there), as in a
+    /// :class:`Plan`; a point on the root then travels too.
+    ///
     /// Raises:
     ///     ValueError: ``samples < 1`` or beyond ``2**63 - 1``; bad waypoints.
     ///     TypeError: ``samples`` is not an integer.
     ///     MemoryError: ``samples`` or the rows of ``waypoints`` do not fit in memory.
-    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=None, joint_precision=1e-3))]
+    ///     UnknownLinkError: an unknown ``link`` or support link.
+    #[pyo3(signature = (waypoints, link, *, interpolation="linear", offset=None, base_pose=None, samples=None, joint_precision=1e-3, support=None))]
     #[allow(clippy::too_many_arguments)]
     fn path_metrics<'py>(
         &self,
@@ -1047,8 +1053,13 @@ impl PyRobot {
         base_pose: Option<&Bound<'py, PyAny>>,
         samples: Option<&Bound<'py, PyAny>>,
         joint_precision: f64,
+        support: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let samples = samples.map_or(Ok(400), |s| crate::convert::count(s, "samples", 1))?;
+        let support = match crate::solve::supports_of(support)? {
+            one if one.len() <= 1 => one.into_iter().next(),
+            _ => return Err(pyo3::exceptions::PyTypeError::new_err("support must be one Support or link name")),
+        };
         guard(|| {
             let l = self.link(link)?;
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
@@ -1059,8 +1070,22 @@ impl PyRobot {
             points.extend((0..rows).map(|r| flat[r * dof..(r + 1) * dof].to_vec()));
             let kind = crate::plan::interpolation_of(interpolation)?;
             let path = mikp_core::planning::JointPath::new(kind, points).map_err(PyMikpError::from)?;
-            let m = mikp_core::planning::path_metrics(&self.model, &path, l, &point, &base, samples, joint_precision)
-                .map_err(PyMikpError::from)?;
+            let m = match &support {
+                Some(s) => mikp_core::planning::path_metrics_supported(
+                    &self.model,
+                    &path,
+                    l,
+                    &point,
+                    &base,
+                    s,
+                    samples,
+                    joint_precision,
+                ),
+                None => {
+                    mikp_core::planning::path_metrics(&self.model, &path, l, &point, &base, samples, joint_precision)
+                }
+            }
+            .map_err(PyMikpError::from)?;
             let d = PyDict::new(py);
             d.set_item("D", m.distance)?;
             d.set_item("L", m.length)?;

@@ -87,6 +87,35 @@ pub fn path_metrics(
     path_metrics_anchored(model, path, link, point, samples, sigma, None, &|_, _| *base)
 }
 
+/// [`path_metrics`] of the motion the robot really makes when `support` stays put: the root
+/// moves so that the support frame keeps its world pose at the path's start (root at `base`
+/// there), as in a plan (seed Eq. 7.1-7.11 in the world frame). A target on the root then has
+/// its true path length, not 0.
+#[allow(clippy::too_many_arguments)]
+pub fn path_metrics_supported(
+    model: &Model,
+    path: &JointPath,
+    link: usize,
+    point: &Point3<f64>,
+    base: &Pose,
+    support: &crate::problem::Support,
+    samples: usize,
+    sigma: f64,
+) -> Result<PathMetrics> {
+    let anchor_link = model.link_id(&support.link)?;
+    let start = path.sample(0.0);
+    let mut data = KinematicsData::new(model);
+    data.update(model, &start, base)?;
+    let anchor = crate::solve::Anchor {
+        link: anchor_link,
+        offset: support.offset,
+        world: data.link_poses[anchor_link] * support.offset,
+    };
+    path_metrics_anchored(model, path, link, point, samples, sigma, Some(anchor_link), &|q, d| {
+        anchor.base_at(model, q, d)
+    })
+}
+
 /// [`path_metrics`] with the base pose a function of the configuration (a base implied by the
 /// support `anchor`, relative to which the Jacobian is then taken).
 #[allow(clippy::too_many_arguments)]

@@ -14,7 +14,7 @@ pub mod timing;
 pub mod trajectory;
 
 pub use interpolate::{Interpolation, JointPath};
-pub use metrics::{PathMetrics, path_metrics};
+pub use metrics::{PathMetrics, path_metrics, path_metrics_supported};
 pub use plan::{
     DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, JERK_STEP, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing,
     ZMP_ROOM, min_jerk, plan,
