@@ -364,3 +364,43 @@ fn a_plan_cannot_start_outside_the_limits() {
         other => panic!("expected a joint limit error, got {other:?}"),
     }
 }
+
+#[test]
+fn metrics_on_a_support_follow_the_root_that_moves() {
+    // The NAO bends its left knee on the left sole: with the root fixed the torso does not
+    // move; standing on the sole, it travels, and D is the torso's world displacement.
+    let nao = mikp_core::models::nao();
+    let q0 = nao.posture("stand").expect("the stand posture").to_vec();
+    let mut q1 = q0.clone();
+    for (joint, delta) in [("LKneePitch", 0.3), ("LAnklePitch", -0.15), ("LHipPitch", -0.15)] {
+        let j = nao.joint_names().iter().position(|n| *n == joint).expect("a NAO joint");
+        q1[j] += delta;
+    }
+    let torso = nao.link_id("torso").unwrap();
+    let path = JointPath::new(Interpolation::Linear, vec![q0.clone(), q1.clone()]).unwrap();
+    let fixed = path_metrics(&nao, &path, torso, &Point3::origin(), &Pose::identity(), 200, 1e-3).unwrap();
+    assert_eq!((fixed.distance, fixed.length), (0.0, 0.0));
+    let sole = mikp_core::problem::Support::new("l_sole");
+    let moving = mikp_core::planning::path_metrics_supported(
+        &nao,
+        &path,
+        torso,
+        &Point3::origin(),
+        &Pose::identity(),
+        &sole,
+        200,
+        1e-3,
+    )
+    .unwrap();
+    // The implied base at q1 keeps the sole where it was at q0.
+    let mut data = mikp_core::KinematicsData::new(&nao);
+    let s = nao.link_id("l_sole").unwrap();
+    data.update(&nao, &q0, &Pose::identity()).unwrap();
+    let world_sole = data.link_poses[s];
+    data.update(&nao, &q1, &Pose::identity()).unwrap();
+    let base = world_sole * data.link_poses[s].inverse();
+    let moved = (base * data.link_poses[torso]).translation.vector.norm();
+    assert!(moved > 0.01, "{moved}");
+    assert!((moving.distance - moved).abs() < 1e-12, "{} vs {moved}", moving.distance);
+    assert!(moving.length >= moving.distance - 1e-12);
+}
