@@ -71,3 +71,15 @@ class PinFK:
         assert fid < len(self.model.frames), f"Pinocchio has no frame {link!r}"
         pose = np.asarray(self.data.oMf[fid].homogeneous)
         return pose if base_pose is None else np.asarray(base_pose) @ pose
+
+    def com(self, q: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """The whole-body CoM in the world with the root at ``base``, every body (the root's
+        too) included: Pinocchio's fixed-base ``centerOfMass`` leaves the root's out."""
+        qp = pin_configuration(self.model, self.robot, self.facts, q, self.aliases, self.others_at_zero)
+        pin.forwardKinematics(self.model, self.data, qp)
+        total, moment = 0.0, np.zeros(3)
+        for i in range(self.model.njoints):
+            inertia = self.model.inertias[i]
+            total += inertia.mass
+            moment += inertia.mass * self.data.oMi[i].act(inertia.lever)
+        return np.asarray(base[:3, :3] @ (moment / total) + base[:3, 3])

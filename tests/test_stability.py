@@ -4,41 +4,20 @@ with an independent hull and CoM (Pinocchio)."""
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin  # type: ignore[import-untyped]
 import pytest
-from conftest import hull, read_urdf_facts, signed_distance, urdf_path
-from pin_fk import pin_configuration
+from conftest import hull, signed_distance, urdf_path
+from pin_fk import PinFK
 
 import mikp
 
 FOOT = np.array([[x, y, 0.0] for x in (-0.1, 0.1) for y in (-0.05, 0.05)])  # Talos sole rectangle [m]
 
 
-class PinCom:
-    """Whole-body CoM by Pinocchio, every body (the root's too) included."""
-
-    def __init__(self, robot: mikp.Robot, path: str) -> None:
-        self.robot = robot
-        self.model = pin.buildModelFromUrdf(path)
-        self.data = self.model.createData()
-        self.facts = read_urdf_facts(path)
-
-    def com(self, q: np.ndarray, base: np.ndarray) -> np.ndarray:
-        qp = pin_configuration(self.model, self.robot, self.facts, q)
-        pin.forwardKinematics(self.model, self.data, qp)
-        total, moment = 0.0, np.zeros(3)
-        for i in range(self.model.njoints):
-            inertia = self.model.inertias[i]
-            total += inertia.mass
-            moment += inertia.mass * (self.data.oMi[i].act(inertia.lever))
-        c = moment / total
-        return np.asarray(base[:3, :3] @ c + base[:3, 3])
+class PinCom(PinFK):
+    """Whole-body CoM (:meth:`PinFK.com`) and contact points in the world by Pinocchio."""
 
     def contacts(self, q: np.ndarray, base: np.ndarray, link: str, local: np.ndarray) -> np.ndarray:
-        qp = pin_configuration(self.model, self.robot, self.facts, q)
-        pin.forwardKinematics(self.model, self.data, qp)
-        pin.updateFramePlacements(self.model, self.data)
-        m = base @ np.asarray(self.data.oMf[self.model.getFrameId(link, pin.BODY)].homogeneous)
+        m = self.pose(q, link, base)
         return np.asarray(local @ m[:3, :3].T + m[:3, 3])
 
 

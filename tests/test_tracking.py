@@ -6,30 +6,17 @@ motion."""
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin  # type: ignore[import-untyped]
 import pytest
 
 import mikp
 import mikp._mikp
 from conftest import hull, signed_distance, urdf_path
-from pin_fk import PinFK, pin_configuration
+from pin_fk import PinFK
 
 FEET = ("left_ankle_roll_link", "right_ankle_roll_link")
 HANDS = ("left_rubber_hand", "right_rubber_hand")
 DT = 0.01
 MARGIN = 0.01
-
-
-def pin_com(fk: PinFK, q: np.ndarray, base: np.ndarray) -> np.ndarray:
-    """The whole-body CoM by Pinocchio (every body, the root's too)."""
-    qp = pin_configuration(fk.model, fk.robot, fk.facts, q)
-    pin.forwardKinematics(fk.model, fk.data, qp)
-    total, moment = 0.0, np.zeros(3)
-    for i in range(fk.model.njoints):
-        inertia = fk.model.inertias[i]
-        total += inertia.mass
-        moment += inertia.mass * fk.data.oMi[i].act(inertia.lever)
-    return np.asarray(base[:3, :3] @ (moment / total) + base[:3, 3])
 
 
 def hand_goal(start: np.ndarray, side: float, k: int) -> tuple[np.ndarray, bool]:
@@ -72,7 +59,7 @@ def test_g1_tracker_keeps_limits_feet_stability_and_tracks_when_reachable(g1: tu
         for f in FEET:
             pose = fk.pose(sol.q, f, sol.base_pose)
             assert np.abs(pose - feet0[f]).max() < 1e-6, (k, f)
-        com = pin_com(fk, sol.q, sol.base_pose)
+        com = fk.com(sol.q, sol.base_pose)
         assert signed_distance(polygon, com[:2]) >= MARGIN - 1e-6, k
         errors = [np.linalg.norm(fk.pose(sol.q, h, sol.base_pose)[:3, 3] - g) for h, (g, _) in goals.items()]
         if not any(out for _, out in goals.values()):
