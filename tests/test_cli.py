@@ -49,6 +49,23 @@ def test_demo_raise_hand_runs_every_method_with_and_without_stability() -> None:
     literal = ("single_variable_diagonal", "single_variable_column_sum")
     assert all(r["success"] == "True" for r in rows if r["method"] not in literal and r["stability"] == "no")
     assert all(float(r["margin"]) >= 0.01 - 1e-6 for r in rows if r["stability"] == "yes" and r["success"] == "True")
+    # a progress bar on stderr (never on stdout, which holds the table) for a demo over a second:
+    # the bar's clock starts before the first solve, so the solves' own times bound its age
+    times = sorted(float(r["time"]) for r in rows)  # [ms]
+    assert "demo:" not in result.stdout
+    if sum(times[:-1]) < 1500:
+        pytest.skip(f"this demo took only {sum(times):.0f} ms of solving here: too quick for the bar")
+    bars = re.findall(r"demo: +(\d+)%\|[^|]*\| *(\d+)/(\d+)", result.stderr)
+    assert bars and bars[-1] == ("100", str(len(rows)), str(len(rows))), result.stderr[-500:]
+
+
+def test_a_demo_under_a_second_shows_no_bar() -> None:
+    result = mikp_cli("demo", "raise-hand", "--methods", "damped")
+    assert result.returncode == 0, result.stderr
+    spent = sum(float(r["time"]) for r in table_rows(result.stdout))
+    if spent > 300:
+        pytest.skip(f"two damped solves took {spent:.0f} ms here")
+    assert "demo:" not in result.stderr and "%|" not in result.stderr
 
 
 @pytest.mark.parametrize("name", ["raise-hand", "stand-to-sit", "reach"])

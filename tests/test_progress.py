@@ -59,3 +59,21 @@ def test_the_cli_shows_a_bar_on_demos_and_plans_after_a_second(monkeypatch: pyte
     assert cli.main(["demo", "reach", "--methods", "auto", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err
     assert shown == ["demo", "plan"] and "demo" in err and "2/2" in err and "1/1" in err
+
+
+def test_the_delay_counts_from_the_bar_not_from_its_first_call(capsys: pytest.CaptureFixture[str]) -> None:
+    """A one-step plan calls its callback once, at the end: its bar must still show when the step
+    took longer than the delay."""
+    import time
+
+    from mikp._progress import Bar
+
+    slow = Bar("plan", "step", delay=0.05)
+    time.sleep(0.1)  # one long step
+    slow(1, 1)
+    err = capsys.readouterr().err
+    assert "plan: 100%" in err and "1/1" in err
+    quick = Bar("plan", "step", delay=30.0)
+    quick(1, 2)
+    quick(2, 2)
+    assert capsys.readouterr().err == ""

@@ -5,6 +5,7 @@ the bindings call :func:`callback` to turn the keyword into a ``(done, total)`` 
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -14,9 +15,12 @@ class Bar:
     is known) and closed when ``done`` reaches it or :meth:`close` is called."""
 
     def __init__(self, desc: str, unit: str, *, delay: float = 0.0, optional: bool = False) -> None:
-        """``delay``: seconds before the bar appears (work done sooner shows none);
-        ``optional``: without tqdm, show nothing instead of raising ``ImportError``."""
+        """``delay``: seconds from now before the bar appears (work done sooner shows none;
+        counted from here, not from the first call, which comes after the first piece of work:
+        a one-step plan of ten seconds shows its bar); ``optional``: without tqdm, show nothing
+        instead of raising ``ImportError``."""
         self.desc, self.unit, self.delay, self.optional = desc, unit, delay, optional
+        self._made = time.monotonic()
         self._bar: Any = None
         self._closed = False
 
@@ -31,7 +35,8 @@ class Bar:
                     self._closed = True
                     return
                 raise ImportError("progress=True needs tqdm: pip install 'mikp[viz]'") from exc
-            self._bar = tqdm(total=total, desc=self.desc, unit=self.unit, file=sys.stderr, dynamic_ncols=True, delay=self.delay)
+            left = max(0.0, self.delay - (time.monotonic() - self._made))
+            self._bar = tqdm(total=total, desc=self.desc, unit=self.unit, file=sys.stderr, dynamic_ncols=True, delay=left)
         self._bar.update(done - self._bar.n)
         if done >= total:
             self.close()
