@@ -411,3 +411,179 @@ def test_chromium_draws_talos_in_its_colours_on_a_ground_plane(chromium: str, tm
     assert (shades[:, 200:] < 0.35).sum() > 1500, "Talos's dark parts are drawn"
     ground = mcolors.to_rgb("#ced4da")
     assert colour_pixels(image, tuple(0.5 * np.array(ground) + 0.5)) + colour_pixels(image, ground) > 2000, "the ground is drawn"
+
+
+# --- Obstacles and near pairs (issue 13) ---------------------------------------------------------
+
+
+def pose_at(xyz: list[float], rpy: tuple[float, float, float] = (0.3, -0.2, 0.5)) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    out = np.eye(4)
+    out[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()
+    out[:3, 3] = xyz
+    return out
+
+
+def test_each_obstacle_kind_is_drawn_as_its_shape_where_it_is(panda: mikp.Robot) -> None:
+    corners = np.array([[0, 0, 0], [0.2, 0, 0], [0, 0.2, 0], [0, 0, 0.2], [0.05, 0.05, 0.05]])
+    obstacles = [
+        mikp.Obstacle.box([0.4, 0.2, 0.1], pose_at([0.6, 0.0, 0.3]), name="box"),
+        mikp.Obstacle.sphere(0.1, pose_at([0.0, 0.6, 0.3]), name="sphere"),
+        mikp.Obstacle.cylinder(0.05, 0.3, pose_at([-0.6, 0.0, 0.3]), name="cylinder"),
+        mikp.Obstacle.capsule(0.05, 0.3, pose_at([0.0, -0.6, 0.3]), name="capsule"),
+        mikp.Obstacle.convex(corners, pose_at([0.5, 0.5, 0.5])),
+        mikp.Obstacle.half_space([0, 0, 1], -0.05, name="floor"),
+    ]
+    fig = mikp.viz.figure(panda, panda.neutral(), obstacles=obstacles)
+    local = {}
+    for o in obstacles[:5]:
+        t = trace(fig, o.name or "obstacle 4")  # named as Robot.distances names them
+        assert t.type == "mesh3d" and len(t.i) >= 4 and t.color == mikp.viz.viewer.OBSTACLE_COLOR
+        local[o.kind] = (points(t) - o.pose[:3, 3]) @ o.pose[:3, :3]  # back in the obstacle frame
+    box = np.abs(local["box"])
+    np.testing.assert_allclose(box.max(axis=0), [0.2, 0.1, 0.05], atol=1e-6)  # its corners (the page holds float32)
+    np.testing.assert_allclose(np.linalg.norm(local["sphere"], axis=1), 0.1, atol=1e-6)
+    for kind in ("cylinder", "capsule"):
+        radial, axial = np.linalg.norm(local[kind][:, :2], axis=1), local[kind][:, 2]
+        assert radial.max() == pytest.approx(0.05, abs=1e-6) and np.abs(axial).max() <= 0.2 + 1e-6
+    assert np.abs(local["cylinder"][:, 2]).max() == pytest.approx(0.15, abs=1e-6)
+    assert np.abs(local["capsule"][:, 2]).max() == pytest.approx(0.15 + 0.05, rel=1e-3)  # the caps
+    tip = local["capsule"][np.abs(local["capsule"][:, 2]) > 0.15]
+    np.testing.assert_allclose(np.linalg.norm(tip - [0, 0, 0.15] * np.sign(tip[:, 2:]), axis=1), 0.05, atol=1e-6)
+    hull = local["convex"]  # the hull's vertices are corners of the given points; the inner one is not
+    assert len(hull) == 4 and all(np.isclose(corners, v, atol=1e-6).all(axis=1).any() for v in hull)
+    floor = trace(fig, "floor")
+    np.testing.assert_allclose(floor.z, -0.05, atol=1e-6)
+    assert max(floor.x) - min(floor.x) == pytest.approx(np.ptp(fig.layout.scene.xaxis.range), rel=1e-5)
+    single = mikp.viz.figure(panda, panda.neutral(), obstacles=obstacles[0], ground=False)
+    assert [t.name for t in single.data][-1:] == ["box"]
+
+
+def colliding_panda(panda: mikp.Robot) -> tuple[np.ndarray, mikp.Obstacle]:
+    """A Panda configuration and a box around its hand: the hand collides, link0 is far."""
+    q = panda.neutral()
+    box = mikp.Obstacle.box([0.12, 0.12, 0.12], pose_at(list(panda.link_pose(q, "panda_hand")[:3, 3]), (0, 0, 0)), name="crate")
+    return q, box
+
+
+def face_colours(t: Any) -> dict[str, set[str]]:
+    links = np.asarray(t.hovertext)[np.asarray(t.i)]
+    out: dict[str, set[str]] = {}
+    for link, colour in zip(links, t.facecolor):
+        out.setdefault(str(link), set()).add(colour)
+    return out
+
+
+def test_colliding_and_near_pairs_are_highlighted_with_their_witness_segments(panda: mikp.Robot) -> None:
+    q, box = colliding_panda(panda)
+    near = 0.03
+    records = panda.distances(q, obstacles=[box])
+    colliding = [d for d in records if d.distance < 0]
+    close = [d for d in records if 0 <= d.distance < near]
+    assert colliding and any(d.b == "crate" for d in colliding)
+    fig = mikp.viz.figure(panda, q, obstacles=[box], near=near)
+    for name, expected in (("colliding pairs", colliding), ("near pairs", close)):
+        runs = segments(points(trace(fig, name)))
+        assert len(runs) == len(expected), name
+        for run, d in zip(runs, expected):
+            np.testing.assert_allclose(run, [d.point_a, d.point_b], atol=1e-6)
+    colours = face_colours(trace(fig, "robot"))
+    red = {link for d in colliding for link in (d.a, d.b) if link in colours}
+    yellow = {link for d in close for link in (d.a, d.b) if link in colours} - red
+    assert "panda_hand" in red
+    for link, c in colours.items():
+        if link in red:
+            assert c == {mikp.viz.viewer.COLLIDING_COLOR}, link
+        elif link in yellow:
+            assert c == {mikp.viz.viewer.NEAR_COLOR}, link
+        else:
+            assert not c & {mikp.viz.viewer.COLLIDING_COLOR, mikp.viz.viewer.NEAR_COLOR}, link
+    # without near= nothing is measured nor highlighted
+    plain = mikp.viz.figure(panda, q, obstacles=[box])
+    assert not {"colliding pairs", "near pairs"} & {t.name for t in plain.data}
+    with pytest.raises(ValueError, match="near"):
+        mikp.viz.figure(panda, q, near=-0.01)
+
+
+def test_highlights_follow_the_motion_frame_by_frame(panda: mikp.Robot) -> None:
+    q, box = colliding_panda(panda)
+    away = q.copy()
+    away[1] -= 1.2  # the shoulder back: the hand leaves the crate
+    assert min(d.distance for d in panda.distances(away, obstacles=box) if d.b == "crate") > 0.05
+    fig = mikp.viz.figure(panda, np.array([q, away]), obstacles=box, near=0.01)
+    robot = [t.name for t in fig.data].index("robot")
+    hit, free = (face_colours(dict_trace(frame.data[robot], fig.data[robot])) for frame in fig.frames)
+    assert mikp.viz.viewer.COLLIDING_COLOR in hit["panda_hand"]
+    assert mikp.viz.viewer.COLLIDING_COLOR not in free["panda_hand"]
+
+
+def dict_trace(frame_trace: Any, base: Any) -> Any:
+    """A frame's trace with the figure's constant attributes (hovertext, faces)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(hovertext=base.hovertext, i=base.i, facecolor=frame_trace.facecolor)
+
+
+def test_a_stick_figure_colours_its_highlighted_segments(tmp_path: Path) -> None:
+    urdf = tmp_path / "two.urdf"  # two balls on sticks, no visuals: a stick figure
+    ball = "<collision><geometry><sphere radius='0.05'/></geometry></collision>"
+    urdf.write_text(
+        f"<robot name='two'><link name='base'/><link name='a'>{ball}</link><link name='b'>{ball}</link>"
+        "<joint name='ja' type='prismatic'><parent link='base'/><child link='a'/><origin xyz='0 0 0.5'/><axis xyz='1 0 0'/>"
+        "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+        "<joint name='jb' type='fixed'><parent link='base'/><child link='b'/><origin xyz='0.5 0 0.5'/></joint></robot>"
+    )
+    robot = mikp.Robot.from_urdf(urdf)
+    assert robot.collision_pairs == [("a", "b")]
+    # the segments: base alone, base -> a, base -> b (each ended by a gap); a's ball reaches into b's
+    stick = trace(mikp.viz.figure(robot, [0.45], near=0.0), "robot")
+    assert list(stick.hovertext) == ["base", "", "base", "a", "", "base", "b", ""]
+    assert list(stick.line.color) == [0, 0, 2, 2, 2, 2, 2, 2]  # 2: the colliding colour on the scale
+    assert stick.line.colorscale[-1][1] == mikp.viz.viewer.COLLIDING_COLOR
+    assert stick.marker.color[3] == mikp.viz.viewer.COLLIDING_COLOR and stick.marker.color[0] == ROBOT_COLOR
+    near = trace(mikp.viz.figure(robot, [0.35], near=0.1), "robot")  # 5 cm apart: near, not colliding
+    assert list(near.line.color) == [0, 0, 1, 1, 1, 1, 1, 1] and near.marker.color[3] == mikp.viz.viewer.NEAR_COLOR
+    apart = trace(mikp.viz.figure(robot, [0.0], near=0.1), "robot")
+    assert set(apart.line.color) == {0}
+
+
+def test_chromium_draws_the_obstacle_and_the_collision(chromium: str, tmp_path: Path, panda: mikp.Robot) -> None:
+    q, box = colliding_panda(panda)
+    shown = screenshot(chromium, mikp.viz.export_html(panda, q, tmp_path / "hit.html", obstacles=box, near=0.0, ground=False))
+    plain = screenshot(chromium, mikp.viz.export_html(panda, q, tmp_path / "plain.html", obstacles=box, ground=False))
+    crimson = mcolors.to_rgb(mikp.viz.viewer.COLLIDING_COLOR)
+    hue = lambda image: np.asarray(mcolors.rgb_to_hsv(image))[..., 0]  # noqa: E731
+    target = mcolors.rgb_to_hsv(crimson)[0]
+    def crimson_pixels(image: np.ndarray) -> int:
+        d = np.abs(hue(image) - target)
+        hsv = np.asarray(mcolors.rgb_to_hsv(image))
+        return int(((np.minimum(d, 1 - d) < 0.02) & (hsv[..., 1] > 0.5) & (hsv[..., 2] > 0.25))[:, 200:].sum())
+    assert crimson_pixels(shown) > 300, "the colliding links are drawn in the collision colour"
+    assert crimson_pixels(plain) < 30, "without near= nothing is highlighted"
+    grey = mcolors.rgb_to_hsv(mcolors.to_rgb(mikp.viz.viewer.OBSTACLE_COLOR))
+    hsv = np.asarray(mcolors.rgb_to_hsv(plain))
+    bluish_grey = (np.abs(hsv[..., 0] - grey[0]) < 0.05) & (hsv[..., 1] > 0.08) & (hsv[..., 1] < 0.45)
+    assert bluish_grey[:, 200:].sum() > 300, "the obstacle is drawn"
+
+
+def test_chromium_shows_each_axis_title_whole(chromium: str, tmp_path: Path, nao: mikp.Robot) -> None:
+    """Each axis title, in a colour of its own, is drawn inside the window and away from its
+    edges (a clipped title would touch an edge or be missing), with the animation's slider."""
+    qs = np.array([nao.postures["stand"], nao.neutral()])
+    fig = mikp.viz.figure(nao, qs)
+    colours = {"x": "#0000ff", "y": "#00b000", "z": "#ff00ff"}  # hues the robot and the ground do not use
+    for axis, colour in colours.items():
+        fig.layout.scene[f"{axis}axis"].title.font.color = colour
+    html = tmp_path / "axes.html"
+    fig.write_html(html, include_plotlyjs=True)
+    hsv = np.asarray(mcolors.rgb_to_hsv(screenshot(chromium, html)))
+    for axis, colour in colours.items():
+        d = np.abs(hsv[..., 0] - mcolors.rgb_to_hsv(mcolors.to_rgb(colour))[0])
+        mask = (np.minimum(d, 1 - d) < 0.04) & (hsv[..., 1] > 0.4) & (hsv[..., 2] > 0.3)
+        rows, cols = np.nonzero(mask)
+        assert len(rows) > 40, f"the {axis} axis title is not drawn ({len(rows)} pixels)"
+        assert rows.min() > 3 and cols.min() > 3 and rows.max() < hsv.shape[0] - 4 and cols.max() < hsv.shape[1] - 4, (
+            f"the {axis} axis title touches the window's edge: rows {rows.min()}-{rows.max()}, columns {cols.min()}-{cols.max()}"
+        )
+        assert rows.max() - rows.min() < 80 and cols.max() - cols.min() < 80, f"{axis}: one title, not scattered pixels"

@@ -223,6 +223,12 @@ class Obstacle:
         """The shape's kind: ``"box"``, ``"sphere"``, ``"capsule"``, ``"cylinder"``, ``"convex"``
         or ``"half_space"``."""
     @property
+    def parameters(self) -> dict[str, float | _FloatArray]:
+        """The shape's parameters by name, as its constructor took them (in the obstacle frame,
+        metres): ``size`` (3,) of a box; ``radius`` of a sphere; ``radius`` and ``length`` of a
+        capsule or cylinder; ``vertices`` (n, 3) of a convex; ``normal`` (3,, unit) and
+        ``offset`` of a half-space. What a viewer needs to draw it."""
+    @property
     def pose(self) -> _FloatArray:
         """The obstacle frame in the world, (4, 4) (a half-space's: on its plane)."""
 

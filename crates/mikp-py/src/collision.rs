@@ -6,7 +6,7 @@ use crate::errors::PyMikpError;
 use mikp_core::collision::{Obstacle, ObstacleShape, Party, Proximity};
 use mikp_core::problem::{Clearance, ConstraintSpec};
 use nalgebra::{Point3, Vector3};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use std::sync::Arc;
@@ -106,6 +106,32 @@ impl PyObstacle {
             ObstacleShape::Convex { .. } => "convex",
             ObstacleShape::HalfSpace { .. } => "half_space",
         }
+    }
+
+    /// The shape's parameters by name, as its constructor took them (in the obstacle frame,
+    /// metres): ``size`` (3,) of a box; ``radius`` of a sphere; ``radius`` and ``length`` of a
+    /// capsule or cylinder; ``vertices`` (n, 3) of a convex; ``normal`` (3,, unit) and
+    /// ``offset`` of a half-space. What a viewer needs to draw it.
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let out = pyo3::types::PyDict::new(py);
+        match &self.inner.shape {
+            ObstacleShape::Box { size } => out.set_item("size", PyArray1::from_slice(py, size.as_slice()))?,
+            ObstacleShape::Sphere { radius } => out.set_item("radius", radius)?,
+            ObstacleShape::Capsule { radius, length } | ObstacleShape::Cylinder { radius, length } => {
+                out.set_item("radius", radius)?;
+                out.set_item("length", length)?;
+            }
+            ObstacleShape::Convex { vertices } => {
+                let flat: Vec<f64> = vertices.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+                out.set_item("vertices", PyArray1::from_vec(py, flat).reshape([vertices.len(), 3])?)?;
+            }
+            ObstacleShape::HalfSpace { normal, offset } => {
+                out.set_item("normal", PyArray1::from_slice(py, normal.as_slice()))?;
+                out.set_item("offset", offset)?;
+            }
+        }
+        Ok(out)
     }
 
     /// The obstacle frame in the world, (4, 4) (a half-space's: on its plane).

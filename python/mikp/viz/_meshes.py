@@ -230,3 +230,28 @@ def _merged(link: str, meshes: Sequence[tuple[trimesh.Trimesh, _FloatArray | Non
     faces = np.concatenate([np.asarray(m.faces, dtype=np.int64) + o for (m, _), o in zip(meshes, offsets)])
     colors = np.concatenate([np.tile(np.full(3, np.nan) if c is None else c, (len(m.faces), 1)) for m, c in meshes])
     return LinkMesh(link, vertices, faces, colors)
+
+
+def obstacle_mesh(obstacle: mikp.Obstacle, centre: npt.ArrayLike, half: float) -> tuple[_FloatArray, _IntArray]:
+    """An obstacle as a triangle mesh in the world: ``(vertices (n, 3), faces (m, 3))``.
+
+    Shapes are tessellated as URDF visuals are, a convex obstacle is its vertices' hull, and a
+    half-space (unbounded) is the square of side ``2 * half`` on its plane around the point of
+    the plane closest to ``centre`` (the scene's middle)."""
+    p = obstacle.parameters
+    if obstacle.kind == "half_space":
+        normal = np.asarray(p["normal"], dtype=float)
+        c = np.asarray(centre, dtype=float)
+        foot = c - (normal @ c - float(p["offset"])) * normal
+        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        u = np.cross(normal, helper)
+        u /= np.linalg.norm(u)
+        v = np.cross(normal, u)
+        corners = np.array([foot + half * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        return corners, np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64)
+    if obstacle.kind == "convex":
+        mesh = trimesh.convex.convex_hull(np.asarray(p["vertices"], dtype=float))
+    else:
+        mesh = _shape({"type": obstacle.kind, **p}, None)
+    pose = obstacle.pose
+    return np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3], np.asarray(mesh.faces, dtype=np.int64)

@@ -26,8 +26,8 @@ import numpy as np
 import numpy.typing as npt
 
 import mikp
-from mikp.viz._meshes import link_meshes
-from mikp.viz.viewer import ROBOT_COLOR
+from mikp.viz._meshes import link_meshes, obstacle_mesh
+from mikp.viz.viewer import OBSTACLE_COLOR, ROBOT_COLOR, _rgb
 
 __all__ = ["LiveViewer"]
 
@@ -55,6 +55,10 @@ class LiveViewer:
         prefix: The scene path of the robot.
         color: One colour for the whole robot (``"#rrggbb"``); default the URDF's.
         max_faces: Triangle budget of the robot's meshes (default 20000).
+        obstacles: Obstacles to draw, fixed in the world (one or a sequence of
+            :class:`mikp.Obstacle`), under ``<prefix>/obstacles/<name>`` (``"obstacle i"``
+            without a name, as :meth:`mikp.Robot.distances` calls them); a half-space as a square
+            of four times the robot's size on its plane, under the robot.
 
     Raises:
         ImportError: meshcat is not installed (``pip install "mikp[viz]"``).
@@ -68,6 +72,7 @@ class LiveViewer:
         prefix: str | None = None,
         color: str | None = None,
         max_faces: int = 20000,
+        obstacles: mikp.Obstacle | Sequence[mikp.Obstacle] | None = None,
     ) -> None:
         try:
             with warnings.catch_warnings():  # meshcat 0.3 imports pyzmq's deprecated ioloop module
@@ -83,8 +88,8 @@ class LiveViewer:
         self.prefix = prefix if prefix is not None else f"mikp/{''.join(c if c.isalnum() else '_' for c in robot.name)}"
         self._root = self._vis[self.prefix]
         self._root.delete()
-        forced = None if color is None else _hex([int(color.lstrip("#")[i : i + 2], 16) / 255 for i in (0, 2, 4)])
-        default = _hex([int(ROBOT_COLOR[i : i + 2], 16) / 255 for i in (1, 3, 5)])
+        forced = None if color is None else _hex(_rgb(color))
+        default = _hex(_rgb(ROBOT_COLOR))
         meshes = link_meshes(robot, max_faces)
         #: Links drawn as meshes: scene node name -> link.
         self._meshes: dict[str, str] = {}
@@ -110,6 +115,15 @@ class LiveViewer:
         origins = np.array([p[:3, 3] for p in robot.fk(robot.neutral()).values()])
         size = max(float(np.max(np.ptp(origins, axis=0))), 0.3)
         self._vis["/Cameras/default/rotated/<object>"].set_property("position", [1.65 * size, 1.2 * size, 1.65 * size])
+        given = [] if obstacles is None else [obstacles] if isinstance(obstacles, mikp.Obstacle) else list(obstacles)
+        #: The obstacles' scene node names (below :attr:`prefix`).
+        self.obstacle_nodes: list[str] = []
+        for i, obstacle in enumerate(given):
+            vertices, faces = obstacle_mesh(obstacle, origins.mean(axis=0), 2.0 * size)
+            node = f"obstacles/{(obstacle.name or f'obstacle {i}').replace('/', '_')}"
+            material = g.MeshLambertMaterial(color=_hex(_rgb(OBSTACLE_COLOR)), opacity=0.6, transparent=True)
+            self._root[node].set_object(g.TriangularMeshGeometry(vertices, faces), material)
+            self.obstacle_nodes.append(node)
 
     @property
     def url(self) -> str:

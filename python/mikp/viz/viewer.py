@@ -6,6 +6,10 @@ notebook), :func:`export_html` writes it as one self-contained HTML file, :func:
 it to customise. Links are drawn with their URDF visuals (mesh files and primitive shapes) where
 the URDF has them, and as a stick figure (a segment from each link's origin to its parent's, a
 marker per link origin) otherwise, e.g. for the built-in NAO. Gravity is taken along ``-z``.
+
+Obstacles (:class:`mikp.Obstacle`) are drawn as grey solids; with ``near=`` the links of every
+checked pair (:meth:`mikp.Robot.distances`) closer than that are highlighted, in crimson when
+they collide and in yellow when they are only near, with the pair's witness segment.
 """
 
 from __future__ import annotations
@@ -29,14 +33,14 @@ import mikp
 try:
     import plotly.graph_objects as go  # type: ignore[import-untyped]
 
-    from mikp.viz._meshes import link_meshes  # needs trimesh
+    from mikp.viz._meshes import link_meshes, obstacle_mesh  # needs trimesh
 except ImportError as exc:
     raise ImportError(f"mikp.viz needs the optional dependency {exc.name!r}: pip install 'mikp[viz]'") from exc
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
 
-__all__ = ["ROBOT_COLOR", "FigureOptions", "export_html", "figure", "view"]
+__all__ = ["COLLIDING_COLOR", "NEAR_COLOR", "OBSTACLE_COLOR", "ROBOT_COLOR", "FigureOptions", "export_html", "figure", "view"]
 
 #: The robot's default colour (meshes and sticks); nothing else in the figure uses it.
 ROBOT_COLOR = "#e8590c"
@@ -44,6 +48,12 @@ _POLYGON_COLOR = "#1c7ed6"
 _COM_COLOR = "#2f9e44"
 _TARGET_COLOR = "#ae3ec9"
 _GROUND_COLOR = "#ced4da"
+#: Obstacles' colour (drawn translucent).
+OBSTACLE_COLOR = "#5c677d"
+#: Links in a colliding pair (distance < 0) and that pair's witness segment.
+COLLIDING_COLOR = "#e6004c"
+#: Links in a pair closer than ``near`` but not colliding, and the pair's witness segment.
+NEAR_COLOR = "#fcc419"
 #: The colours of the x, y and z axes of :attr:`FigureOptions.link_frames`.
 AXIS_COLORS = ("#e03131", "#2f9e44", "#1971c2")
 
@@ -73,6 +83,15 @@ class FigureOptions(TypedDict, total=False):
     ground: bool
     #: Each link's frame as red, green and blue x, y, z axes (default False).
     link_frames: bool
+    #: Obstacles to draw (one or a sequence of :class:`mikp.Obstacle`); a half-space as a square
+    #: of the scene's size on its plane. They also count in :attr:`near`'s distances.
+    obstacles: mikp.Obstacle | Sequence[mikp.Obstacle] | None
+    #: Highlight the pairs of :meth:`mikp.Robot.distances` (self-collision pairs and every
+    #: link against every obstacle) closer than this [m] at each configuration: their links in
+    #: :data:`COLLIDING_COLOR` (distance < 0) or :data:`NEAR_COLOR`, their witness points
+    #: joined ("colliding pairs", "near pairs" traces). ``0.0`` highlights collisions only;
+    #: default ``None``: no distances are computed.
+    near: float | None
 
 
 @dataclass(frozen=True)
@@ -110,9 +129,20 @@ class _Scene:
     """The figure's moving traces (robot, support polygon, CoM) for one robot, and their style."""
 
     def __init__(
-        self, robot: mikp.Robot, supports: Sequence[mikp.Support | str], color: str | None, max_faces: int, link_frames: bool
+        self,
+        robot: mikp.Robot,
+        supports: Sequence[mikp.Support | str],
+        color: str | None,
+        max_faces: int,
+        link_frames: bool,
+        near: float | None = None,
+        obstacles: Sequence[mikp.Obstacle] = (),
     ) -> None:
+        if near is not None and not (np.isfinite(near) and near >= 0.0):
+            raise ValueError(f"near must be a distance >= 0 [m] or None, got {near}")
         self.robot = robot
+        self.near = near
+        self.obstacles = list(obstacles)
         self.supports = [mikp.Support(s) if isinstance(s, str) else s for s in supports]
         self.own_colors = color is None
         self.color = ROBOT_COLOR if color is None else color
@@ -123,6 +153,37 @@ class _Scene:
         #: (child, parent or None) of each stick segment: the links without a drawn visual.
         self.sticks = [(link, parents[link]) for link in robot.link_names if link not in drawn]
         self.has_com = bool(self.supports) and robot.total_mass > 0.0
+        #: The link of each mesh face, and its colour before any highlight.
+        self.face_links = np.array([m.link for m in self.meshes for _ in range(len(m.faces))])
+        self.face_colors = self._face_colors()
+
+    def _face_colors(self) -> list[str]:
+        """Each mesh face's colour: its URDF or file colour (unless ``color`` was given), else
+        the robot colour."""
+        if not self.meshes:
+            return []
+        rgb = np.concatenate([m.face_colors for m in self.meshes])
+        if not self.own_colors:
+            rgb = np.full_like(rgb, np.nan)
+        rgb = np.where(np.isnan(rgb), np.array(_rgb(self.color)), rgb)
+        return [f"rgb({r:.0f},{g:.0f},{b:.0f})" for r, g, b in np.round(rgb * 255)]
+
+    def highlights(self, q: _FloatArray, base_pose: _FloatArray) -> tuple[dict[str, int], list[list[mikp.PairDistance]]]:
+        """Each highlighted link's state (1 near, 2 colliding) and the (colliding, near) pairs
+        of :meth:`mikp.Robot.distances` closer than :attr:`near`."""
+        assert self.near is not None
+        pairs: list[list[mikp.PairDistance]] = [[], []]
+        state: dict[str, int] = {}
+        links = set(self.robot.link_names)
+        for d in self.robot.distances(q, base_pose, self.obstacles):
+            if d.distance >= self.near and not d.distance < 0.0:
+                continue
+            level = 2 if d.distance < 0.0 else 1
+            pairs[2 - level].append(d)
+            for link in (d.a, d.b):
+                if link in links:
+                    state[link] = max(state.get(link, 0), level)
+        return state, pairs
 
     def styles(self) -> list[dict[str, Any]]:
         """The constant attributes of each moving trace, in the order of :meth:`coordinates`."""
@@ -132,11 +193,9 @@ class _Scene:
             faces = np.concatenate([m.faces + o for m, o in zip(self.meshes, offsets)]).astype(np.int32)
             names = [m.link for m in self.meshes for _ in range(len(m.vertices))]
             colored: dict[str, Any] = dict(color=self.color)
-            rgb = np.concatenate([m.face_colors for m in self.meshes])
-            if self.own_colors and not np.isnan(rgb).all():
-                default = np.array(_rgb(self.color))
-                rgb = np.where(np.isnan(rgb), default, rgb)
-                colored["facecolor"] = [f"rgb({r:.0f},{g:.0f},{b:.0f})" for r, g, b in np.round(rgb * 255)]
+            own = np.concatenate([m.face_colors for m in self.meshes])
+            if self.own_colors and not np.isnan(own).all():
+                colored["facecolor"] = self.face_colors
             out.append(
                 dict(
                     type="mesh3d",
@@ -185,6 +244,10 @@ class _Scene:
             for axis, color in zip("xyz", AXIS_COLORS):
                 out.append(dict(type="scatter3d", name=f"link {axis} axes", mode="lines", line=dict(color=color, width=4),
                                 legendgroup="frames", hoverinfo="skip", connectgaps=False))
+        if self.near is not None:
+            for name, color in (("colliding pairs", COLLIDING_COLOR), ("near pairs", NEAR_COLOR)):
+                out.append(dict(type="scatter3d", name=name, mode="lines+markers", line=dict(color=color, width=6),
+                                marker=dict(color=color, size=4), hoverinfo="text", connectgaps=False, showlegend=True))
         return out
 
     def axis_length(self) -> float:
@@ -195,13 +258,20 @@ class _Scene:
     def coordinates(self, q: _FloatArray, base_pose: _FloatArray) -> list[dict[str, Any]]:
         """The attributes of each moving trace that change with the configuration."""
         poses = self.robot.fk(q, base_pose)
+        state, pairs = self.highlights(q, base_pose) if self.near is not None else ({}, [[], []])
         out: list[dict[str, Any]] = []
         if self.meshes:
             out.append(_xyz(np.concatenate([m.vertices @ poses[m.link][:3, :3].T + poses[m.link][:3, 3] for m in self.meshes])))
+            if self.near is not None:
+                out[-1]["facecolor"] = [_HIGHLIGHT[state[link]] if link in state else c for link, c in zip(self.face_links, self.face_colors)]
         if self.sticks:
             gap = np.full(3, np.nan)
             points = [p for link, parent in self.sticks for p in ([poses[parent][:3, 3]] if parent else []) + [poses[link][:3, 3], gap]]
             out.append(_xyz(np.array(points)))
+            if self.near is not None:  # each segment in its link's colour
+                levels = [state.get(link, 0) for link, parent in self.sticks for _ in range(3 if parent else 2)]
+                out[-1]["line"] = dict(color=levels, colorscale=self._scale(), cmin=0, cmax=2, width=7)
+                out[-1]["marker"] = dict(color=[_HIGHLIGHT.get(level, self.color) for level in levels], size=4)
         if self.supports:
             ground = min(self.robot.link_pose(q, s.link, s.offset, base_pose)[2, 3] for s in self.supports)
             hull = self.robot.support_polygon(q, self.supports, base_pose)
@@ -217,7 +287,17 @@ class _Scene:
             for axis in range(3):
                 ends = [p for pose in poses.values() for p in (pose[:3, 3], pose[:3, 3] + length * pose[:3, axis], gap)]
                 out.append(_xyz(np.array(ends)))
+        if self.near is not None:
+            for group in pairs:
+                gap = np.full(3, np.nan)
+                ends = [p for d in group for p in (d.point_a, d.point_b, gap)] or [gap]
+                text = [t for d in group for t in 2 * [f"{d.a} - {d.b}: {1000 * d.distance:+.1f} mm"] + [""]] or [""]
+                out.append(dict(**_xyz(np.array(ends)), hovertext=text))
         return out
+
+    def _scale(self) -> list[list[Any]]:
+        """The stick figure's discrete colour scale: 0 the robot, 1 near, 2 colliding."""
+        return [[0.0, self.color], [0.25, self.color], [0.25, NEAR_COLOR], [0.75, NEAR_COLOR], [0.75, COLLIDING_COLOR], [1.0, COLLIDING_COLOR]]
 
     def ground_height(self, q: _FloatArray, base_pose: _FloatArray) -> float:
         """The height of the floor at one configuration: the lowest support frame's, or the
@@ -229,6 +309,28 @@ class _Scene:
         for m in self.meshes:
             low = min(low, float(np.min(m.vertices @ poses[m.link][2, :3] + poses[m.link][2, 3])))
         return low
+
+
+#: A highlighted link's colour by state (its value on :meth:`_Scene._scale`).
+_HIGHLIGHT = {1: NEAR_COLOR, 2: COLLIDING_COLOR}
+
+
+def _obstacle_traces(obstacles: Sequence[mikp.Obstacle], ranges: dict[str, Any] | None) -> list[dict[str, Any]]:
+    """The obstacles as translucent meshes named as :meth:`mikp.Robot.distances` names them:
+    the bounded ones (``ranges`` None), or the half-spaces as squares spanning ``ranges``."""
+    out = []
+    for i, obstacle in enumerate(obstacles):
+        if (obstacle.kind == "half_space") != (ranges is not None):
+            continue
+        if ranges is None:
+            centre, half = np.zeros(3), 0.0
+        else:
+            bounds = np.array([ranges[f"{a}axis"]["range"] for a in "xyz"])
+            centre, half = bounds.mean(axis=1), float(bounds[0, 1] - bounds[0, 0]) / 2.0
+        vertices, faces = obstacle_mesh(obstacle, centre, half)
+        out.append(dict(type="mesh3d", name=obstacle.name or f"obstacle {i}", **_xyz(vertices), i=faces[:, 0], j=faces[:, 1], k=faces[:, 2],
+                        color=OBSTACLE_COLOR, opacity=0.45, flatshading=True, hoverinfo="name", showlegend=True, legendgroup="obstacles"))
+    return out
 
 
 def _rgb(color: str) -> tuple[float, float, float]:
@@ -309,7 +411,8 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
         q_or_plan: A configuration (dof,), configurations (n, dof) shown as n animation frames,
             or a :class:`mikp.Plan` (sampled ``frames`` times, played at its own pace).
         **options: See :class:`FigureOptions`: ``base_pose``, ``supports``, ``targets``,
-            ``frames``, ``color``, ``max_faces``, ``ground``, ``link_frames``.
+            ``frames``, ``color``, ``max_faces``, ``ground``, ``link_frames``, ``obstacles``,
+            ``near``.
 
     Returns:
         A ``plotly.graph_objects.Figure``; with several configurations it has frames, a play
@@ -317,7 +420,7 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
 
     Raises:
         ValueError: a configuration or base pose of the wrong shape, ``frames < 2``, a base pose
-            with a plan.
+            with a plan, a negative ``near``.
 
     A visual whose file cannot be found or read gives one warning and its link a stick.
 
@@ -330,14 +433,24 @@ def figure(robot: mikp.Robot, q_or_plan: npt.ArrayLike | mikp.Plan, **options: U
         ['robot', 'support polygon', 'support polygon edge', 'CoM and GCoM', 'ground']
     """
     motion = _motion(robot, q_or_plan, options.get("base_pose"), options.get("frames", 60))
+    given = options.get("obstacles")
+    obstacles: list[mikp.Obstacle] = [] if given is None else [given] if isinstance(given, mikp.Obstacle) else list(given)
     scene = _Scene(
-        robot, options.get("supports") or [], options.get("color"), options.get("max_faces", 20000), options.get("link_frames", False)
+        robot,
+        options.get("supports") or [],
+        options.get("color"),
+        options.get("max_faces", 20000),
+        options.get("link_frames", False),
+        options.get("near"),
+        obstacles,
     )
     styles = scene.styles()
     frames = [scene.coordinates(q, b) for q, b in zip(motion.qs, motion.base_poses)]
     targets = options.get("targets")
     static = [_targets_trace(targets)] if targets else []
+    static += _obstacle_traces(obstacles, None)
     ranges = _scene_ranges([*frames, static])
+    static += _obstacle_traces(obstacles, ranges)
     if options.get("ground", True):
         height = min(scene.ground_height(q, b) for q, b in zip(motion.qs, motion.base_poses))
         static.append(_ground_trace(height - 0.002, ranges))  # just below the polygon, which stays visible
