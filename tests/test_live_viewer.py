@@ -60,7 +60,8 @@ def test_chromium_draws_the_live_scene_and_its_motion(chromium: str, tmp_path: P
         page = tmp_path / "live.html"
         viewer.display(panda.neutral())
         page.write_text(viewer.static_html())  # the live scene, as the server holds it now
-        upright = robot_pixels(screenshot(chromium, page))
+        neutral = screenshot(chromium, page)
+        upright = robot_pixels(neutral)
         q = panda.neutral()
         q[1] = 1.5  # the shoulder forward: the arm leans over
         viewer.display(q)
@@ -68,6 +69,20 @@ def test_chromium_draws_the_live_scene_and_its_motion(chromium: str, tmp_path: P
         leaning = robot_pixels(screenshot(chromium, page))
     assert upright.sum() > 1500 and leaning.sum() > 1500, (upright.sum(), leaning.sum())
     assert (upright ^ leaning).sum() > 0.2 * upright.sum(), "display moved the drawn robot"
+    # obstacles: a crate beside the arm changes what is drawn where it stands (meshcat's
+    # background is a blue gradient: compare with the neutral scene above, without it)
+    crate_pose = np.eye(4)
+    crate_pose[:3, 3] = [0.45, 0.0, 0.25]
+    crate = mikp.Obstacle.box([0.25, 0.25, 0.5], crate_pose, name="crate")
+    with mikp.viz.LiveViewer(panda, color=ROBOT_COLOR, max_faces=4000, obstacles=crate) as viewer:
+        assert viewer.obstacle_nodes == ["obstacles/crate"]
+        viewer.display(panda.neutral())
+        page.write_text(viewer.static_html())
+        with_crate = screenshot(chromium, page)
+    changed = np.abs(with_crate - neutral).max(axis=-1) > 0.08  # the same scene and view, but the crate
+    assert changed.sum() > 2000, f"the crate changed only {changed.sum()} pixels"
+    rows = np.flatnonzero(changed.any(axis=1))
+    assert rows[-1] - rows[0] > 60, "the crate's pixels do not span a crate"
 
 
 def test_without_meshcat_the_error_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
