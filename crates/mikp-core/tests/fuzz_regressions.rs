@@ -18,6 +18,7 @@ use mikp_core::problem::{ConstraintSpec, Spec};
 use mikp_core::{Error, Model};
 use std::path::Path;
 use std::sync::Arc;
+use std::time::Duration;
 
 /// What replaying an input must give.
 type Expectation = fn(&Outcome) -> bool;
@@ -243,7 +244,12 @@ fn a_stability_residual_that_overflows_stalls_the_solve_without_a_nan() {
     let support =
         Support { contacts: Some(vec![Point3::new(-1.0 / 3.0, -1.0 / 3.0, -1.0 / 3.0)]), ..Support::new("l1") };
     let step = Step { targets: vec![goal.clone(), goal], supports: vec![support] };
-    let solve = SolveOptions { max_iterations: 6, restarts: 0, timeout: Some(0.01), ..SolveOptions::default() };
+    let solve = SolveOptions {
+        max_iterations: 6,
+        restarts: 0,
+        timeout: Some(Duration::from_millis(10)),
+        ..SolveOptions::default()
+    };
     let opts = PlanOptions {
         interpolation: Interpolation::CubicSpline,
         constraints: vec![ConstraintSpec::Stability(Stability { margin: 0.05, ..Stability::default() })],

@@ -63,7 +63,12 @@ fn star(joints: usize) -> Model {
 fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
     let model = star(200_000);
     for method in [Method::Auto, Method::Damped, Method::Hierarchical, Method::Basic, Method::TopK] {
-        let opts = SolveOptions { method, max_iterations: 3, timeout: Some(5.0), ..SolveOptions::default() };
+        let opts = SolveOptions {
+            method,
+            max_iterations: 3,
+            timeout: Some(Duration::from_secs(5)),
+            ..SolveOptions::default()
+        };
         let (sol, took) = timed_solve(&model, "l7", None, &opts);
         eprintln!("{method:?}: {:?} in {took:?}, peak RSS {:?}", sol.status, peak_rss());
         assert!(sol.q.iter().all(|v| v.is_finite()));
@@ -73,7 +78,12 @@ fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
     // model later (one pass, forward kinematics and Jacobian, is some milliseconds here).
     for method in [Method::Auto, Method::Basic] {
         let far = Some(Vector3::new(30.0, 0.0, 0.0));
-        let opts = SolveOptions { method, restarts: usize::MAX, timeout: Some(0.02), ..SolveOptions::default() };
+        let opts = SolveOptions {
+            method,
+            restarts: usize::MAX,
+            timeout: Some(Duration::from_millis(20)),
+            ..SolveOptions::default()
+        };
         let (sol, took) = timed_solve(&model, "l7", far, &opts);
         eprintln!("{method:?}, timeout 0.02: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
         assert!(!sol.success && took < Duration::from_millis(500), "{method:?}: timeout 0.02 s took {took:?}");
@@ -94,13 +104,14 @@ fn a_200000_joint_star_solves_in_memory_linear_in_the_joints() {
 #[test]
 fn a_10000_joint_chain_keeps_its_timeout_and_its_interrupt() {
     let model = Model::from_urdf_str(&common::chain_urdf(10_000)).expect("a chain");
-    let opts = SolveOptions { max_iterations: 3, timeout: Some(1.0), ..SolveOptions::default() };
+    let opts = SolveOptions { max_iterations: 3, timeout: Some(Duration::from_secs(1)), ..SolveOptions::default() };
     let (sol, took) = timed_solve(&model, "l10000", None, &opts);
     eprintln!("3 iterations: {:?} after {} in {took:?}", sol.status, sol.iterations);
     assert!(took < Duration::from_secs(2), "max_iter=3, timeout=1: {took:?}");
     // Out of reach (the chain is 10 m long), with restarts without end: only the budget stops it.
     let far = Some(Vector3::new(30.0, 0.0, 0.0));
-    let opts = SolveOptions { max_iterations: 200, restarts: usize::MAX, timeout: Some(0.2), ..opts };
+    let opts =
+        SolveOptions { max_iterations: 200, restarts: usize::MAX, timeout: Some(Duration::from_millis(200)), ..opts };
     let (sol, took) = timed_solve(&model, "l10000", far, &opts);
     eprintln!("timeout 0.2: {:?} after {} starts in {took:?}", sol.status, sol.starts_run);
     assert!(!sol.success && took < Duration::from_secs(1), "timeout=0.2: {took:?}");
@@ -134,7 +145,7 @@ fn a_support_of_120000_contacts_builds_its_polygon_quickly() {
         .stability(0.0, -Vector3::z())
         .build(&nao)
         .expect("a problem");
-    let opts = SolveOptions { timeout: Some(0.01), ..SolveOptions::default() };
+    let opts = SolveOptions { timeout: Some(Duration::from_millis(10)), ..SolveOptions::default() };
     let sol = solve(&problem, &opts).expect("a solve");
     let took = t0.elapsed();
     eprintln!("120,000 contacts: polygon and solve in {took:?}");

@@ -55,7 +55,7 @@ fn every_method_raises_the_nao_right_hand_with_both_feet_planted() {
         let opts = SolveOptions { method, max_iterations: budget(method), ..SolveOptions::default() };
         let sol = solve(&problem, &opts).unwrap();
         eprintln!(
-            "{method}: success {} status {:?} iterations {} residual {:.2e} time {:.2e}",
+            "{method}: success {} status {:?} iterations {} residual {:.2e} time {:?}",
             sol.success, sol.status, sol.iterations, sol.residual, sol.time
         );
         if literal(method) {

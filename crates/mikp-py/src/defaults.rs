@@ -17,7 +17,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     solve.set_item("max_iter", s.max_iterations)?;
     solve.set_item("restarts", s.restarts)?;
     solve.set_item("seed", s.seed)?;
-    solve.set_item("timeout", s.timeout)?;
+    solve.set_item("timeout", s.timeout.map(|t| t.as_secs_f64()))?;
     solve.set_item("select", "first")?;
     solve.set_item("top_k", s.top_k)?;
     solve.set_item("line_search", s.line_search)?;

@@ -12,6 +12,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use std::time::Duration;
 
 /// A point on a link that must reach a world pose (seed section 4.1.2).
 ///
@@ -291,7 +292,7 @@ impl PySolution {
     /// Wall-clock time of the solve [s].
     #[getter]
     fn time(&self) -> f64 {
-        self.inner.time
+        self.inner.time.as_secs_f64()
     }
 
     #[getter]
@@ -333,7 +334,7 @@ impl PySolution {
             self.inner.iterations,
             self.inner.residual,
             self.inner.start_index,
-            self.inner.time
+            self.inner.time.as_secs_f64()
         )
     }
 }
@@ -354,6 +355,19 @@ pub(crate) struct SolveKeywords<'a, 'py> {
     pub(crate) postures: Option<&'a Bound<'py, PyAny>>,
 }
 
+/// A `timeout=` in seconds as the core's [`Duration`]: negative or NaN is refused, a budget
+/// beyond `Duration`'s range (`inf`) is none at all.
+fn budget(seconds: Option<f64>) -> PyResult<Option<Duration>> {
+    match seconds {
+        None => Ok(None),
+        Some(s) if s >= 0.0 => Ok(Duration::try_from_secs_f64(s).ok()),
+        Some(s) => {
+            Err(PyMikpError::from(mikp_core::Error::bad_argument("timeout", format!("must be >= 0 seconds, got {s}")))
+                .into())
+        }
+    }
+}
+
 impl SolveKeywords<'_, '_> {
     /// The core's [`SolveOptions`], checked by the core.
     pub(crate) fn options(&self, model: &Model) -> PyResult<SolveOptions> {
@@ -363,7 +377,7 @@ impl SolveKeywords<'_, '_> {
             max_iterations: self.max_iter.count("max_iter")?,
             restarts: self.restarts.count("restarts")?,
             seed: self.seed.within("seed", 0, u64::MAX.into(), false)? as u64,
-            timeout: self.timeout,
+            timeout: budget(self.timeout)?,
             select: self.select.parse::<Select>().map_err(PyMikpError::from)?,
             top_k: self.top_k.count("top_k")?,
             line_search: self.line_search,

@@ -66,8 +66,8 @@ pub struct SolveOptions {
     pub restarts: usize,
     /// Seed of the random starts; start `i` draws from its own stream (default 0).
     pub seed: u64,
-    /// Wall-clock budget in seconds for the whole solve (default none).
-    pub timeout: Option<f64>,
+    /// Wall-clock budget of the whole solve (default none).
+    pub timeout: Option<Duration>,
     /// Which success to return (default [`Select::First`]).
     pub select: Select,
     /// Joints per iteration for [`Method::TopK`] (default 3, seed Algorithm 5).
@@ -221,11 +221,11 @@ impl SolveOptions {
     /// ```
     /// use std::time::Duration;
     /// let opts = mikp_core::problem::SolveOptions::default().with_restarts(8).with_seed(1).with_timeout(Duration::from_millis(500));
-    /// assert_eq!((opts.restarts, opts.seed, opts.timeout), (8, 1, Some(0.5)));
+    /// assert_eq!((opts.restarts, opts.seed, opts.timeout), (8, 1, Some(Duration::from_millis(500))));
     /// ```
     #[must_use]
-    pub fn with_timeout(mut self, budget: std::time::Duration) -> Self {
-        self.timeout = Some(budget.as_secs_f64());
+    pub fn with_timeout(mut self, budget: Duration) -> Self {
+        self.timeout = Some(budget);
         self
     }
 
@@ -244,7 +244,7 @@ impl SolveOptions {
     }
 
     /// Checks the options: a positive finite tolerance, a step tolerance >= 0, `top_k >= 1`,
-    /// a positive `max_step`, a timeout >= 0.
+    /// a positive `max_step`.
     pub fn validate(&self) -> crate::Result<()> {
         let bad = |argument: &str, reason: String| Err(crate::Error::bad_argument(argument, reason));
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
@@ -258,11 +258,6 @@ impl SolveOptions {
         }
         if !(self.max_step > 0.0) {
             return bad("max_step", format!("must be positive, got {}", self.max_step));
-        }
-        if let Some(t) = self.timeout {
-            if !(t >= 0.0) {
-                return bad("timeout", format!("must be >= 0 seconds, got {t}"));
-            }
         }
         Ok(())
     }

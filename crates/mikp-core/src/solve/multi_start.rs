@@ -167,7 +167,7 @@ pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
 pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
     opts.validate()?;
     problem.model.check_configuration(q0)?;
-    let deadline = opts.timeout.map(|s| t0 + Duration::from_secs_f64(s.min(1e9)));
+    let deadline = opts.timeout.and_then(|budget| t0.checked_add(budget)); // none: beyond any clock
     let interrupt = opts.interrupt.as_ref();
     let stopped = || deadline.is_some_and(|d| Instant::now() >= d) || interrupt.is_some_and(Interrupt::requested);
     let method = resolve(opts.method, problem);
@@ -275,7 +275,7 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
         method,
         start_index: best.index,
         starts_run: ran.load(Ordering::Relaxed),
-        time: t0.elapsed().as_secs_f64(),
+        time: t0.elapsed(),
     })
 }
 

@@ -86,6 +86,6 @@ pub struct Solution {
     pub start_index: usize,
     /// Starts that were run.
     pub starts_run: usize,
-    /// Wall-clock time of the whole solve \[s\].
-    pub time: f64,
+    /// Wall-clock time of the whole solve.
+    pub time: std::time::Duration,
 }

@@ -22,6 +22,7 @@ use mikp_core::solve::Method;
 use mikp_core::{Error, Model, stability};
 use nalgebra::{Matrix3, Point3, Vector3};
 use std::fmt::Write;
+use std::time::Duration;
 
 /// The largest small count.
 pub const SMALL: usize = 64;
@@ -310,7 +311,7 @@ fn options(u: &mut Input<'_>) -> SolveOptions {
         max_iterations: u.below(21),
         restarts: u.below(3),
         seed: u64::from(u.byte()),
-        timeout: Some(0.01),
+        timeout: Some(Duration::from_millis(10)),
         max_step: if u.below(6) == 0 { u.pick(&MAGNITUDES) } else { 0.5 },
         step_tolerance: if u.below(6) == 0 { u.pick(&MAGNITUDES) } else { 1e-10 },
         top_k: 1 + u.below(2),

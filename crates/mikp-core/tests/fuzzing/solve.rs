@@ -15,6 +15,7 @@ use mikp_core::solve::{Method, Solution, solve};
 use mikp_core::{Model, models};
 use nalgebra::Vector3;
 use std::sync::{Arc, LazyLock};
+use std::time::Duration;
 
 static NAO: LazyLock<Model> = LazyLock::new(models::nao);
 
@@ -206,9 +207,9 @@ fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
         _ => 1e-6,
     };
     let timeout = match u.below(8) {
-        0 if u.hostile => Some(u.float()),
+        0 if u.hostile => Some(if u.flag() { Duration::ZERO } else { Duration::MAX }),
         1 => None,
-        _ => Some(u.range(0.005, 0.05)),
+        _ => Some(Duration::from_secs_f64(u.range(0.005, 0.05))),
     };
     let max_step = match u.below(8) {
         0 if u.hostile => u.float(),
