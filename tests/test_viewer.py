@@ -274,7 +274,12 @@ def test_chromium_draws_the_nao_stick_figure_of_a_plan(
 ) -> None:
     html = mikp.viz.export_html(nao, sit[0], tmp_path / "nao.html", supports=FEET, targets=sit[1], frames=20)
     assert "<script src=" not in html.read_text()  # plotly.js is inlined: the file opens offline
-    assert_robot_drawn(screenshot(chromium, html))
+    image = screenshot(chromium, html)
+    assert_robot_drawn(image)
+    hsv = np.asarray(mcolors.rgb_to_hsv(image))
+    blue = mcolors.rgb_to_hsv(mcolors.to_rgb("#1c7ed6"))[0]  # the support polygon's colour
+    polygon = (np.abs(hsv[..., 0] - blue) < 0.03) & (hsv[..., 1] > 0.3) & (hsv[..., 2] > 0.3)
+    assert polygon[:, 200:].sum() > 500, "the support polygon under the feet is visible"
 
 
 def test_chromium_draws_the_panda_meshes(chromium: str, tmp_path: Path, panda: mikp.Robot) -> None:
