@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import hull, signed_distance, urdf_path
+from pin_fk import PinFK
 from test_stability import FOOT, PinCom
 
 import mikp
@@ -249,3 +250,77 @@ def test_jerk_metric_matches_the_minimum_jerk_law() -> None:
     jerk = (x[4:] - 2 * x[3:-1] + 2 * x[1:-3] - x[:-4]) / (2 * 1e-3**3)
     assert fast.metrics["jerk"] == pytest.approx(np.sum(jerk**2) * 1e-3, rel=0.05)
     assert fast.duration < law.duration
+
+
+def jerk_integral(positions: np.ndarray, dt: float) -> float:
+    """``int |p'''|^2 dt`` of positions sampled every ``dt`` (at rest before and after), by
+    central third differences, independently of the planner's metric."""
+    p = np.vstack([positions[:1], positions[:1], positions, positions[-1:], positions[-1:]])
+    jerk = (p[4:] - 2 * p[3:-1] + 2 * p[1:-3] - p[:-4]) / (2 * dt**3)
+    return float(np.sum(jerk**2) * dt)
+
+
+def test_min_jerk_lowers_the_arm_jerk_and_keeps_the_lines() -> None:
+    """Three steps of a Panda hand: ``smoothing="min_jerk"`` gives a motion of the same
+    duration whose hand jerk (Pinocchio FK at 1 kHz, third differences) is lower than the plain
+    spline's on the same via points, within every limit, the hand within ``max_deviation`` of
+    each step's line at every sample."""
+    path = str(urdf_path("panda"))
+    arm = mikp.Robot.from_urdf(path).chain("panda_link0", "panda_link8")
+    fk = PinFK(arm, path, others_at_zero=True)
+    q0 = np.clip(np.full(7, 0.3), arm.lower, arm.upper)
+    p0 = arm.link_pose(q0, "panda_link8")[:3, 3]
+    goals = [p0 + d for d in ([0.15, 0.0, 0.0], [0.15, 0.2, -0.05], [0.0, 0.25, -0.15])]
+    steps = [mikp.Step([mikp.Target("panda_link8", g)]) for g in goals]
+    plain = arm.plan(q0, steps, max_deviation=0.01)
+    shaped = arm.plan(q0, steps, max_deviation=0.01, smoothing="min_jerk")
+    assert plain.success and shaped.success
+    assert shaped.duration == pytest.approx(plain.duration, rel=1e-9)
+    # The same via points, other knots: at least every IK answer the plain plan went through.
+    hand = {}
+    for p in (plain, shaped):
+        t, q, _, _, _ = p.at_rate(DT)
+        hand[id(p)] = np.array([fk.pose(qk, "panda_link8")[:3, 3] for qk in q])
+        check_timed(arm, p, [], lambda q, b: np.zeros((0, 3)), lambda q, b: np.zeros(3), None)
+    j_plain, j_shaped = (jerk_integral(hand[id(p)], DT) for p in (plain, shaped))
+    assert j_shaped < 0.7 * j_plain, (j_shaped, j_plain)
+    assert shaped.metrics["jerk"] == pytest.approx(j_shaped, rel=0.05)
+    assert plain.metrics["jerk"] == pytest.approx(j_plain, rel=0.05)
+    # Each step's line, from the time its goal is reached by the previous step to its own.
+    t, _, _, _, _ = shaped.at_rate(DT)
+    ends = [0.0]
+    for g in goals:
+        ends.append(next(float(tv) for w, tv in zip(shaped.waypoints, shaped.times) if np.linalg.norm(fk.pose(w, "panda_link8")[:3, 3] - g) < 1e-5 and tv >= ends[-1]))
+    starts = [p0, *goals[:-1]]
+    for a, b, t0, t1 in zip(starts, goals, ends[:-1], ends[1:]):
+        for p in hand[id(shaped)][(t >= t0) & (t <= t1)]:
+            u = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            assert np.linalg.norm(p - (a + u * (b - a))) <= 0.01 + 1e-9
+    with pytest.raises(ValueError, match="smoothing"):
+        arm.plan(q0, steps, smoothing="fast")  # type: ignore[arg-type]
+    with pytest.raises(mikp.UnknownLinkError):
+        arm.plan(q0, steps, jerk_link="nowhere")
+
+
+def test_min_jerk_keeps_stability_and_the_zmp(nao: mikp.Robot) -> None:
+    """The NAO sitting down with ``Stability``: the minimum-jerk shape lowers the torso's jerk
+    at the same duration and keeps every limit, the GCoM and ZMP margins at every 1 kHz sample,
+    the feet in place and the continuity of ``check_timed``."""
+    demo = demos.DEMOS["stand-to-sit"](nao)
+    steps = [mikp.Step(demo.targets, demo.supports)]
+    plain = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)])
+    shaped = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], smoothing="min_jerk")
+    assert shaped.success and shaped.stable
+    assert shaped.duration == pytest.approx(plain.duration, rel=1e-9)
+    check_timed(nao, shaped, demo.supports, nao_soles(nao), lambda q, b: nao.com(q, base_pose=b), demo.margin)
+    link = demo.targets[0].link
+    jerks = []
+    for p in (plain, shaped):
+        _, q, _, _, bases = p.at_rate(DT)
+        jerks.append(jerk_integral(np.array([nao.link_pose(qk, link, base_pose=b)[:3, 3] for qk, b in zip(q, bases)]), DT))
+    assert jerks[1] < 0.7 * jerks[0], jerks
+    # The jerk of another point on request: the right hand's.
+    hand = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], jerk_link="r_gripper")
+    _, q, _, _, bases = hand.at_rate(DT)
+    hand_jerk = jerk_integral(np.array([nao.link_pose(qk, "r_gripper", base_pose=b)[:3, 3] for qk, b in zip(q, bases)]), DT)
+    assert hand.metrics["jerk"] == pytest.approx(hand_jerk, rel=0.05)

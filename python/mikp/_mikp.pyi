@@ -409,7 +409,8 @@ class Plan:
         ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
         timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
         speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
-        the integral of the squared Cartesian jerk of the first step's first target point
+        the integral of the squared Cartesian jerk of the jerk point (``jerk_link``, by
+        default the first step's first target point)
         [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
         of its world positions every millisecond; with :class:`SelfCollision` or
         :class:`Collision` in ``constraints``, ``min_distance``: the smallest distance of their
@@ -760,6 +761,8 @@ class Robot:
         max_acceleration: float | npt.ArrayLike | None = None,
         stop_at_steps: bool = False,
         zmp: bool = True,
+        smoothing: Literal["min_jerk"] | None = None,
+        jerk_link: str | None = None,
         progress: bool | Callable[[int, int], object] | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
@@ -819,6 +822,19 @@ class Robot:
                 in the timing; ``False`` times within the joint limits only (the GCoM's margin
                 is still certified; ``metrics["min_zmp_margin"]`` is then ``None``), for
                 comparisons.
+            smoothing: ``None``: the smooth path has chord-length knots (the joint-space
+                distance between via points); ``"min_jerk"``: the seed's minimum-jerk criterion
+                (Eq. 6.34-6.39), the knots (chord lengths of the via points' joint values to the
+                powers 1, 1/2 or 0, or of the jerk point's world positions to the powers 1, 1/2
+                or 1/4) whose
+                certified, timed path has the smallest integral of the squared Cartesian jerk
+                of the jerk point at the plain path's duration (or ``duration``); a
+                minimisation over that family of knots, not over every path, see
+                ``docs/planning.md``. Only ``interpolation="smooth"`` is shaped.
+            jerk_link: The link whose point's jerk ``metrics["jerk"]`` measures and
+                ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target
+                point; a link name for its origin (or the first target's point when it is on
+                that link).
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
                 Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).
@@ -834,7 +850,8 @@ class Robot:
                 the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
                 options or constraint parameters, a ``duration`` shorter than the fastest
                 motion (the message gives it), a ``max_acceleration`` of neither one nor
-                ``dof`` values.
+                ``dof`` values, an unknown ``smoothing``.
+            UnknownLinkError: an unknown ``jerk_link``.
             KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
         """
     def path_metrics(

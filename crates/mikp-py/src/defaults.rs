@@ -35,6 +35,9 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     plan.set_item("max_acceleration", None::<f64>)?;
     plan.set_item("stop_at_steps", p.stop_at_steps)?;
     plan.set_item("zmp", p.zmp)?;
+    // Through (the plain spline) is None in Python.
+    plan.set_item("smoothing", (p.smoothing != mikp_core::planning::Smoothing::Through).then(|| p.smoothing.name()))?;
+    plan.set_item("jerk_link", p.jerk_link.clone())?;
     let export = PyDict::new(py);
     export.set_item("dt", mikp_core::planning::EXPORT_PERIOD)?;
     let t = Target::pose("", mikp_core::math::Pose::identity());

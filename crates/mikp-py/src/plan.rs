@@ -7,7 +7,7 @@ use crate::solve::{PySupport, PyTarget, supports_of};
 use mikp_core::Model;
 use mikp_core::buffer;
 use mikp_core::math::{Pose, pose_to_row_major};
-use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Step, Timing};
+use mikp_core::planning::{self, Interpolation, Plan, PlanOptions, Smoothing, Step, Timing};
 use mikp_core::problem::SolveOptions;
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -126,7 +126,8 @@ impl PyPlan {
     /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
     /// timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
     /// speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
-    /// the integral of the squared Cartesian jerk of the first step's first target point
+    /// the integral of the squared Cartesian jerk of the jerk point (``jerk_link``, by
+    /// default the first step's first target point)
     /// [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
     /// of its world positions every millisecond; with :class:`SelfCollision` or
     /// :class:`Collision` in ``constraints``, ``min_distance``: the smallest distance of their
@@ -318,6 +319,8 @@ pub(crate) struct PlanKeywords<'a, 'py> {
     pub(crate) max_acceleration: Option<&'a Bound<'py, PyAny>>,
     pub(crate) stop_at_steps: bool,
     pub(crate) zmp: bool,
+    pub(crate) smoothing: Option<&'a str>,
+    pub(crate) jerk_link: Option<String>,
 }
 
 /// `Robot.plan`: converts, releases the GIL (calling back for progress), plans.
@@ -362,6 +365,11 @@ pub(crate) fn plan_steps(
         },
         stop_at_steps: keywords.stop_at_steps,
         zmp: keywords.zmp,
+        smoothing: match keywords.smoothing {
+            None => Smoothing::Through,
+            Some(s) => s.parse::<Smoothing>().map_err(PyMikpError::from)?,
+        },
+        jerk_link: keywords.jerk_link,
         constraints: crate::constraints::specs_of(constraints)?,
         solve,
         ..PlanOptions::default()

@@ -945,6 +945,19 @@ impl PyRobot {
     ///         in the timing; ``False`` times within the joint limits only (the GCoM's margin
     ///         is still certified; ``metrics["min_zmp_margin"]`` is then ``None``), for
     ///         comparisons.
+    ///     smoothing: ``None``: the smooth path has chord-length knots (the joint-space
+    ///         distance between via points); ``"min_jerk"``: the seed's minimum-jerk criterion
+    ///         (Eq. 6.34-6.39), the knots (chord lengths of the via points' joint values to the
+    ///         powers 1, 1/2 or 0, or of the jerk point's world positions to the powers 1, 1/2
+    ///         or 1/4) whose
+    ///         certified, timed path has the smallest integral of the squared Cartesian jerk
+    ///         of the jerk point at the plain path's duration (or ``duration``); a
+    ///         minimisation over that family of knots, not over every path, see
+    ///         ``docs/planning.md``. Only ``interpolation="smooth"`` is shaped.
+    ///     jerk_link: The link whose point's jerk ``metrics["jerk"]`` measures and
+    ///         ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target
+    ///         point; a link name for its origin (or the first target's point when it is on
+    ///         that link).
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
     ///         Options of the IK solves, as in :meth:`solve`.
     ///     timeout: Time budget [s] of each IK solve (default none).
@@ -960,12 +973,13 @@ impl PyRobot {
     ///         the exception's ``joint``, ``value``, ``lower`` and ``upper`` say where), bad
     ///         options or constraint parameters, a ``duration`` shorter than the fastest
     ///         motion (the message gives it), a ``max_acceleration`` of neither one nor
-    ///         ``dof`` values.
+    ///         ``dof`` values, an unknown ``smoothing``.
+    ///     UnknownLinkError: an unknown ``jerk_link``.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
-        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -984,6 +998,8 @@ impl PyRobot {
         max_acceleration: Option<&Bound<'_, PyAny>>,
         stop_at_steps: bool,
         zmp: bool,
+        smoothing: Option<&str>,
+        jerk_link: Option<String>,
         progress: Option<&Bound<'_, PyAny>>,
         method: &str,
         tol: f64,
@@ -1022,6 +1038,8 @@ impl PyRobot {
             max_acceleration,
             stop_at_steps,
             zmp,
+            smoothing,
+            jerk_link,
         };
         crate::plan::plan_steps(py, &self.model, q0, steps, base_pose, constraints, keywords, solve, progress)
     }

@@ -96,6 +96,34 @@ pub struct JointPath {
 impl JointPath {
     /// The path of `kind` through `points` (at least one; all of one length, finite).
     pub fn new(kind: Interpolation, points: Vec<Vec<f64>>) -> Result<Self> {
+        Self::validate(&points)?;
+        let n = points.len() - 1;
+        let breaks = if kind == Interpolation::Smooth {
+            chord_breaks(&points, 1.0)
+        } else {
+            (0..=n).map(|i| i as f64 / n.max(1) as f64).collect()
+        };
+        Ok(Self::build(kind, points, breaks))
+    }
+
+    /// The natural cubic spline ([`Interpolation::Smooth`]) through `points` with the via
+    /// points at the parameters `breaks` (one per point, from 0 to 1, increasing), for knots
+    /// other than the chord-length ones (see [`chord_breaks`]).
+    pub fn smooth(points: Vec<Vec<f64>>, breaks: Vec<f64>) -> Result<Self> {
+        Self::validate(&points)?;
+        let n = points.len() - 1;
+        let increasing = breaks.windows(2).all(|w| w[1] > w[0]);
+        if breaks.len() != n + 1 || breaks[0] != 0.0 || (n > 0 && breaks[n] != 1.0) || !increasing {
+            return Err(Error::bad_argument(
+                "breaks",
+                format!("must hold {} increasing values from 0 to 1, got {breaks:?}", n + 1),
+            ));
+        }
+        Ok(Self::build(Interpolation::Smooth, points, breaks))
+    }
+
+    /// Checks via points: at least one, all of one length, finite.
+    fn validate(points: &[Vec<f64>]) -> Result<()> {
         let Some(first) = points.first() else {
             return Err(Error::bad_argument("via points", "must hold at least one: a path needs one"));
         };
@@ -112,26 +140,12 @@ impl JointPath {
                 return Err(Error::NonFinite { what: format!("via point {i}"), value: *v });
             }
         }
-        let n = points.len() - 1;
-        let mut breaks: Vec<f64> = (0..=n).map(|i| i as f64 / n.max(1) as f64).collect();
-        if kind == Interpolation::Smooth && n > 0 {
-            let mut at = vec![0.0];
-            for w in points.windows(2) {
-                let d: f64 = w[0].iter().zip(&w[1]).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt();
-                at.push(at[at.len() - 1] + d);
-            }
-            let total = at[n];
-            // Every piece gets a positive share (a repeated via point a thousandth of the mean).
-            if total > 0.0 && total.is_finite() {
-                let floor = 1e-3 * total / n as f64;
-                let mut acc = vec![0.0];
-                for w in at.windows(2) {
-                    acc.push(acc[acc.len() - 1] + (w[1] - w[0]).max(floor));
-                }
-                breaks = acc.iter().map(|a| a / acc[n]).collect();
-                breaks[n] = 1.0;
-            }
-        }
+        Ok(())
+    }
+
+    /// The path of `kind` through the checked `points` at `breaks`.
+    fn build(kind: Interpolation, points: Vec<Vec<f64>>, breaks: Vec<f64>) -> Self {
+        let dof = points[0].len();
         let slopes = match kind {
             Interpolation::CubicSpline => monotone_slopes(&points),
             Interpolation::Smooth => natural_slopes(&points, &breaks),
@@ -151,7 +165,7 @@ impl JointPath {
                 }
             }
         }
-        Ok(path)
+        path
     }
 
     /// The via points (via point `i` at `s = breaks()[i]`).
@@ -363,6 +377,35 @@ impl JointPath {
             (i - degree) as f64 / (n - degree) as f64
         }
     }
+}
+
+/// Chord-length knots of the via points whose coordinates are `coords` (joint values, or any
+/// other coordinates of the via points, such as a point's world position): the via point `i`
+/// at the cumulative distance `sum_{k < i} |c_{k+1} - c_k|^alpha` over the whole, so `alpha = 1`
+/// is chord length, `1/2` centripetal and 0 uniform. Every piece gets a positive share (a
+/// repeated via point a thousandth of the mean); uniform when the total is 0 or not finite.
+pub fn chord_breaks(coords: &[Vec<f64>], alpha: f64) -> Vec<f64> {
+    let n = coords.len().saturating_sub(1);
+    let uniform = || (0..=n).map(|i| i as f64 / n.max(1) as f64).collect();
+    if n == 0 {
+        return uniform();
+    }
+    let lengths: Vec<f64> = coords
+        .windows(2)
+        .map(|w| w[0].iter().zip(&w[1]).map(|(a, b)| (b - a) * (b - a)).sum::<f64>().sqrt().powf(alpha))
+        .collect();
+    let total: f64 = lengths.iter().sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return uniform();
+    }
+    let floor = 1e-3 * total / n as f64;
+    let mut acc = vec![0.0];
+    for l in &lengths {
+        acc.push(acc[acc.len() - 1] + l.max(floor));
+    }
+    let mut breaks: Vec<f64> = acc.iter().map(|a| a / acc[n]).collect();
+    breaks[n] = 1.0;
+    breaks
 }
 
 /// The segment index and local parameter of `s` on `n` uniform segments.

@@ -24,7 +24,9 @@
 //! the supports, and its Bezier control points (which hold it) must be within the joint limits.
 //! A piece that fails is replaced by the certified linear segment between its via points, with
 //! a stop at both ends, and the spline is rebuilt on either side of it; so every property the
-//! via points were certified for holds on the whole motion. With the other interpolations,
+//! via points were certified for holds on the whole motion. With [`Smoothing::MinJerk`] the
+//! spline's knots are those, of a family, whose timed motion has the least jerk of the jerk
+//! point ([`super::shape`]). With the other interpolations,
 //! `linear` stops at every via point; cubic spline and Bezier plans shape one curve per step,
 //! certified as a whole (or replaced by the linear segments through the same via points, as
 //! its [`Segment::path`] says) and stop at each step's goal.
@@ -37,7 +39,8 @@
 //! times `speed`, accelerations times `speed^2`) and `duration` stretches it to a given time.
 
 use super::certify::SpeedBounds;
-use super::interpolate::{Interpolation, JointPath};
+use super::interpolate::{Interpolation, JointPath, chord_breaks};
+use super::shape::{KNOT_FAMILY, Knots, Smoothing, jerk_integral, state_in};
 use super::trajectory::{Law, State, StepFrame, Timer, Verdict};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
@@ -147,6 +150,14 @@ pub struct PlanOptions {
     /// true); false times the motion within the joint limits only (the ground-projected CoM's
     /// margin is still certified), for comparisons.
     pub zmp: bool,
+    /// How the smooth path is shaped through the via points (default [`Smoothing::Through`];
+    /// [`Smoothing::MinJerk`] lowers the jerk integral of the jerk point, see
+    /// [`super::shape`]). Only the smooth interpolation is shaped.
+    pub smoothing: Smoothing,
+    /// The link whose point's jerk is measured ([`PlanMetrics::jerk`]) and, with
+    /// [`Smoothing::MinJerk`], lowered: `None` (default) for the first step's first target
+    /// point; a link for its origin, or the first target's point when it is on that link.
+    pub jerk_link: Option<String>,
 }
 
 impl Default for PlanOptions {
@@ -166,6 +177,8 @@ impl Default for PlanOptions {
             max_acceleration: Vec::new(),
             stop_at_steps: false,
             zmp: true,
+            smoothing: Smoothing::Through,
+            jerk_link: None,
         }
     }
 }
@@ -295,39 +308,12 @@ pub struct PlanMetrics {
     pub max_velocity_ratio: f64,
     /// Largest joint acceleration as a fraction of its limit, at the dense checks.
     pub max_acceleration_ratio: f64,
-    /// Integral over the motion of the squared Cartesian jerk of the first step's first
-    /// target point, `int |d^3 p / dt^3|^2 dt` \[m^2/s^5\] (the seed's minimum-jerk criterion,
-    /// Eq. 6.34-6.39), by finite differences of the point's world positions sampled every
-    /// [`JERK_STEP`] (or 1/2000 of the motion when shorter); 0 without a target.
+    /// Integral over the motion of the squared Cartesian jerk of the jerk point (the point of
+    /// [`PlanOptions::jerk_link`], by default the first step's first target point),
+    /// `int |d^3 p / dt^3|^2 dt` \[m^2/s^5\] (the seed's minimum-jerk criterion, Eq.
+    /// 6.34-6.39), by finite differences of the point's world positions sampled every
+    /// [`JERK_STEP`](super::JERK_STEP) (or 1/2000 of the motion when shorter); 0 without a target.
     pub jerk: f64,
-}
-
-/// Sampling period of the jerk metric \[s\].
-pub const JERK_STEP: f64 = 0.001;
-
-/// The jerk integral of the world position of `point` on `link` along `plan` (see
-/// [`PlanMetrics::jerk`]).
-fn jerk_integral(model: &Model, plan: &Plan, link: usize, point: &Point3<f64>) -> f64 {
-    let duration = plan.duration();
-    if !(duration > 0.0 && duration.is_finite()) {
-        return 0.0;
-    }
-    let h = JERK_STEP.min(duration / 2000.0);
-    let n = (duration / h).ceil().min(1e7) as usize;
-    let h = duration / n as f64;
-    let mut data = KinematicsData::new(model);
-    // At rest before the start and after the end: two samples beyond each end.
-    let p: Vec<Vector3<f64>> = (0..n + 5)
-        .map(|k| {
-            let t = ((k as f64 - 2.0) * h).clamp(0.0, duration);
-            let s = plan.state(model, t, &mut data);
-            data.update_unchecked(model, &s.q, &s.base);
-            (data.link_poses[link] * point).coords
-        })
-        .collect();
-    (2..n + 3)
-        .map(|k| ((p[k + 2] - 2.0 * p[k + 1] + 2.0 * p[k - 1] - p[k - 2]) / (2.0 * h * h * h)).norm_squared() * h)
-        .sum()
 }
 
 /// A planned motion.
@@ -389,16 +375,12 @@ impl Plan {
     /// Configuration, joint velocities and accelerations and base pose at time `t` (clamped
     /// into the plan), with `data` as scratch space.
     pub fn state(&self, model: &Model, t: f64, data: &mut KinematicsData) -> State {
-        let Some(seg) = self.segments.iter().find(|s| t <= s.start + s.duration).or(self.segments.last()) else {
-            let dof = model.dof();
-            return State {
-                q: self.waypoints[0].clone(),
-                qd: vec![0.0; dof],
-                qdd: vec![0.0; dof],
-                base: self.base_poses[0],
-            };
-        };
-        self.timer(model).state(seg, t - seg.start, data)
+        state_in(&self.timer(model), &self.segments, t, data).unwrap_or_else(|| State {
+            q: self.waypoints[0].clone(),
+            qd: vec![0.0; model.dof()],
+            qdd: vec![0.0; model.dof()],
+            base: self.base_poses[0],
+        })
     }
 
     /// [`Plan::sample`] into `q`, with `data` as scratch space; returns the base pose.
@@ -657,6 +639,7 @@ pub fn plan(
     model.check_within_limits(q0, "q0")?;
     opts.validate()?;
     let acceleration = opts.acceleration_limits(model)?;
+    let jerk_link = opts.jerk_link.as_deref().map(|l| model.link_id(l)).transpose()?;
     let mut checker = Checker { model, bounds: SpeedBounds::new(model), opts, data: KinematicsData::new(model) };
     let mut out = Plan {
         waypoints: vec![q0.to_vec()],
@@ -770,7 +753,13 @@ pub fn plan(
         out.steps_reached = k + 1;
         progress(k + 1, steps.len());
     }
-    let paths = geometry(&mut checker, &out.frames, &step_vias, steps)?;
+    // The jerk point: on `jerk_link` (the first target's point when it is on that link, else
+    // the origin), by default the first step's first target point.
+    let first = out.frames.first().and_then(|f| f.line).map(|(l, p, _, _)| (l, p));
+    let jerk_point = match jerk_link {
+        Some(l) => Some((l, first.filter(|f| f.0 == l).map_or(Point3::origin(), |f| f.1))),
+        None => first,
+    };
     let timer = Timer {
         model,
         frames: &out.frames,
@@ -779,19 +768,8 @@ pub fn plan(
         margin: opts.stability().map(|s| s.0).filter(|_| opts.zmp),
     };
     let mut data = KinematicsData::new(model);
-    let mut segments = Vec::with_capacity(paths.len());
-    for (path, pieces) in paths {
-        let mut seg = Segment { path, start: 0.0, duration: 0.0, step: pieces[0], steps: pieces, law: Law::MinJerk };
-        // A path the reachability analysis cannot time (not even at rest somewhere) keeps the
-        // minimum-jerk law, whose checks then tell.
-        if !(opts.timing == Timing::Optimal && timer.optimal(&mut seg, &mut data).is_some()) {
-            min_jerk_timing(&timer, &mut seg, opts, &mut data);
-        }
-        if !seg.duration.is_finite() {
-            return Err(untimeable(seg.step));
-        }
-        segments.push(seg);
-    }
+    let paths = geometry(&mut checker, &out.frames, &step_vias, steps, KNOT_FAMILY[0], jerk_point)?;
+    let mut segments = time_paths(&timer, paths, opts, &mut data)?;
     // speed and duration: one uniform stretch of the whole motion.
     let total: f64 = segments.iter().map(|s| s.duration).sum();
     let factor = match opts.duration {
@@ -804,13 +782,25 @@ pub fn plan(
         Some(d) if total > 0.0 => d / total,
         _ => 1.0 / opts.speed,
     };
-    let mut start = 0.0;
-    for seg in &mut segments {
-        seg.stretch(factor);
-        seg.start = start;
-        start += seg.duration;
-        if !start.is_finite() {
-            return Err(untimeable(seg.step));
+    stretch_all(&mut segments, factor)?;
+    // Minimum jerk: the knots of the smallest jerk integral at the same duration.
+    if let Some((link, point)) = jerk_point
+        .filter(|_| opts.smoothing == Smoothing::MinJerk && opts.interpolation == Interpolation::Smooth && total > 0.0)
+    {
+        let duration = total * factor;
+        let mut best = jerk_integral(model, &timer, &segments, link, &point);
+        for knots in &KNOT_FAMILY[1..] {
+            let paths = geometry(&mut checker, &out.frames, &step_vias, steps, *knots, jerk_point)?;
+            let mut candidate = time_paths(&timer, paths, opts, &mut data)?;
+            let fastest: f64 = candidate.iter().map(|s| s.duration).sum();
+            if !(fastest > 0.0 && fastest <= duration * (1.0 + 1e-12)) {
+                continue;
+            }
+            stretch_all(&mut candidate, duration / fastest)?;
+            let jerk = jerk_integral(model, &timer, &candidate, link, &point);
+            if jerk < best {
+                (best, segments) = (jerk, candidate);
+            }
         }
     }
     let mut zmp_ok = true;
@@ -877,8 +867,8 @@ pub fn plan(
         }
     }
     out.segments = segments;
-    if let Some((link, point, _, _)) = out.frames.first().and_then(|f| f.line) {
-        out.metrics.jerk = jerk_integral(model, &out, link, &point);
+    if let Some((link, point)) = jerk_point {
+        out.metrics.jerk = jerk_integral(model, &timer, &out.segments, link, &point);
     }
     if out.metrics.min_sigma.is_infinite() {
         out.metrics.min_sigma = 0.0;
@@ -893,12 +883,51 @@ pub fn plan(
     Ok(out)
 }
 
+/// Each of `paths` (with the step of each of its pieces) as a segment with its time law: the
+/// optimal one, or the minimum-jerk one with that timing or where the reachability analysis
+/// cannot time the path (not even at rest somewhere; its checks then tell).
+fn time_paths(
+    timer: &Timer<'_>,
+    paths: Vec<(JointPath, Vec<usize>)>,
+    opts: &PlanOptions,
+    data: &mut KinematicsData,
+) -> Result<Vec<Segment>> {
+    let mut segments = Vec::with_capacity(paths.len());
+    for (path, pieces) in paths {
+        let mut seg = Segment { path, start: 0.0, duration: 0.0, step: pieces[0], steps: pieces, law: Law::MinJerk };
+        if !(opts.timing == Timing::Optimal && timer.optimal(&mut seg, data).is_some()) {
+            min_jerk_timing(timer, &mut seg, opts, data);
+        }
+        if !seg.duration.is_finite() {
+            return Err(untimeable(seg.step));
+        }
+        segments.push(seg);
+    }
+    Ok(segments)
+}
+
+/// Stretches every segment's time by `factor` and lays them end to end from 0.
+fn stretch_all(segments: &mut [Segment], factor: f64) -> Result<()> {
+    let mut start = 0.0;
+    for seg in segments {
+        seg.stretch(factor);
+        seg.start = start;
+        start += seg.duration;
+        if !start.is_finite() {
+            return Err(untimeable(seg.step));
+        }
+    }
+    Ok(())
+}
+
 /// The paths to time, each with the step of each of its pieces (see the module docs).
 fn geometry(
     checker: &mut Checker<'_>,
     frames: &[StepFrame],
     step_vias: &[Vec<Vec<f64>>],
     steps: &[Step],
+    knots: Knots,
+    jerk_point: Option<(usize, Point3<f64>)>,
 ) -> Result<Vec<(JointPath, Vec<usize>)>> {
     let mut out = Vec::new();
     let linear = |vias: &[Vec<f64>], k: usize, out: &mut Vec<(JointPath, Vec<usize>)>| -> Result<()> {
@@ -909,31 +938,42 @@ fn geometry(
     };
     match checker.opts.interpolation {
         Interpolation::Smooth => {
-            let (mut points, mut owners): (Vec<Vec<f64>>, Vec<usize>) = (Vec::new(), Vec::new());
+            // The coordinates the knots are chord lengths of, per via point of step k.
+            let model = checker.model;
+            let mut data = KinematicsData::new(model);
+            let (alpha, mut coord): (f64, Box<dyn FnMut(usize, &[f64]) -> Vec<f64>>) = match (knots, jerk_point) {
+                (Knots::Point(alpha), Some((link, point))) => (
+                    alpha,
+                    Box::new(move |k: usize, q: &[f64]| {
+                        let base = frames[k].base_at(model, q, &mut data);
+                        data.update_unchecked(model, q, &base);
+                        let p = data.link_poses[link] * point;
+                        vec![p.x, p.y, p.z]
+                    }),
+                ),
+                (Knots::Joint(alpha), _) | (Knots::Point(alpha), None) => (alpha, Box::new(|_, q: &[f64]| q.to_vec())),
+            };
+            let mut section = Section::default();
             for (k, vias) in step_vias.iter().enumerate() {
                 let joined =
                     k > 0 && !checker.opts.stop_at_steps && same_supports(&steps[k - 1].supports, &steps[k].supports);
                 if !joined {
-                    smooth_section(
-                        checker,
-                        frames,
-                        std::mem::take(&mut points),
-                        std::mem::take(&mut owners),
-                        &mut out,
-                    )?;
+                    smooth_section(checker, frames, std::mem::take(&mut section), alpha, &mut out)?;
                 }
-                if points.is_empty() {
-                    points.push(vias[0].clone());
+                if section.points.is_empty() {
+                    section.coords.push(coord(k, &vias[0]));
+                    section.points.push(vias[0].clone());
                 }
                 for v in &vias[1..] {
                     // A repeated via point would tie a loop into the spline.
-                    if points.last() != Some(v) {
-                        points.push(v.clone());
-                        owners.push(k);
+                    if section.points.last() != Some(v) {
+                        section.coords.push(coord(k, v));
+                        section.points.push(v.clone());
+                        section.owners.push(k);
                     }
                 }
             }
-            smooth_section(checker, frames, points, owners, &mut out)?;
+            smooth_section(checker, frames, section, alpha, &mut out)?;
         }
         Interpolation::Linear => {
             for (k, vias) in step_vias.iter().enumerate() {
@@ -956,30 +996,53 @@ fn geometry(
     Ok(out)
 }
 
-/// The natural spline through `points` (piece `i` in step `owners[i]`), or where one of its
-/// pieces cannot be certified, that piece as a linear segment with the splines on either side
+/// Via points joined by one spline: their configurations, the coordinates of their knots'
+/// chord lengths, and the step of each piece between them.
+#[derive(Default)]
+struct Section {
+    points: Vec<Vec<f64>>,
+    coords: Vec<Vec<f64>>,
+    owners: Vec<usize>,
+}
+
+impl Section {
+    /// Via points `a..=b` (pieces `a..b`).
+    fn slice(&self, a: usize, b: usize) -> Section {
+        Section {
+            points: self.points[a..=b].to_vec(),
+            coords: self.coords[a..=b].to_vec(),
+            owners: self.owners[a..b].to_vec(),
+        }
+    }
+}
+
+/// The natural spline through the section's points (piece `i` in step `owners[i]`, knots at
+/// the chord lengths of its coordinates to the power `alpha`), or where one of its pieces
+/// cannot be certified, that piece as a linear segment with the splines on either side
 /// rebuilt (see the module docs).
 fn smooth_section(
     checker: &mut Checker<'_>,
     frames: &[StepFrame],
-    points: Vec<Vec<f64>>,
-    owners: Vec<usize>,
+    section: Section,
+    alpha: f64,
     out: &mut Vec<(JointPath, Vec<usize>)>,
 ) -> Result<()> {
-    if owners.is_empty() {
+    let n = section.owners.len();
+    if n == 0 {
         return Ok(());
     }
-    let path = JointPath::new(Interpolation::Smooth, points.clone())?;
-    let bad = (0..owners.len()).find(|&i| {
+    let path = JointPath::smooth(section.points.clone(), chord_breaks(&section.coords, alpha))?;
+    let bad = (0..n).find(|&i| {
         let piece = path.piece(i);
-        !(within_limits(checker.model, &piece) && checker.certify(&frames[owners[i]], &piece).ok)
+        !(within_limits(checker.model, &piece) && checker.certify(&frames[section.owners[i]], &piece).ok)
     });
     match bad {
-        None => out.push((path, owners)),
+        None => out.push((path, section.owners)),
         Some(i) => {
-            smooth_section(checker, frames, points[..=i].to_vec(), owners[..i].to_vec(), out)?;
-            out.push((JointPath::new(Interpolation::Linear, points[i..=i + 1].to_vec())?, vec![owners[i]]));
-            smooth_section(checker, frames, points[i + 1..].to_vec(), owners[i + 1..].to_vec(), out)?;
+            smooth_section(checker, frames, section.slice(0, i), alpha, out)?;
+            let line = JointPath::new(Interpolation::Linear, section.points[i..=i + 1].to_vec())?;
+            out.push((line, vec![section.owners[i]]));
+            smooth_section(checker, frames, section.slice(i + 1, n), alpha, out)?;
         }
     }
     Ok(())
