@@ -275,3 +275,19 @@ def test_via_point_study_keeps_the_feet_and_measures_the_real_motion(nao: mikp.R
     for row in rows:
         assert row["D"] == pytest.approx(straight, abs=1e-5)
         assert row["L"] >= row["D"] - 1e-9
+
+
+def test_plan_metrics_and_the_demo_study_measure_the_world_motion(nao: mikp.Robot) -> None:
+    """Stand to sit moves the torso, the root, while the feet stay put: the plan's ``L`` is the
+    length of the torso's world path in the timed motion (fresh FK at the sampled base poses),
+    ``D`` the demo's 9 cm back and 5 cm down, and the via-point study the demo's plots draw is
+    not flat zero."""
+    demo = demos.stand_to_sit(nao)
+    plan = nao.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    _, q, _, _, bases = plan.at_rate(0.0005)
+    torso = np.array([nao.link_pose(qk, "torso", base_pose=b)[:3, 3] for qk, b in zip(q, bases)])
+    assert plan.metrics["L"] == pytest.approx(float(np.sum(np.linalg.norm(np.diff(torso, axis=0), axis=1))), rel=2e-3)
+    assert plan.metrics["D"] == pytest.approx(np.hypot(0.09, 0.05), abs=1e-5)
+    rows = demos.via_point_study(nao, demo, counts=[0, 2], kinds=("linear",))["linear"]
+    for row in rows:
+        assert row["D"] == pytest.approx(np.hypot(0.09, 0.05), abs=1e-5) and row["L"] >= row["D"] - 1e-9

@@ -18,6 +18,11 @@
 //! with `1 / k^2`, and the ZMP moves towards the ground-projected CoM (`zmp = c - h / (g k^2)
 //! c_dd`), whose margin the path's certification guarantees; the signed distance to a convex
 //! polygon is concave inside it, so the ZMP's margin is at least the interpolation of the two.
+//! Before that uniform stretch, up to [`LOCAL_ROUNDS`] rounds of local re-parameterisation: at
+//! the grid points within one averaging window of each checked instant that exceeds a limit,
+//! `s_d^2` is capped at its value divided by the `k^2` that instant needs, and the path is
+//! timed again; the fastest of the laws so tried (each with its own uniform stretch) is kept.
+//! One tight spot then slows the motion around it, not all of it.
 
 use super::interpolate::{Interpolation, JointPath};
 use super::timing::{Row, TimeLaw, reachability};
@@ -44,6 +49,16 @@ pub const MIN_WINDOW: f64 = 0.01;
 /// Fraction of the limits the reachability analysis plans with; the dense check and its
 /// stretch take the rest.
 const PLANNED: f64 = 0.995;
+/// Rounds of local re-parameterisation after the window is chosen (see the module docs).
+const LOCAL_ROUNDS: usize = 6;
+
+/// The averaging window of `seg`'s law as it runs (a 24th of a minimum-jerk segment) \[s\].
+fn seg_window(seg: &Segment) -> f64 {
+    match &seg.law {
+        Law::Optimal(law) => law.window(),
+        Law::MinJerk => seg.duration / 24.0,
+    }
+}
 
 /// A target point and its straight line: (link, point in the link frame, start, goal).
 pub(crate) type Line = (usize, Point3<f64>, Point3<f64>, Point3<f64>);
@@ -283,32 +298,64 @@ impl Timer<'_> {
         let pieces = seg.steps.len().max(1);
         let n = (GRID_PER_PIECE * pieces).max(400);
         let grid: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
-        let rows: Vec<Vec<Row>> = grid.iter().map(|&s| self.rows(seg, s, PLANNED, data)).collect();
-        let x = reachability(&grid, &rows)?;
+        let mut rows: Vec<Vec<Row>> = grid.iter().map(|&s| self.rows(seg, s, PLANNED, data)).collect();
+        let mut x = reachability(&grid, &rows)?;
         let raw = TimeLaw::new(&grid, &x, 0.0)?;
         // The window, halved (at most 3 times) while the averaged law needs a stretch of more
         // than 1 %: averaging over a window crosses narrow dips of the speed limit (a tight
         // bend of the path), which a shorter window follows more closely; the fastest wins.
         let mut best: Option<(f64, TimeLaw)> = None;
         let mut window = (WINDOW * raw.duration()).max(MIN_WINDOW);
+        let mut chosen = window;
+        let keep = |law: TimeLaw, verdict: &Verdict, best: &mut Option<(f64, TimeLaw)>| {
+            let total = law.duration() * verdict.stretch;
+            let better = best.as_ref().is_none_or(|(t, _)| total < *t);
+            if better {
+                let mut law = law;
+                law.stretch(verdict.stretch);
+                *best = Some((total, law));
+            }
+            better
+        };
         for _ in 0..4 {
             let law = TimeLaw::new(&grid, &x, window)?;
-            seg.duration = law.duration();
-            seg.law = Law::Optimal(law.clone());
-            let verdict = self.check(seg, data);
+            let verdict = self.check_law(seg, law.clone(), data);
             if !verdict.stretch.is_finite() {
                 return None;
             }
-            let total = law.duration() * verdict.stretch;
-            if best.as_ref().is_none_or(|(t, _)| total < *t) {
-                let mut law = law;
-                law.stretch(verdict.stretch);
-                best = Some((total, law));
+            if keep(law, &verdict, &mut best) {
+                chosen = window;
             }
             if verdict.stretch <= 1.01 {
                 break;
             }
             window /= 2.0;
+        }
+        // Local re-parameterisation: where the averaged law exceeds a limit, the speed is
+        // capped around that spot alone (the instants within a window of it, by the factor
+        // that spot needs) and the path timed again, rather than the whole segment stretched.
+        for _ in 0..LOCAL_ROUNDS {
+            let law = TimeLaw::new(&grid, &x, chosen)?;
+            let (verdict, spots) = self.check_spots(seg, law, data);
+            if verdict.stretch <= 1.0 + 1e-6 || !verdict.stretch.is_finite() {
+                break;
+            }
+            let tau = seg_window(seg);
+            for (t, k) in spots {
+                let (a, b) = (seg.law_at(t - tau).0, seg.law_at(t + tau).0);
+                for (i, &si) in grid.iter().enumerate() {
+                    if si >= a && si <= b && x[i] > 0.0 {
+                        rows[i].push([0.0, 1.0, x[i] / (k * k)]);
+                    }
+                }
+            }
+            x = reachability(&grid, &rows)?;
+            let law = TimeLaw::new(&grid, &x, chosen)?;
+            let verdict = self.check_law(seg, law.clone(), data);
+            if !verdict.stretch.is_finite() {
+                break;
+            }
+            keep(law, &verdict, &mut best);
         }
         let (total, law) = best?;
         seg.duration = total;
@@ -316,25 +363,47 @@ impl Timer<'_> {
         (seg.duration.is_finite() && seg.duration > 0.0).then(|| self.check(seg, data))
     }
 
+    /// [`Timer::check`] of `seg` timed by `law` (which it keeps).
+    fn check_law(&self, seg: &mut Segment, law: TimeLaw, data: &mut KinematicsData) -> Verdict {
+        seg.duration = law.duration();
+        seg.law = Law::Optimal(law);
+        self.check(seg, data)
+    }
+
+    /// [`Timer::check_law`] and the instants (time, stretch factor) where a limit is exceeded.
+    fn check_spots(&self, seg: &mut Segment, law: TimeLaw, data: &mut KinematicsData) -> (Verdict, Vec<(f64, f64)>) {
+        seg.duration = law.duration();
+        seg.law = Law::Optimal(law);
+        let mut spots = Vec::new();
+        let verdict = self.dense(seg, data, &mut |t, k| spots.push((t, k)));
+        (verdict, spots)
+    }
+
     /// The dense check of the timed `seg` (see the module docs).
     pub(crate) fn check(&self, seg: &Segment, data: &mut KinematicsData) -> Verdict {
-        let window = match &seg.law {
-            Law::Optimal(law) => law.window(),
-            Law::MinJerk => seg.duration / 24.0,
-        };
-        let m = ((seg.duration / (window * CHECK_SPACING)).ceil() as usize).clamp(400, 200_000);
+        self.dense(seg, data, &mut |_, _| {})
+    }
+
+    /// [`Timer::check`], calling `spot(t, k)` at each checked instant `t` that needs the
+    /// stretch `k > 1` to keep the limits.
+    fn dense(&self, seg: &Segment, data: &mut KinematicsData, spot: &mut dyn FnMut(f64, f64)) -> Verdict {
+        let target = 0.999;
+        let m = ((seg.duration / (seg_window(seg) * CHECK_SPACING)).ceil() as usize).clamp(400, 200_000);
         let mut out = Verdict { velocity: 0.0, acceleration: 0.0, zmp: f64::INFINITY, stretch: 1.0 };
         let mut zmp_stretch = 1.0f64;
         for k in 0..=m {
             let t = seg.duration * (k as f64 / m as f64);
             let (s, sd, sdd) = seg.law_at(t);
             let st = self.state(seg, t, data);
+            let (mut velocity, mut acceleration, mut here) = (0.0f64, 0.0f64, 1.0f64);
             for j in 0..st.q.len() {
                 if self.velocity[j].is_finite() && self.velocity[j] > 0.0 {
-                    out.velocity = out.velocity.max(st.qd[j].abs() / self.velocity[j]);
+                    velocity = velocity.max(st.qd[j].abs() / self.velocity[j]);
                 }
-                out.acceleration = out.acceleration.max(st.qdd[j].abs() / self.acceleration[j]);
+                acceleration = acceleration.max(st.qdd[j].abs() / self.acceleration[j]);
             }
+            out.velocity = out.velocity.max(velocity);
+            out.acceleration = out.acceleration.max(acceleration);
             let frame = &self.frames[seg.step_at(s)];
             if let (Some(poly), Some(margin)) = (&frame.polygon, self.margin) {
                 let com = self.com_along(seg, s, data);
@@ -350,11 +419,15 @@ impl Timer<'_> {
                 if z < target {
                     // The largest 1 / k^2 that keeps the margin, by concavity (module docs).
                     let lambda = if g > target { (g - target) / (g - z) } else { 0.0 };
-                    zmp_stretch = zmp_stretch.max(1.0 / lambda.sqrt());
+                    here = here.max(1.0 / lambda.sqrt());
                 }
             }
+            zmp_stretch = zmp_stretch.max(here);
+            let here = here.max(velocity / target).max((acceleration / target).sqrt());
+            if here > 1.0 {
+                spot(t, here);
+            }
         }
-        let target = 0.999;
         out.stretch = (out.velocity / target).max((out.acceleration / target).sqrt()).max(zmp_stretch).max(1.0);
         out
     }
