@@ -920,6 +920,9 @@ fn stretch_all(segments: &mut [Segment], factor: f64) -> Result<()> {
     Ok(())
 }
 
+/// The coordinates of a via point (of a step) whose chord lengths are the spline's knots.
+type KnotCoords<'a> = Box<dyn FnMut(usize, &[f64]) -> Vec<f64> + 'a>;
+
 /// The paths to time, each with the step of each of its pieces (see the module docs).
 fn geometry(
     checker: &mut Checker<'_>,
@@ -941,7 +944,7 @@ fn geometry(
             // The coordinates the knots are chord lengths of, per via point of step k.
             let model = checker.model;
             let mut data = KinematicsData::new(model);
-            let (alpha, mut coord): (f64, Box<dyn FnMut(usize, &[f64]) -> Vec<f64>>) = match (knots, jerk_point) {
+            let (alpha, mut coord): (f64, KnotCoords<'_>) = match (knots, jerk_point) {
                 (Knots::Point(alpha), Some((link, point))) => (
                     alpha,
                     Box::new(move |k: usize, q: &[f64]| {

@@ -49,7 +49,7 @@ pub const MIN_WINDOW: f64 = 0.01;
 /// Fraction of the limits the reachability analysis plans with; the dense check and its
 /// stretch take the rest.
 const PLANNED: f64 = 0.995;
-/// Rounds of local re-parameterisation after the window is chosen (see the module docs).
+/// Rounds of local re-parameterisation, with the full window (see the module docs).
 const LOCAL_ROUNDS: usize = 6;
 
 /// The averaging window of `seg`'s law as it runs (a 24th of a minimum-jerk segment) \[s\].
@@ -306,16 +306,15 @@ impl Timer<'_> {
         // bend of the path), which a shorter window follows more closely; the fastest wins.
         let mut best: Option<(f64, TimeLaw)> = None;
         let mut window = (WINDOW * raw.duration()).max(MIN_WINDOW);
-        let mut chosen = window;
+        // The local rounds keep the full window: accelerations ramp over it.
+        let full = window;
         let keep = |law: TimeLaw, verdict: &Verdict, best: &mut Option<(f64, TimeLaw)>| {
             let total = law.duration() * verdict.stretch;
-            let better = best.as_ref().is_none_or(|(t, _)| total < *t);
-            if better {
+            if best.as_ref().is_none_or(|(t, _)| total < *t) {
                 let mut law = law;
                 law.stretch(verdict.stretch);
                 *best = Some((total, law));
             }
-            better
         };
         for _ in 0..4 {
             let law = TimeLaw::new(&grid, &x, window)?;
@@ -323,9 +322,7 @@ impl Timer<'_> {
             if !verdict.stretch.is_finite() {
                 return None;
             }
-            if keep(law, &verdict, &mut best) {
-                chosen = window;
-            }
+            keep(law, &verdict, &mut best);
             if verdict.stretch <= 1.01 {
                 break;
             }
@@ -335,7 +332,7 @@ impl Timer<'_> {
         // capped around that spot alone (the instants within a window of it, by the factor
         // that spot needs) and the path timed again, rather than the whole segment stretched.
         for _ in 0..LOCAL_ROUNDS {
-            let law = TimeLaw::new(&grid, &x, chosen)?;
+            let law = TimeLaw::new(&grid, &x, full)?;
             let (verdict, spots) = self.check_spots(seg, law, data);
             if verdict.stretch <= 1.0 + 1e-6 || !verdict.stretch.is_finite() {
                 break;
@@ -350,7 +347,7 @@ impl Timer<'_> {
                 }
             }
             x = reachability(&grid, &rows)?;
-            let law = TimeLaw::new(&grid, &x, chosen)?;
+            let law = TimeLaw::new(&grid, &x, full)?;
             let verdict = self.check_law(seg, law.clone(), data);
             if !verdict.stretch.is_finite() {
                 break;
