@@ -18,7 +18,7 @@
 //! with `1 / k^2`, and the ZMP moves towards the ground-projected CoM (`zmp = c - h / (g k^2)
 //! c_dd`), whose margin the path's certification guarantees; the signed distance to a convex
 //! polygon is concave inside it, so the ZMP's margin is at least the interpolation of the two.
-//! Before that uniform stretch, up to [`LOCAL_ROUNDS`] rounds of local re-parameterisation: at
+//! Before that uniform stretch, up to 6 rounds of local re-parameterisation: at
 //! the grid points within one averaging window of each checked instant that exceeds a limit,
 //! `s_d^2` is capped at its value divided by the `k^2` that instant needs, and the path is
 //! timed again; the fastest of the laws so tried (each with its own uniform stretch) is kept.
