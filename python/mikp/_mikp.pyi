@@ -106,7 +106,14 @@ class Support:
     keeps its world pose, and the solution reports the implied ``base_pose``.
     """
 
-    def __new__(cls, link: str, offset: npt.ArrayLike | None = None, contacts: npt.ArrayLike | None = None) -> Support:
+    def __new__(
+        cls,
+        link: str,
+        offset: npt.ArrayLike | None = None,
+        contacts: npt.ArrayLike | None = None,
+        normals: npt.ArrayLike | None = None,
+        mu: float | None = None,
+    ) -> Support:
         """Args:
             link: The link name.
             offset: The support frame, a (4, 4) pose in the link frame.
@@ -115,6 +122,11 @@ class Support:
                 link's collision shapes (a mesh's lowest hull vertices along gravity, within
                 5 mm: a sole's outline); a link without shapes, such as a sole frame, takes
                 those of the links fixed to it.
+            normals: Contact normals in the link frame for ``Stability(model="friction")``,
+                pointing from the environment into the robot: one (3,) normal for every contact,
+                or (k, 3), one per point of ``contacts``; by default the support frame's z axis.
+            mu: Friction coefficient of this support's contacts (>= 0); by default the
+                stability constraint's ``mu``.
         """
     @property
     def link(self) -> str: ...
@@ -122,6 +134,10 @@ class Support:
     def offset(self) -> _FloatArray: ...
     @property
     def contacts(self) -> _FloatArray | None: ...
+    @property
+    def normals(self) -> _FloatArray | None: ...
+    @property
+    def mu(self) -> float | None: ...
 
 @final
 class Stability:
@@ -135,16 +151,45 @@ class Stability:
     the tolerance cannot be met and the solve reports ``success=False`` (inequalities hold to
     ``tol``, so ``margin=0`` can succeed on the point or segment itself, with ``stable=False``).
 
+    With ``model="friction"`` (beyond the seed) the region is instead the static-equilibrium
+    region of Bretl and Lall: the CoM positions (across gravity) at which contact forces inside
+    every contact's friction cone balance gravity, so hands on walls and feet on slopes count.
+    The cones are linearised as inscribed pyramids of ``sides`` edges (conservative: every point
+    of the region is in equilibrium under the exact cones too); the region is computed once per
+    solve, from the supports at ``q0``, and clipped to 10 m about the contacts. Contacts without
+    any equilibrium raise ``ValueError`` naming the reason. Coplanar horizontal contacts give
+    the support polygon for any ``mu``. ``Solution.margin``/``stable`` are measured on the
+    chosen region.
+
     Args:
-        margin: Required signed distance to the hull boundary [m] (negative tolerates the GCoM
-            outside by that much).
+        margin: Required signed distance to the region's boundary [m] (negative tolerates the
+            GCoM outside by that much).
+        model: ``"projected"`` (the seed's support polygon) or ``"friction"``.
+        mu: Friction coefficient of the contacts whose :class:`Support` gives none (friction
+            model).
+        sides: Edges of each linearised friction pyramid, 3 to 256 (friction model).
         gravity: Gravity direction (default ``(0, 0, -1)``); only its direction counts.
         priority: Priority level (default -1: before the targets' default 0).
     """
 
-    def __new__(cls, margin: float = 0.01, *, gravity: npt.ArrayLike | None = None, priority: int | None = None) -> Stability: ...
+    def __new__(
+        cls,
+        margin: float = 0.01,
+        *,
+        model: Literal["projected", "friction"] = "projected",
+        mu: float = 0.7,
+        sides: int = 8,
+        gravity: npt.ArrayLike | None = None,
+        priority: int | None = None,
+    ) -> Stability: ...
     @property
     def margin(self) -> float: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def mu(self) -> float: ...
+    @property
+    def sides(self) -> int: ...
     @property
     def gravity(self) -> list[float]: ...
     @property
@@ -726,6 +771,20 @@ class Robot:
     ) -> _FloatArray:
         """The support polygon at ``q``: (h, 2) hull vertices, counter-clockwise as seen from
         above, in the plane normal to gravity (for the default ``-z``: world x, y)."""
+    def support_region(
+        self,
+        q: npt.ArrayLike,
+        supports: _SupportSpec | Sequence[_SupportSpec],
+        base_pose: npt.ArrayLike | None = None,
+        model: Literal["projected", "friction"] = "projected",
+        mu: float = 0.7,
+        sides: int = 8,
+        gravity: npt.ArrayLike | None = None,
+    ) -> _FloatArray:
+        """The region the GCoM must stay in at ``q`` under ``model`` (see :class:`Stability`):
+        (k, 2) vertices, counter-clockwise, in the plane coordinates of :meth:`gcom` and
+        :meth:`support_polygon`. ``"friction"`` raises ``ValueError`` for contacts without any
+        static equilibrium; a region of no area (one contact) has one or two vertices."""
     def stability_margin(
         self,
         q: npt.ArrayLike,

@@ -109,6 +109,10 @@ pub enum Error {
     /// Stability (or anything built on the centre of mass) asked of a robot without mass.
     #[error("stability needs mass: the robot's total mass is zero")]
     NoMass,
+    /// The contacts admit no static equilibrium under the friction model
+    /// ([`crate::stability::equilibrium`]): the region of the centre of mass is empty.
+    #[error("no static equilibrium: {0}")]
+    NoEquilibrium(crate::stability::EmptyRegion),
 }
 
 /// `Result` with [`Error`] as the default error type.

@@ -5,7 +5,7 @@ use crate::collision::{PyCollision, PySelfCollision};
 use crate::convert::{IntArg, array_to_py, matrix_rows, vector};
 use crate::errors::PyMikpError;
 use mikp_core::constraints::OBJECTIVE_PRIORITY;
-use mikp_core::problem::{ConstraintSpec, Objective, Stability};
+use mikp_core::problem::{ConstraintSpec, Objective, Stability, StabilityModel};
 use nalgebra::Vector3;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -20,9 +20,23 @@ use pyo3::prelude::*;
 /// the tolerance cannot be met and the solve reports ``success=False`` (inequalities hold to
 /// ``tol``, so ``margin=0`` can succeed on the point or segment itself, with ``stable=False``).
 ///
+/// With ``model="friction"`` (beyond the seed) the region is instead the static-equilibrium
+/// region of Bretl and Lall: the CoM positions (across gravity) at which contact forces inside
+/// every contact's friction cone balance gravity, so hands on walls and feet on slopes count.
+/// The cones are linearised as inscribed pyramids of ``sides`` edges (conservative: every point
+/// of the region is in equilibrium under the exact cones too); the region is computed once per
+/// solve, from the supports at ``q0``, and clipped to 10 m about the contacts. Contacts without
+/// any equilibrium raise ``ValueError`` naming the reason. Coplanar horizontal contacts give
+/// the support polygon for any ``mu``. ``Solution.margin``/``stable`` are measured on the
+/// chosen region.
+///
 /// Args:
-///     margin: Required signed distance to the hull boundary [m] (negative tolerates the GCoM
-///         outside by that much).
+///     margin: Required signed distance to the region's boundary [m] (negative tolerates the
+///         GCoM outside by that much).
+///     model: ``"projected"`` (the seed's support polygon) or ``"friction"``.
+///     mu: Friction coefficient of the contacts whose :class:`Support` gives none (friction
+///         model).
+///     sides: Edges of each linearised friction pyramid, 3 to 256 (friction model).
 ///     gravity: Gravity direction (default ``(0, 0, -1)``); only its direction counts.
 ///     priority: Priority level (default -1: before the targets' default 0).
 #[pyclass(frozen, module = "mikp._mikp", name = "Stability")]
@@ -61,13 +75,24 @@ fn objective_of(weight: f64, priority: IntArg) -> PyResult<Objective> {
 #[pymethods]
 impl PyStability {
     #[new]
-    #[pyo3(text_signature = "(margin=0.01, *, gravity=None, priority=None)")]
-    #[pyo3(signature = (margin=Stability::DEFAULT_MARGIN, *, gravity=None, priority=None))]
-    fn new(margin: f64, gravity: Option<&Bound<'_, PyAny>>, priority: Option<IntArg>) -> PyResult<Self> {
+    #[pyo3(text_signature = "(margin=0.01, *, model='projected', mu=0.7, sides=8, gravity=None, priority=None)")]
+    #[pyo3(signature = (margin=Stability::DEFAULT_MARGIN, *, model="projected", mu=None, sides=None, gravity=None, priority=None))]
+    fn new(
+        margin: f64,
+        model: &str,
+        mu: Option<f64>,
+        sides: Option<IntArg>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        priority: Option<IntArg>,
+    ) -> PyResult<Self> {
+        let d = Stability::default();
         let inner = Stability {
             margin,
             gravity: gravity_of(gravity)?,
-            priority: priority.map(priority_of).transpose()?.unwrap_or(Stability::default().priority),
+            priority: priority.map(priority_of).transpose()?.unwrap_or(d.priority),
+            model: StabilityModel::from_name(model).map_err(PyMikpError::from)?,
+            mu: mu.unwrap_or(d.mu),
+            sides: sides_of(sides)?,
         };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyStability { inner })
@@ -88,10 +113,28 @@ impl PyStability {
         self.inner.priority
     }
 
+    #[getter]
+    fn model(&self) -> &'static str {
+        self.inner.model.name()
+    }
+
+    #[getter]
+    fn mu(&self) -> f64 {
+        self.inner.mu
+    }
+
+    #[getter]
+    fn sides(&self) -> usize {
+        self.inner.sides
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "Stability(margin={}, gravity={:?}, priority={})",
+            "Stability(margin={}, model={:?}, mu={}, sides={}, gravity={:?}, priority={})",
             self.inner.margin,
+            self.inner.model.name(),
+            self.inner.mu,
+            self.inner.sides,
             self.gravity(),
             self.inner.priority
         )
@@ -197,4 +240,21 @@ pub(crate) fn contacts_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec
     // An empty set is refused by the core's `Support::validate`.
     let (flat, _) = matrix_rows(obj, 3, "contacts")?;
     Ok(Some(flat.chunks(3).map(|c| nalgebra::Point3::new(c[0], c[1], c[2])).collect()))
+}
+
+/// `normals=` of a support: a (3,) normal for every contact or a (k, 3) array, in the link
+/// frame (the core checks the count against the contacts).
+pub(crate) fn normals_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<Vector3<f64>>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    let flat = if crate::convert::shape_of(obj, "normals")?.len() == 1 {
+        vector(obj, 3, "normals")?
+    } else {
+        matrix_rows(obj, 3, "normals")?.0
+    };
+    Ok(Some(flat.chunks(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect()))
+}
+
+/// `sides=`: the pyramid's edge count, default the core's (the core checks its range).
+pub(crate) fn sides_of(sides: Option<IntArg>) -> PyResult<usize> {
+    Ok(sides.map(|s| s.count("sides")).transpose()?.unwrap_or(Stability::default().sides))
 }

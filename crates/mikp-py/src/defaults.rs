@@ -46,6 +46,9 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     stability.set_item("margin", st.margin)?;
     stability.set_item("gravity", [st.gravity.x, st.gravity.y, st.gravity.z])?;
     stability.set_item("priority", st.priority)?;
+    stability.set_item("model", st.model.name())?;
+    stability.set_item("mu", st.mu)?;
+    stability.set_item("sides", st.sides)?;
     let o = Objective::default();
     let objective = PyDict::new(py);
     objective.set_item("weight", o.weight)?;

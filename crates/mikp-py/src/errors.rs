@@ -113,7 +113,8 @@ impl From<PyMikpError> for PyErr {
                 | Error::InvalidPose { .. }
                 | Error::BadArgument { .. }
                 | Error::JointLimit { .. }
-                | Error::NoMass => PyValueError::new_err(msg),
+                | Error::NoMass
+                | Error::NoEquilibrium(_) => PyValueError::new_err(msg),
                 Error::Allocation { .. } => PyMemoryError::new_err(msg),
                 _ => MikpError::new_err(msg),
             };

@@ -870,6 +870,42 @@ impl PyRobot {
         })
     }
 
+    /// The region the GCoM must stay in at ``q`` under ``model`` (see :class:`Stability`):
+    /// (k, 2) vertices, counter-clockwise, in the plane coordinates of :meth:`gcom` and
+    /// :meth:`support_polygon`. ``"friction"`` raises ``ValueError`` for contacts without any
+    /// static equilibrium; a region of no area (one contact) has one or two vertices.
+    #[pyo3(signature = (q, supports, base_pose=None, model="projected", mu=None, sides=None, gravity=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn support_region<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        supports: &Bound<'py, PyAny>,
+        base_pose: Option<&Bound<'py, PyAny>>,
+        model: &str,
+        mu: Option<f64>,
+        sides: Option<IntArg>,
+        gravity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let q = vector(q, self.model.dof(), "q")?;
+            let base = pose(base_pose, "base_pose")?;
+            let supports = crate::solve::supports_of(Some(supports))?;
+            let d = mikp_core::problem::Stability::default();
+            let stability = mikp_core::problem::Stability {
+                gravity: crate::constraints::gravity_of(gravity)?,
+                model: mikp_core::problem::StabilityModel::from_name(model).map_err(PyMikpError::from)?,
+                mu: mu.unwrap_or(d.mu),
+                sides: crate::constraints::sides_of(sides)?,
+                ..d
+            };
+            let region = mikp_core::stability::support_region(&self.model, &q, &base, &supports, &stability)
+                .map_err(PyMikpError::from)?;
+            let flat: Vec<f64> = region.vertices.iter().flat_map(|v| [v.x, v.y]).collect();
+            Ok(matrix_to_py(py, flat, region.vertices.len(), 2))
+        })
+    }
+
     /// Signed distance [m] of the ground-projected CoM to the support polygon's boundary at
     /// ``q`` (positive inside; a GCoM on the boundary is 0 and unstable).
     #[pyo3(signature = (q, supports, base_pose=None, gravity=None))]

@@ -153,6 +153,11 @@ impl PyTarget {
 ///     link's collision shapes (a mesh's lowest hull vertices along gravity, within
 ///     5 mm: a sole's outline); a link without shapes, such as a sole frame, takes
 ///     those of the links fixed to it.
+/// normals: Contact normals in the link frame for ``Stability(model="friction")``,
+///     pointing from the environment into the robot: one (3,) normal for every contact,
+///     or (k, 3), one per point of ``contacts``; by default the support frame's z axis.
+/// mu: Friction coefficient of this support's contacts (>= 0); by default the
+///     stability constraint's ``mu``.
 #[pyclass(frozen, module = "mikp._mikp", name = "Support")]
 #[derive(Clone)]
 pub(crate) struct PySupport {
@@ -162,10 +167,21 @@ pub(crate) struct PySupport {
 #[pymethods]
 impl PySupport {
     #[new]
-    #[pyo3(signature = (link, offset=None, contacts=None))]
-    fn new(link: String, offset: Option<&Bound<'_, PyAny>>, contacts: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let inner =
-            Support { link, offset: pose(offset, "offset")?, contacts: crate::constraints::contacts_of(contacts)? };
+    #[pyo3(signature = (link, offset=None, contacts=None, normals=None, mu=None))]
+    fn new(
+        link: String,
+        offset: Option<&Bound<'_, PyAny>>,
+        contacts: Option<&Bound<'_, PyAny>>,
+        normals: Option<&Bound<'_, PyAny>>,
+        mu: Option<f64>,
+    ) -> PyResult<Self> {
+        let inner = Support {
+            link,
+            offset: pose(offset, "offset")?,
+            contacts: crate::constraints::contacts_of(contacts)?,
+            normals: crate::constraints::normals_of(normals)?,
+            mu,
+        };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PySupport { inner })
     }
@@ -176,6 +192,19 @@ impl PySupport {
             let flat: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
             matrix_to_py(py, flat, c.len(), 3)
         })
+    }
+
+    #[getter]
+    fn normals<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.inner.normals.as_ref().map(|c| {
+            let flat: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+            matrix_to_py(py, flat, c.len(), 3)
+        })
+    }
+
+    #[getter]
+    fn mu(&self) -> Option<f64> {
+        self.inner.mu
     }
 
     #[getter]

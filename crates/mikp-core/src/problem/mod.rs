@@ -9,5 +9,5 @@ mod spec;
 mod terms;
 
 pub use options::{Interrupt, Method, Select, SolveOptions, VariableRule};
-pub use spec::{Clearance, ConstraintSpec, Objective, Spec, Stability};
+pub use spec::{Clearance, ConstraintSpec, Objective, Spec, Stability, StabilityModel};
 pub use terms::{Mask, Support, Target};

@@ -12,9 +12,41 @@ use crate::math::Pose;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
+/// Which region the GCoM must stay inside.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StabilityModel {
+    /// The seed's support polygon (section 6.4): the contacts projected along gravity, their
+    /// convex hull. Right for feet flat on one level floor with enough friction.
+    #[default]
+    Projected,
+    /// Static equilibrium with friction (beyond the seed): the region of CoM positions that
+    /// contact forces inside the contacts' friction pyramids hold
+    /// ([`crate::stability::equilibrium`]); for hands on walls, feet on slopes.
+    Friction,
+}
+
+impl StabilityModel {
+    /// The model named `name` (`"projected"` or `"friction"`).
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "projected" => Ok(StabilityModel::Projected),
+            "friction" => Ok(StabilityModel::Friction),
+            _ => Err(Error::bad_argument("model", format!("must be 'projected' or 'friction', got '{name}'"))),
+        }
+    }
+
+    /// The model's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StabilityModel::Projected => "projected",
+            StabilityModel::Friction => "friction",
+        }
+    }
+}
+
 /// Whole-body static stability (seed section 6.4): the GCoM at least `margin` inside the
 /// support polygon of the problem's supports, their contacts taken at `q0` and projected along
-/// `gravity`.
+/// `gravity`; or, with [`StabilityModel::Friction`], inside their static-equilibrium region.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stability {
     /// Required signed distance of the GCoM to the polygon's boundary \[m\] (default 0.01;
@@ -24,6 +56,14 @@ pub struct Stability {
     pub gravity: Vector3<f64>,
     /// Priority level (default [`STABILITY_PRIORITY`], before the targets).
     pub priority: i64,
+    /// The region (default [`StabilityModel::Projected`], the seed's).
+    pub model: StabilityModel,
+    /// Friction coefficient of the contacts whose support gives none (friction model; default
+    /// [`crate::stability::equilibrium::DEFAULT_MU`]).
+    pub mu: f64,
+    /// Edges of the linearised friction pyramids (friction model; default
+    /// [`crate::stability::equilibrium::DEFAULT_SIDES`]).
+    pub sides: usize,
 }
 
 impl Stability {
@@ -55,18 +95,36 @@ impl Stability {
         self
     }
 
-    /// Checks the values: a finite margin, a finite non-zero gravity.
+    /// Sets the friction model with coefficient `mu`.
+    #[must_use]
+    pub fn with_friction(mut self, mu: f64) -> Self {
+        self.model = StabilityModel::Friction;
+        self.mu = mu;
+        self
+    }
+
+    /// Checks the values: a finite margin, a finite non-zero gravity, a finite `mu >= 0`,
+    /// 3 to 256 sides.
     pub fn validate(&self) -> Result<()> {
         if !self.margin.is_finite() {
             return Err(Error::bad_argument("margin", format!("must be finite, got {}", self.margin)));
         }
+        crate::stability::equilibrium::check_mu(self.mu, "mu")?;
+        crate::stability::equilibrium::check_sides(self.sides)?;
         crate::stability::gravity_direction(self.gravity).map(|_| ())
     }
 }
 
 impl Default for Stability {
     fn default() -> Self {
-        Stability { margin: Self::DEFAULT_MARGIN, gravity: Vector3::new(0.0, 0.0, -1.0), priority: STABILITY_PRIORITY }
+        Stability {
+            margin: Self::DEFAULT_MARGIN,
+            gravity: Vector3::new(0.0, 0.0, -1.0),
+            priority: STABILITY_PRIORITY,
+            model: StabilityModel::Projected,
+            mu: crate::stability::equilibrium::DEFAULT_MU,
+            sides: crate::stability::equilibrium::DEFAULT_SIDES,
+        }
     }
 }
 

@@ -78,11 +78,18 @@ pub struct Support {
     /// Contact points in the link frame for the support polygon; `None` takes the model's own
     /// or the link's collision primitives ([`crate::stability::contacts`]).
     pub contacts: Option<Vec<Point3<f64>>>,
+    /// Contact normals in the link frame for the friction model
+    /// ([`crate::stability::equilibrium`]), pointing into the robot: one for every contact, or
+    /// one per point of `contacts`; `None` takes the support frame's `z` axis.
+    pub normals: Option<Vec<Vector3<f64>>>,
+    /// Friction coefficient of this support's contacts; `None` takes the stability
+    /// constraint's `mu`.
+    pub mu: Option<f64>,
 }
 
 impl Support {
     /// The origin frame of `link`.
     pub fn new(link: impl Into<String>) -> Self {
-        Support { link: link.into(), offset: Pose::identity(), contacts: None }
+        Support { link: link.into(), offset: Pose::identity(), contacts: None, normals: None, mu: None }
     }
 }

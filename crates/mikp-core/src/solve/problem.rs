@@ -166,7 +166,7 @@ impl Target {
 
 impl Support {
     /// Checks what needs no model: a finite offset, finite contact points (at least one when
-    /// given).
+    /// given), finite non-zero normals (one, or one per given contact), a finite `mu >= 0`.
     pub fn validate(&self) -> Result<()> {
         check_pose(&self.offset, || format!("offset of support '{}'", self.link))?;
         if let Some(contacts) = &self.contacts {
@@ -179,6 +179,27 @@ impl Support {
             if let Some(v) = contacts.iter().flat_map(|p| p.coords.iter()).find(|v| !v.is_finite()) {
                 return Err(Error::NonFinite { what: format!("contacts of support '{}'", self.link), value: *v });
             }
+        }
+        if let Some(normals) = &self.normals {
+            let what = || format!("normals of support '{}'", self.link);
+            let points = self.contacts.as_ref().map_or(1, Vec::len);
+            if normals.len() != 1 && normals.len() != points {
+                let expected = if points == 1 {
+                    "1 normal".to_string()
+                } else {
+                    format!("1 or {points} normals (one per contact)")
+                };
+                return Err(Error::DimensionMismatch { what: what(), expected, found: normals.len().to_string() });
+            }
+            if let Some(v) = normals.iter().flat_map(|n| n.iter()).find(|v| !v.is_finite()) {
+                return Err(Error::NonFinite { what: what(), value: *v });
+            }
+            if normals.iter().any(|n| crate::math::unit_direction(n).is_none()) {
+                return Err(Error::bad_argument(&what(), "must not hold a zero vector"));
+            }
+        }
+        if let Some(mu) = self.mu {
+            crate::stability::equilibrium::check_mu(mu, &format!("mu of support '{}'", self.link))?;
         }
         Ok(())
     }
@@ -254,7 +275,7 @@ impl<'m> Problem<'m> {
             s.validate()?;
             let link = model.link_id(&s.link)?;
             let goal = data.link_poses[link] * s.offset;
-            placed.push(PlacedSupport { link, pose: data.link_poses[link], contacts: s.contacts.clone() });
+            placed.push(PlacedSupport::new(s, link, data.link_poses[link]));
             equations.push(Equation {
                 link,
                 offset: s.offset,
@@ -358,8 +379,8 @@ impl<'m> Problem<'m> {
         Ok(self)
     }
 
-    /// Adds whole-body static stability (seed section 6.4) over the polygon of the problem's
-    /// supports at `q0`.
+    /// Adds whole-body static stability (seed section 6.4) over the region of the problem's
+    /// supports at `q0` under the chosen model (computed once: the supports do not move).
     fn with_stability(mut self, s: &Stability) -> Result<Self> {
         if self.model.total_mass() <= 0.0 {
             return Err(Error::NoMass);
@@ -367,7 +388,7 @@ impl<'m> Problem<'m> {
         if self.supports.is_empty() {
             return Err(Error::bad_argument("supports", "are needed for stability: give at least one"));
         }
-        let polygon = self.support_polygon(s.gravity)?;
+        let polygon = crate::stability::region_of(self.model, &self.supports, s)?;
         let mut c = StabilityConstraint::new(polygon, s.margin);
         c.priority = s.priority;
         let c = Arc::new(c);

@@ -56,14 +56,7 @@ impl SupportPolygon {
     /// zero or not finite.
     pub fn new(points: &[Point3<f64>], gravity: Vector3<f64>) -> Result<Self> {
         let gravity = gravity_direction(gravity)?;
-        let up = -gravity.into_inner();
-        // u: the world axis least aligned with gravity, projected on the plane.
-        let axis = [Vector3::x(), Vector3::y(), Vector3::z()]
-            .into_iter()
-            .min_by(|a, b| a.dot(&up).abs().total_cmp(&b.dot(&up).abs()))
-            .expect("three axes");
-        let u = (axis - up * axis.dot(&up)).normalize();
-        let v = up.cross(&u);
+        let (u, v) = plane_axes(&gravity);
         let mut flat: Vec<Vector2<f64>> = Vec::with_capacity(points.len());
         for p in points {
             if p.coords.iter().any(|c| !c.is_finite()) {
@@ -184,6 +177,18 @@ impl SupportPolygon {
         let vs = &self.vertices;
         (0..vs.len()).map(|i| vs[i].perp(&vs[(i + 1) % vs.len()])).sum::<f64>() / 2.0
     }
+}
+
+/// The plane axes `(u, v)` of a polygon under `gravity` (see [`SupportPolygon`]): `u` is the
+/// world axis least aligned with gravity projected on the plane, `v = up x u`.
+pub fn plane_axes(gravity: &Unit<Vector3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
+    let up = -gravity.into_inner();
+    let axis = [Vector3::x(), Vector3::y(), Vector3::z()]
+        .into_iter()
+        .min_by(|a, b| a.dot(&up).abs().total_cmp(&b.dot(&up).abs()))
+        .expect("three axes");
+    let u = (axis - up * axis.dot(&up)).normalize();
+    (u, up.cross(&u))
 }
 
 /// The hull of `points` (plane coordinates) in O(n log n): a point when all are within

@@ -295,7 +295,7 @@ fn support(u: &mut Input<'_>, model: &Model) -> Support {
     let link = model.links()[u.below(model.links().len())].name.clone();
     let offset = if u.flag() { Pose::identity() } else { pose(u) };
     let contacts = u.flag().then(|| (0..u.below(4)).map(|_| Point3::from(vector(u))).collect());
-    Support { link, offset, contacts }
+    Support { link, offset, contacts, normals: None, mu: None }
 }
 
 fn options(u: &mut Input<'_>) -> SolveOptions {

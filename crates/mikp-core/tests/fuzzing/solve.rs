@@ -57,14 +57,15 @@ pub fn run(data: &[u8]) -> mikp_core::Result<Option<Solution>> {
         let name = link(&mut u);
         let offset = if u.below(4) == 0 { u.pose() } else { Pose::identity() };
         let contacts = u.flag().then(|| (0..u.below(5)).map(|_| u.point()).collect());
-        supports.push(Support { link: name, offset, contacts });
+        supports.push(Support { link: name, offset, contacts, normals: None, mu: None });
     }
     let mut spec = Spec::from_parts(&targets, &supports, &q0, &base);
     if u.flag() {
         let margin = if u.below(4) == 0 { u.float() } else { u.range(-0.05, 0.05) };
         let gravity = if u.flag() { -Vector3::z() } else { u.vector() };
         let priority = if u.flag() { i64::from(u.byte()) - 128 } else { STABILITY_PRIORITY };
-        spec = spec.constraint(ConstraintSpec::Stability(Stability { margin, gravity, priority }));
+        spec =
+            spec.constraint(ConstraintSpec::Stability(Stability { margin, gravity, priority, ..Stability::default() }));
     }
     let mut objectives: Vec<Arc<dyn Constraint>> = Vec::new();
     if u.below(4) == 3 {
