@@ -144,3 +144,24 @@ fn huge_or_tiny_gravity_and_far_contacts_keep_their_direction() {
         assert!((normal.norm() - 1.0).abs() < 1e-12, "{normal:?}");
     }
 }
+
+#[test]
+fn the_friction_model_on_coplanar_horizontal_contacts_is_the_projected_polygon_in_a_spec() {
+    // Issue 18: with mu = 10 (and any mu), the problem's region equals the seed's polygon.
+    let nao = models::nao();
+    let supports = [Support::new("l_sole"), Support::new("r_sole")];
+    let q0 = nao.neutral();
+    let spec = |model| {
+        let s = mikp_core::problem::Stability { model, mu: 10.0, ..mikp_core::problem::Stability::new(0.01) };
+        Spec::from_parts(&[], &supports, &q0, &Pose::identity())
+            .constraint(mikp_core::problem::ConstraintSpec::Stability(s))
+    };
+    let projected = spec(mikp_core::problem::StabilityModel::Projected).build(&nao).unwrap();
+    let friction = spec(mikp_core::problem::StabilityModel::Friction).build(&nao).unwrap();
+    let (a, b) = (&projected.stability().unwrap().polygon, &friction.stability().unwrap().polygon);
+    assert_eq!(a.vertices.len(), b.vertices.len());
+    for v in &b.vertices {
+        assert!(a.vertices.iter().any(|w| (v - w).norm() < 1e-6), "{v} is not a vertex of the projected hull");
+    }
+    assert!((a.area() - b.area()).abs() < 1e-9);
+}
