@@ -46,7 +46,7 @@ def test_demo_raise_hand_runs_every_method_with_and_without_stability() -> None:
     rows = table_rows(result.stdout)
     assert sorted({r["method"] for r in rows}) == sorted(mikp.METHODS)
     assert len(rows) == 2 * len(mikp.METHODS)
-    literal = ("single_variable_diagonal", "single_variable_column_sum")
+    literal = ("single_variable_diagonal", "single_variable_column_sum", "top_k_seed", "mikp_star_seed", "interval_init_seed")
     assert all(r["success"] == "True" for r in rows if r["method"] not in literal and r["stability"] == "no")
     assert all(float(r["margin"]) >= 0.01 - 1e-6 for r in rows if r["stability"] == "yes" and r["success"] == "True")
 

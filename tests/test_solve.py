@@ -15,8 +15,9 @@ import mikp
 from mikp import demos
 
 NAO_URDF = Path(__file__).resolve().parents[1] / "crates" / "mikp-core" / "tests" / "data" / "nao_reference.urdf"
-LITERAL = {"single_variable_diagonal", "single_variable_column_sum"}
-SLOW = {"single_variable", "top_k"}  # one or three joints per iteration: linear convergence
+# The seed's literal variants (Algorithms 4-6, 9 and 10 as written): they may stall.
+LITERAL = {"single_variable_diagonal", "single_variable_column_sum", "top_k_seed", "mikp_star_seed", "interval_init_seed"}
+SLOW = {"single_variable", "top_k", "top_k_seed"}  # one or three joints per iteration: linear convergence
 
 
 def budget(method: str) -> int:

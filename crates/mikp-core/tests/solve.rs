@@ -72,13 +72,20 @@ fn every_method_raises_the_nao_right_hand_with_both_feet_planted() {
 /// converge linearly, so they get a larger budget.
 fn budget(method: Method) -> usize {
     match method {
-        Method::SingleVariable(_) | Method::TopK => 50000,
+        Method::SingleVariable(_) | Method::TopK | Method::TopKSeed => 50000,
         _ => 200,
     }
 }
 
+/// The seed's literal variants (Algorithms 4, 5, 6, 9 and 10 as written), which may stall.
 fn literal(method: Method) -> bool {
-    matches!(method, Method::SingleVariable(VariableRule::Diagonal | VariableRule::ColumnSum))
+    matches!(
+        method,
+        Method::SingleVariable(VariableRule::Diagonal | VariableRule::ColumnSum)
+            | Method::TopKSeed
+            | Method::MikpStarSeed
+            | Method::IntervalInitSeed
+    )
 }
 
 #[test]

@@ -602,11 +602,11 @@ impl PyRobot {
     ///     timeout: Wall-clock budget [s] for the whole solve.
     ///     select: Among successes: ``"first"`` (lowest start index, reproducible),
     ///         ``"min_change"`` (smallest change from ``q0``), ``"min_residual"``.
-    ///     top_k: Joints per iteration for ``method="top_k"``.
+    ///     top_k: Joints per iteration for ``method="top_k"`` and ``"top_k_seed"``.
     ///     line_search: Halve steps that raise the cost (non-damped methods).
     ///     max_step: Largest joint change per step [rad or m] (non-damped methods);
     ///         ``math.inf`` for the seed's unbounded steps.
-    ///     postures: Extra named start postures for ``"posture_library"`` and ``"mikp_star"``.
+    ///     postures: Extra named start postures for ``"posture_library"``, ``"mikp_star"`` and ``"mikp_star_seed"``.
     ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
     ///         Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
     ///         ``"auto"`` uses the strict hierarchy (stability, then targets, then

@@ -70,7 +70,7 @@ pub struct SolveOptions {
     pub timeout: Option<f64>,
     /// Which success to return (default [`Select::First`]).
     pub select: Select,
-    /// Joints per iteration for [`Method::TopK`] (default 3, seed Algorithm 5).
+    /// Joints per iteration for [`Method::TopK`] and [`Method::TopKSeed`] (default 3, seed Algorithm 5).
     pub top_k: usize,
     /// Halve a step that raises the cost (up to 8 times) in the non-damped methods (default
     /// true). False takes the seed's full steps.

@@ -4,6 +4,12 @@
 //! 64 times), the start value being the sign change by linear interpolation. Algorithm 10:
 //! per joint, range refinement: the residual as a function of that joint alone (others
 //! fixed) is sampled over the joint's range and the range narrowed around its minimum.
+//!
+//! Algorithm 10 here is changed (method `interval_init`), because the seed's reading, one
+//! range per equation intersected over the equations, leaves an empty range as soon as two
+//! equations want the joint in different places (which one joint of many usually cannot
+//! avoid), and then stops: the summed residual has a minimum wherever the equations do.
+//! [`extremum_ranges`] is Algorithm 10 as in the seed (method `interval_init_seed`).
 
 use super::super::descent::{Ctx, clamp};
 use super::super::linalg::pinv_solve;
@@ -106,6 +112,88 @@ pub(crate) fn range_refinement(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace
         q[i] = best.1;
     }
     q
+}
+
+/// Samples of a joint's range in [`extremum_ranges`]: 1/128 of the range apart, Algorithm 8's step.
+const EXTREMUM_SAMPLES: usize = 129;
+
+/// The samples where one equation's row `f` (sampled over a joint's range) can be met: the
+/// pieces between its extremum points (where `f` is monotone) over which it changes sign, or,
+/// when it never does, the pieces meeting at its value nearest zero.
+fn meetable(f: &[f64]) -> Vec<bool> {
+    let n = f.len();
+    let mut breaks = vec![0];
+    breaks.extend((1..n - 1).filter(|&s| (f[s] - f[s - 1]) * (f[s + 1] - f[s]) < 0.0));
+    breaks.push(n - 1);
+    let mut mask = vec![false; n];
+    let mut any = false;
+    for w in breaks.windows(2) {
+        let (a, b) = (f[w[0]], f[w[1]]);
+        if a.min(b) <= 0.0 && a.max(b) >= 0.0 {
+            mask[w[0]..=w[1]].iter_mut().for_each(|m| *m = true);
+            any = true;
+        }
+    }
+    if !any {
+        let near = (0..n).min_by(|&a, &b| f[a].abs().total_cmp(&f[b].abs())).unwrap_or(0);
+        for w in breaks.windows(2).filter(|w| w[0] <= near && near <= w[1]) {
+            mask[w[0]..=w[1]].iter_mut().for_each(|m| *m = true);
+        }
+    }
+    mask
+}
+
+/// Algorithm 10 as in the seed: for each joint (column of `E`) in turn, the others at their
+/// current values, each equation's row is analysed as a function of that joint alone (its
+/// extremum points over the joint's range, sampled every 1/128 of it) and the joint's range
+/// narrowed to where the row can be met ([`meetable`]); rows the joint does not move leave the
+/// range as it is. The joint then takes the value of least residual in its range. "If the
+/// ranges of theta_j are empty then terminate": the search stops at the first joint whose
+/// range is empty, leaving it and the later joints as they were.
+pub(crate) fn extremum_ranges(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace) -> Vec<f64> {
+    let mut q = q0.to_vec();
+    let mut values: Vec<f64> = Vec::new();
+    let mut costs = [0.0; EXTREMUM_SAMPLES];
+    for i in 0..q.len() {
+        if ctx.cancel.check().is_some() {
+            break;
+        }
+        let (lo, hi) = range(ctx, i);
+        let h = (hi - lo) / (EXTREMUM_SAMPLES - 1) as f64;
+        let mut probe = q.clone();
+        values.clear();
+        for (s, cost) in costs.iter_mut().enumerate() {
+            probe[i] = lo + h * s as f64;
+            ctx.problem.evaluate(&probe, ws, true, false);
+            values.extend_from_slice(&ws.candidate.e);
+            *cost = ws.candidate.cost;
+        }
+        let rows = values.len() / EXTREMUM_SAMPLES;
+        let mut allowed = [true; EXTREMUM_SAMPLES];
+        let mut f = vec![0.0; EXTREMUM_SAMPLES];
+        for r in 0..rows {
+            f.iter_mut().enumerate().for_each(|(s, v)| *v = values[s * rows + r]);
+            let (fmin, fmax) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            if fmax - fmin <= 1e-12 * (1.0 + fmax.abs().max(fmin.abs())) {
+                continue;
+            }
+            for (a, m) in allowed.iter_mut().zip(meetable(&f)) {
+                *a &= m;
+            }
+        }
+        let best = (0..EXTREMUM_SAMPLES).filter(|&s| allowed[s]).min_by(|&a, &b| costs[a].total_cmp(&costs[b]));
+        match best {
+            Some(s) => q[i] = lo + h * s as f64,
+            None => break,
+        }
+    }
+    q
+}
+
+/// Algorithm 8 then Algorithm 10 as in the seed, each start taken as it comes.
+pub(crate) fn interval_then_extremum_ranges(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace) -> Vec<f64> {
+    let searched = interval_search(ctx, q0, ws);
+    extremum_ranges(ctx, &searched, ws)
 }
 
 /// Algorithms 8 then 10, each kept only where it lowers the residual.

@@ -19,6 +19,9 @@ pub(crate) use per_chain::PerChain;
 pub(crate) use single_variable::SingleVariable;
 pub(crate) use top_k::TopK;
 
+use mikp_star::Variants;
+use top_k::Ranking;
+
 use super::descent::{Attempt, Ctx, descend};
 use super::workspace::Workspace;
 use std::fmt;
@@ -51,14 +54,27 @@ pub enum Method {
     Hierarchical,
     /// Algorithms 4 and 6 (and the default coordinate-descent rule): one joint per iteration.
     SingleVariable(VariableRule),
-    /// Algorithm 5: the `top_k` most effective joints per iteration.
+    /// Algorithm 5: the `top_k` most effective joints per iteration, ranked by the predicted
+    /// reduction (changed, because it is what the step lowers; see `top_k_seed`).
     TopK,
+    /// Algorithm 5 as in the seed: the `top_k` joints of least residual norm after their own
+    /// correction (the seed's line 11).
+    TopKSeed,
     /// Algorithm 7: the one chain that lowers the residual most per iteration.
     PerChain,
-    /// Algorithms 8 and 10: interval search and range refinement for the start, then Algorithm 1.
+    /// Algorithms 8 and 10: interval search and range refinement for the start, each kept
+    /// where it lowers the residual, then Algorithm 1 (Algorithm 10 changed, because the seed's
+    /// per-equation ranges are usually empty: it refines on the summed residual).
     IntervalInit,
-    /// Algorithm 9 (MIKP*): per-iteration choice among the variants, with Algorithm 2/8/10 starts.
+    /// Algorithms 8 and 10 as in the seed (per-equation extremum analysis, "empty range: stop"),
+    /// then Algorithm 1.
+    IntervalInitSeed,
+    /// Algorithm 9 (MIKP*): per-iteration choice among the variants, with Algorithm 2/8/10
+    /// starts (changed, because the seed's variants can all stall: the damped step is added).
     MikpStar,
+    /// Algorithm 9 as in the seed: Algorithm 2 then 8 for the start, then per iteration the best
+    /// of Algorithms 1, 3, 5 (the seed's norm), 4 and 7.
+    MikpStarSeed,
     /// Damped least squares (Levenberg-Marquardt) with adaptive damping and limit handling.
     Damped,
 }
@@ -76,7 +92,7 @@ struct Entry {
 /// Every method: the name it is selected by, its variant, and how one start runs
 /// ([`Method::Auto`] runs as [`Method::Damped`] when called directly; [`super::solve`] resolves
 /// it first).
-const REGISTRY: [Entry; 13] = [
+const REGISTRY: [Entry; 16] = [
     Entry { name: "auto", method: Method::Auto, run: |c, q, ws| descend(c, q, ws, &mut Damped::new()) },
     Entry { name: "basic", method: Method::Basic, run: |c, q, ws| descend(c, q, ws, &mut Basic) },
     Entry {
@@ -108,7 +124,16 @@ const REGISTRY: [Entry; 13] = [
         method: Method::SingleVariable(VariableRule::ColumnSum),
         run: |c, q, ws| descend(c, q, ws, &mut SingleVariable { rule: VariableRule::ColumnSum }),
     },
-    Entry { name: "top_k", method: Method::TopK, run: |c, q, ws| descend(c, q, ws, &mut TopK { k: c.opts.top_k }) },
+    Entry {
+        name: "top_k",
+        method: Method::TopK,
+        run: |c, q, ws| descend(c, q, ws, &mut TopK { k: c.opts.top_k, ranking: Ranking::PredictedReduction }),
+    },
+    Entry {
+        name: "top_k_seed",
+        method: Method::TopKSeed,
+        run: |c, q, ws| descend(c, q, ws, &mut TopK { k: c.opts.top_k, ranking: Ranking::SeedNorm }),
+    },
     Entry { name: "per_chain", method: Method::PerChain, run: |c, q, ws| descend(c, q, ws, &mut PerChain::default()) },
     Entry {
         name: "interval_init",
@@ -119,15 +144,23 @@ const REGISTRY: [Entry; 13] = [
         },
     },
     Entry {
-        name: "mikp_star",
-        method: Method::MikpStar,
+        name: "interval_init_seed",
+        method: Method::IntervalInitSeed,
         run: |c, q, ws| {
-            let start = mikp_star::start(c, q, ws);
-            descend(c, &start, ws, &mut mikp_star::MikpStar::new(q.len(), c.opts.top_k))
+            let start = init::interval_then_extremum_ranges(c, q, ws);
+            descend(c, &start, ws, &mut Basic)
         },
     },
+    Entry { name: "mikp_star", method: Method::MikpStar, run: |c, q, ws| mikp_star(c, q, ws, Variants::Improved) },
+    Entry { name: "mikp_star_seed", method: Method::MikpStarSeed, run: |c, q, ws| mikp_star(c, q, ws, Variants::Seed) },
     Entry { name: "damped", method: Method::Damped, run: |c, q, ws| descend(c, q, ws, &mut Damped::new()) },
 ];
+
+/// One start of Algorithm 9 with `variants`.
+fn mikp_star(c: &Ctx<'_, '_>, q: &[f64], ws: &mut Workspace, variants: Variants) -> Attempt {
+    let start = mikp_star::start(c, q, ws, variants);
+    descend(c, &start, ws, &mut mikp_star::MikpStar::new(q.len(), c.opts.top_k, variants))
+}
 
 impl Method {
     /// The name the method is selected by.

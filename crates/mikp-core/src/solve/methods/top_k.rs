@@ -1,24 +1,53 @@
 //! Algorithm 5: each iteration, the least-squares step on the `k` joints (columns) that advance
-//! the targets most, by the predicted single-joint reduction `(J_j^T L)^2 / |J_j|^2`.
+//! the targets most.
+//!
+//! The seed ranks joint `i` by "norm <- sum_j |RHS(E_j) - LHS(E_j(theta_i))|" and keeps the
+//! three smallest (its line 11): read as the L1 norm of the residual left once joint `i` alone
+//! takes its least-squares correction, `sum_r |L_r - J_ri v_i|` with `v_i = J_i^T L / |J_i|^2`
+//! ([`Ranking::SeedNorm`], method `top_k_seed`, as in the seed). The default ranks by the
+//! predicted reduction of the squared residual, `(J_i^T L)^2 / |J_i|^2` ([`Ranking::PredictedReduction`],
+//! method `top_k`): changed, because it is the quantity the least-squares step lowers, and it
+//! costs one pass over `J` where the seed's norm costs two.
 
 use super::super::descent::{Ctx, StepRule};
 use super::super::linalg::{columns, pinv_solve};
 use super::super::workspace::Workspace;
 use super::single_variable::column_stats;
 
+/// How Algorithm 5 ranks the joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Ranking {
+    /// The largest predicted reduction `(J_i^T L)^2 / |J_i|^2` (method `top_k`).
+    PredictedReduction,
+    /// The seed's norm: the smallest L1 residual after joint `i`'s own correction (`top_k_seed`).
+    SeedNorm,
+}
+
 /// The `k` most effective joints per iteration.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TopK {
     pub(crate) k: usize,
+    pub(crate) ranking: Ranking,
 }
 
 impl TopK {
-    /// The columns of the `k` largest predicted reductions.
+    /// The columns of the `k` best-ranked joints (columns that cannot move the residual left out).
     pub(crate) fn select(&self, ws: &Workspace) -> Vec<usize> {
-        let mut scored: Vec<(usize, f64)> =
-            column_stats(ws).enumerate().map(|(c, (g, n2, _))| (c, if n2 > 0.0 { g * g / n2 } else { 0.0 })).collect();
+        let (j, e) = (ws.current.jacobian.as_ref(), &ws.current.e);
+        // Score: larger is better.
+        let mut scored: Vec<(usize, f64)> = column_stats(ws)
+            .enumerate()
+            .filter(|(_, (g, n2, _))| *n2 > 0.0 && *g != 0.0)
+            .map(|(c, (g, n2, _))| match self.ranking {
+                Ranking::PredictedReduction => (c, g * g / n2),
+                Ranking::SeedNorm => {
+                    let v = g / n2;
+                    (c, -(0..j.nrows()).map(|r| (e[r] - j[(r, c)] * v).abs()).sum::<f64>())
+                }
+            })
+            .collect();
         scored.sort_by(|a, b| b.1.total_cmp(&a.1));
-        scored.into_iter().take(self.k).filter(|(_, s)| *s > 0.0).map(|(c, _)| c).collect()
+        scored.into_iter().take(self.k).map(|(c, _)| c).collect()
     }
 }
 
