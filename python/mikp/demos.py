@@ -68,8 +68,50 @@ def reach(robot: mikp.Robot) -> Demo:
     return _moved(robot, "reach", title, robot.postures["stand"], "r_gripper", [0.20, 0.0, -0.10])
 
 
+def _joints(robot: mikp.Robot, q: _FloatArray, **values: float) -> _FloatArray:
+    """``q`` with the named joints set."""
+    q = np.array(q, dtype=float)
+    for name, v in values.items():
+        q[robot.joint_names.index(name)] = v
+    return q
+
+
+def seed_raise_hand(robot: mikp.Robot) -> Demo:
+    """Seed 8.1 as the seed ran it: from both hands along the body (the neutral posture, all
+    joints zero but the elbow rolls at their nearest limit, with the shoulder pitches at pi/2), the right hand's position with the right arm pointing forward
+    (``RShoulderPitch`` = 0), both feet planted. One joint of one chain reaches it."""
+    q0 = _joints(robot, robot.neutral(), LShoulderPitch=np.pi / 2, RShoulderPitch=np.pi / 2)
+    goal = robot.link_pose(_joints(robot, q0, RShoulderPitch=0.0), "r_gripper")[:3, 3]
+    title = "seed 8.1: hands along the body, right arm pointing forward"
+    return Demo("seed-raise-hand", title, q0, [mikp.Target("r_gripper", goal)], [mikp.Support("l_sole"), mikp.Support("r_sole")])
+
+
+#: The seated posture of :func:`seed_stand_to_sit`: thighs 1.2 rad forward, shins vertical, feet flat.
+SEATED = {"LHipPitch": -1.2, "RHipPitch": -1.2, "LKneePitch": 1.2, "RKneePitch": 1.2}
+
+
+def seed_stand_to_sit(robot: mikp.Robot) -> Demo:
+    """Seed 8.2 as the seed ran it: from all joints zero (standing), both feet planted, one
+    target on the left hip (``LHip``) at its place in the seated posture :data:`SEATED` (the
+    feet where they stand). Without stability the torso stays upright and the GCoM falls behind
+    the feet."""
+    q0 = robot.neutral()  # all joints zero, the elbow rolls at the nearest limit (zero is outside)
+    seated = _joints(robot, q0, **SEATED)
+    # The root where the left sole keeps its pose of q0 (the feet do not move).
+    base = robot.link_pose(q0, "l_sole") @ np.linalg.inv(robot.link_pose(seated, "l_sole"))
+    goal = (base @ robot.link_pose(seated, "LHip"))[:3, 3]
+    title = "seed 8.2: from zero posture, left hip to its seated place, feet planted"
+    return Demo("seed-stand-to-sit", title, q0, [mikp.Target("LHip", goal)], [mikp.Support("l_sole"), mikp.Support("r_sole")])
+
+
 #: The demos by CLI name.
-DEMOS: dict[str, Callable[[mikp.Robot], Demo]] = {"raise-hand": raise_hand, "stand-to-sit": stand_to_sit, "reach": reach}
+DEMOS: dict[str, Callable[[mikp.Robot], Demo]] = {
+    "raise-hand": raise_hand,
+    "stand-to-sit": stand_to_sit,
+    "reach": reach,
+    "seed-raise-hand": seed_raise_hand,
+    "seed-stand-to-sit": seed_stand_to_sit,
+}
 
 
 @dataclass(frozen=True)
@@ -91,15 +133,27 @@ class DemoRow:
 def iterations_for(method: str) -> int:
     """The iteration budget a method needs on the demos: the one-joint-at-a-time methods
     (Algorithms 4-6) move little per iteration."""
-    return 50_000 if method.startswith("single_variable") or method == "top_k" else 300
+    return 50_000 if method.startswith(("single_variable", "top_k")) else 300
 
 
 def method_order() -> list[str]:
     """Every method in the order the demo tables show them: ``auto`` and the methods it resolves
     to (``damped``, ``hierarchical``) first, then the other full-Jacobian methods, those that
     choose their start, and last the one-joint-at-a-time ones (Algorithms 4-6, the slowest)."""
-    first = ["auto", "damped", "hierarchical", "prioritized", "basic", "posture_library", "mikp_star", "interval_init", "per_chain"]
-    last = ["top_k"] + [m for m in mikp.METHODS if m.startswith("single_variable")]
+    first = [
+        "auto",
+        "damped",
+        "hierarchical",
+        "prioritized",
+        "basic",
+        "posture_library",
+        "mikp_star",
+        "mikp_star_seed",
+        "interval_init",
+        "interval_init_seed",
+        "per_chain",
+    ]
+    last = ["top_k", "top_k_seed"] + [m for m in mikp.METHODS if m.startswith("single_variable")]
     return [m for m in first if m in mikp.METHODS] + [m for m in mikp.METHODS if m not in first and m not in last] + last
 
 
