@@ -3,9 +3,12 @@ honest failures, checked on densely sampled postures."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import hull, signed_distance, urdf_path
+from pin_fk import PinFK
 
 import mikp
 from mikp import demos
@@ -275,3 +278,24 @@ def test_via_point_study_keeps_the_feet_and_measures_the_real_motion(nao: mikp.R
     for row in rows:
         assert row["D"] == pytest.approx(straight, abs=1e-5)
         assert row["L"] >= row["D"] - 1e-9
+
+
+@pytest.fixture(scope="module")
+def nao_pin_reference(nao: mikp.Robot) -> PinFK:
+    # The published-geometry NAO as URDF; its RHipYawPitch takes the coupled LHipYawPitch value.
+    urdf = Path(__file__).resolve().parents[1] / "crates" / "mikp-core" / "tests" / "data" / "nao_reference.urdf"
+    return PinFK(nao, urdf, aliases={"RHipYawPitch": "LHipYawPitch"})
+
+
+def test_via_points_keep_the_supports_in_place(nao: mikp.Robot, nao_pin_reference: PinFK) -> None:
+    """Seed chapter 7's via points (``demos.via_points``): at every via point, for every count,
+    both soles are where they were at the start within 1e-6 m (Pinocchio FK with the returned
+    base poses)."""
+    demo = demos.reach(nao)
+    for n in (0, 1, 5):
+        points, bases = demos.via_points(nao, demo, n)
+        assert len(points) == n + 2
+        for q, base in zip(points, bases):
+            for sole in ("l_sole", "r_sole"):
+                moved = nao_pin_reference.pose(q, sole, base)[:3, 3] - nao_pin_reference.pose(demo.q0, sole)[:3, 3]
+                assert np.linalg.norm(moved) <= 1e-6, (n, sole)

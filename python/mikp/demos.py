@@ -207,31 +207,40 @@ def table(rows: Sequence[DemoRow]) -> str:
     return "\n".join(lines)
 
 
-def via_point_study(
-    robot: mikp.Robot, demo: Demo, counts: Sequence[int] = range(0, 9), kinds: Sequence[str] = ("linear", "spline", "bezier")
-) -> dict[str, list[dict[str, float | bool]]]:
-    """Seed chapter 7 on a demo's first target: for each via-point count ``n``, ``n`` via points
-    on the straight line from the target point's start to its goal (Eq. 7.13), each solved by IK
-    from the previous one with the base where the supports put it (or, failing that, from the
-    start with restarts), and :meth:`mikp.Robot.path_metrics` of the motion through them for
-    each interpolation kind, standing on the first support. Raises :class:`RuntimeError` if a via point cannot be reached."""
+def via_points(robot: mikp.Robot, demo: Demo, n: int) -> tuple[list[_FloatArray], list[_FloatArray]]:
+    """Seed Eq. 7.13 on a demo's first target: the start, ``n`` via points on the straight line
+    from the target point's start to its goal, and the goal, each solved by IK from the previous
+    one with the base where the supports put it (or, failing that, from the start with
+    restarts), so the supports keep their world poses of the start all along. Returns the
+    configurations and their base poses. Raises :class:`RuntimeError` if one cannot be reached."""
     target = demo.targets[0]
     start = robot.link_pose(demo.q0, target.link)[:3, 3]
     goal = target.goal[:3, 3]
+    points, bases, q, base = [demo.q0], [np.eye(4)], demo.q0, np.eye(4)
+    for k in range(1, n + 2):
+        step = mikp.Target(target.link, start + (goal - start) * k / (n + 1))
+        sol = robot.solve([step], supports=demo.supports, q0=q, base_pose=base)
+        if not sol.success:  # the warm start can lead astray: from the start, with restarts
+            sol = robot.solve([step], supports=demo.supports, q0=demo.q0, restarts=50)
+        if not sol.success:
+            raise RuntimeError(f"via point {k} of {n} is unreachable: {sol}")
+        q, base = sol.q, sol.base_pose
+        points.append(q)
+        bases.append(base)
+    return points, bases
+
+
+def via_point_study(
+    robot: mikp.Robot, demo: Demo, counts: Sequence[int] = range(0, 9), kinds: Sequence[str] = ("linear", "spline", "bezier")
+) -> dict[str, list[dict[str, float | bool]]]:
+    """Seed chapter 7 on a demo's first target: for each via-point count ``n``, the motion
+    through :func:`via_points` and :meth:`mikp.Robot.path_metrics` of it for each
+    interpolation kind, standing on the first support. Raises :class:`RuntimeError` if a via
+    point cannot be reached."""
+    target = demo.targets[0]
     out: dict[str, list[dict[str, float | bool]]] = {k: [] for k in kinds}
     for n in counts:
-        # Each via point is solved from the previous one with the root where the supports put
-        # it there, so the supports keep their world poses of the start all along.
-        points, q, base = [demo.q0], demo.q0, np.eye(4)
-        for k in range(1, n + 2):
-            step = mikp.Target(target.link, start + (goal - start) * k / (n + 1))
-            sol = robot.solve([step], supports=demo.supports, q0=q, base_pose=base)
-            if not sol.success:  # the warm start can lead astray: from the start, with restarts
-                sol = robot.solve([step], supports=demo.supports, q0=demo.q0, restarts=50)
-            if not sol.success:
-                raise RuntimeError(f"via point {k} of {n} is unreachable: {sol}")
-            q, base = sol.q, sol.base_pose
-            points.append(q)
+        points, _ = via_points(robot, demo, n)
         # The metrics of the motion the robot makes, standing on the first support.
         support = demo.supports[0] if demo.supports else None
         for kind in kinds:
