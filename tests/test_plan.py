@@ -3,9 +3,12 @@ honest failures, checked on densely sampled postures."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import hull, signed_distance, urdf_path
+from pin_fk import PinFK
 
 import mikp
 from mikp import demos
@@ -291,3 +294,24 @@ def test_plan_metrics_and_the_demo_study_measure_the_world_motion(nao: mikp.Robo
     rows = demos.via_point_study(nao, demo, counts=[0, 2], kinds=("linear",))["linear"]
     for row in rows:
         assert row["D"] == pytest.approx(np.hypot(0.09, 0.05), abs=1e-5) and row["L"] >= row["D"] - 1e-9
+
+
+@pytest.fixture(scope="module")
+def nao_pin_reference(nao: mikp.Robot) -> PinFK:
+    # The published-geometry NAO as URDF; its RHipYawPitch takes the coupled LHipYawPitch value.
+    urdf = Path(__file__).resolve().parents[1] / "crates" / "mikp-core" / "tests" / "data" / "nao_reference.urdf"
+    return PinFK(nao, urdf, aliases={"RHipYawPitch": "LHipYawPitch"})
+
+
+def test_via_points_keep_the_supports_in_place(nao: mikp.Robot, nao_pin_reference: PinFK) -> None:
+    """Seed chapter 7's via points (``demos.via_points``): at every via point, for every count,
+    both soles are where they were at the start within 1e-6 m (Pinocchio FK with the returned
+    base poses)."""
+    demo = demos.reach(nao)
+    for n in (0, 1, 5):
+        points, bases = demos.via_points(nao, demo, n)
+        assert len(points) == n + 2
+        for q, base in zip(points, bases):
+            for sole in ("l_sole", "r_sole"):
+                moved = nao_pin_reference.pose(q, sole, base)[:3, 3] - nao_pin_reference.pose(demo.q0, sole)[:3, 3]
+                assert np.linalg.norm(moved) <= 1e-6, (n, sole)
