@@ -15,6 +15,7 @@
 //! - [`CollisionConstraint`]: the inequality rows of the solver.
 
 mod constraint;
+mod hull;
 mod obstacle;
 pub mod pairs;
 
@@ -69,6 +70,62 @@ struct Body {
     /// Pose of the shape in the link frame.
     origin: Pose,
     shape: SharedShape,
+    /// The shape's box in its own frame: its world box is this box turned, not a pass over
+    /// a hull's vertices.
+    local_box: Aabb,
+    /// A hull's fast support function (see [`hull`]), `None` for the primitives.
+    hull: Option<hull::Hull>,
+}
+
+impl Body {
+    fn new(link: usize, origin: Pose, shape: SharedShape) -> Self {
+        let hull = shape.as_convex_polyhedron().map(hull::Hull::new);
+        Body { link, origin, local_box: shape.compute_local_aabb(), shape, hull }
+    }
+
+    fn solid(&self) -> Solid<'_> {
+        Solid { shape: &self.shape, hull: self.hull.as_ref() }
+    }
+}
+
+/// A convex solid placed for a distance query: its shape and, for a hull, its fast support
+/// function.
+#[derive(Clone, Copy)]
+struct Solid<'s> {
+    shape: &'s SharedShape,
+    hull: Option<&'s hull::Hull>,
+}
+
+impl<'s> Solid<'s> {
+    /// The support function GJK asks: the hull's, or the primitive's own.
+    fn support(self) -> Option<&'s dyn parry3d_f64::shape::SupportMap> {
+        match self.hull {
+            Some(h) => Some(h),
+            None => self.shape.as_support_map(),
+        }
+    }
+}
+
+/// parry's contact of two placed solids within `cutoff` (world witness points); a hull against
+/// anything but a ball runs GJK (and EPA when they overlap) on the hull's fast support function,
+/// the rest goes through parry's dispatcher.
+fn contact(
+    pos1: &parry3d_f64::math::Pose,
+    a: Solid<'_>,
+    pos2: &parry3d_f64::math::Pose,
+    b: Solid<'_>,
+    cutoff: f64,
+) -> Option<parry3d_f64::query::Contact> {
+    let balls = a.shape.as_ball().is_some() || b.shape.as_ball().is_some();
+    match (a.hull.is_some() || b.hull.is_some(), balls, a.support(), b.support()) {
+        (true, false, Some(s1), Some(s2)) => {
+            let mut c =
+                parry3d_f64::query::details::contact_support_map_support_map(&pos1.inv_mul(pos2), s1, s2, cutoff)?;
+            c.transform_by_mut(pos1, pos2);
+            Some(c)
+        }
+        _ => parry3d_f64::query::contact(pos1, &**a.shape, pos2, &**b.shape, cutoff).ok().flatten(),
+    }
 }
 
 /// What a distance is measured to: a link of the model or an obstacle (by index).
@@ -129,7 +186,7 @@ impl CollisionModel {
             let start = bodies.len();
             for g in &link.collisions {
                 if let Some((shape, fix)) = convex_shape(&g.shape) {
-                    bodies.push(Body { link: i, origin: g.origin * fix, shape });
+                    bodies.push(Body::new(i, g.origin * fix, shape));
                 }
             }
             link_bodies.push(start..bodies.len());
@@ -170,32 +227,29 @@ impl CollisionModel {
 
     fn place(&self, link_poses: &[Pose]) -> Placed {
         let poses: Vec<_> = self.bodies.iter().map(|b| to_parry(&(link_poses[b.link] * b.origin))).collect();
-        let boxes = self.bodies.iter().zip(&poses).map(|(b, p)| b.shape.compute_aabb(p)).collect();
+        let boxes = self.bodies.iter().zip(&poses).map(|(b, p)| b.local_box.transform_by(p)).collect();
         Placed { poses, boxes }
     }
 
-    /// The closest pair of bodies between `a`'s bodies and the shapes `others` (pose, shape,
+    /// The closest pair of bodies between `a`'s bodies and the solids `others` (pose, solid,
     /// box), if closer than `cutoff`.
     fn closest<'s>(
         &self,
         placed: &Placed,
         a: usize,
-        others: impl Iterator<Item = (parry3d_f64::math::Pose, &'s SharedShape, Aabb)>,
+        others: impl Iterator<Item = (parry3d_f64::math::Pose, Solid<'s>, Aabb)> + Clone,
         b: Party,
         cutoff: f64,
     ) -> Option<Proximity> {
         let mut best: Option<Proximity> = None;
-        let others: Vec<_> = others.collect();
         let cutoff = cutoff.clamp(0.0, 1e100);
         for i in self.link_bodies[a].clone() {
             let reach = placed.boxes[i].loosened(cutoff);
-            for (pose, shape, bbox) in &others {
-                if !reach.intersects(bbox) {
+            for (pose, solid, bbox) in others.clone() {
+                if !reach.intersects(&bbox) {
                     continue;
                 }
-                let Ok(Some(c)) =
-                    parry3d_f64::query::contact(&placed.poses[i], &*self.bodies[i].shape, pose, &***shape, cutoff)
-                else {
+                let Some(c) = contact(&placed.poses[i], self.bodies[i].solid(), &pose, solid, cutoff) else {
                     continue;
                 };
                 // The distance along the normal between the witness points: parry's own `dist`
@@ -259,7 +313,8 @@ impl CollisionModel {
         let placed = self.place(link_poses);
         let mut out = Vec::new();
         for (k, &(a, b)) in self.pairs.iter().enumerate() {
-            let others = self.link_bodies[b].clone().map(|j| (placed.poses[j], &self.bodies[j].shape, placed.boxes[j]));
+            let others =
+                self.link_bodies[b].clone().map(|j| (placed.poses[j], self.bodies[j].solid(), placed.boxes[j]));
             if let Some(p) = self.closest(&placed, a, others, Party::Link(b), cutoff) {
                 out.push((k, p));
             }
@@ -291,7 +346,8 @@ impl CollisionModel {
                         self.to_plane(&placed, a, &normal, offset, k, cutoff)
                     }
                     _ => {
-                        let other = std::iter::once((world[k].0, world[k].1, boxes[k]));
+                        let solid = Solid { shape: world[k].1, hull: None };
+                        let other = std::iter::once((world[k].0, solid, boxes[k]));
                         self.closest(&placed, a, other, Party::Obstacle(k), cutoff)
                     }
                 };

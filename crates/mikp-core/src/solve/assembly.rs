@@ -78,15 +78,7 @@ impl Problem<'_> {
         if jacobian || anchored_com {
             ws.size_jacobians(model.dof(), jacobian.then_some(candidate));
         }
-        match &self.anchor {
-            // Root at the origin first, then moved so that the anchor sits at its world pose.
-            Some(anchor) => {
-                ws.data.update_unchecked(model, q, &Pose::identity());
-                let base = anchor.base(&ws.data.link_poses[anchor.link]);
-                ws.data.rebase(&base);
-            }
-            None => ws.data.update_unchecked(model, q, &self.base_pose),
-        }
+        self.place(q, &mut ws.data);
         let ev = if candidate { &mut ws.candidate } else { &mut ws.current };
         ev.base = ws.data.link_poses[model.root()];
         ev.pending.clear();
@@ -187,6 +179,30 @@ impl Problem<'_> {
             }
             ev.violations[k] = c.violation(&input, value).max(0.0);
         }
+    }
+
+    /// The kinematics of `q` in `data`, with the root where the problem puts it: moved so that
+    /// the anchoring support sits at its world pose, or at the given base pose.
+    fn place(&self, q: &[f64], data: &mut crate::kinematics::KinematicsData) {
+        match &self.anchor {
+            // Root at the origin first, then moved so that the anchor sits at its world pose.
+            Some(anchor) => {
+                data.update_unchecked(self.model, q, &Pose::identity());
+                let base = anchor.base(&data.link_poses[anchor.link]);
+                data.rebase(&base);
+            }
+            None => data.update_unchecked(self.model, q, &self.base_pose),
+        }
+    }
+
+    /// Whether `q` keeps every collision constraint's margin (true without any), by the broad
+    /// and narrow phase within the margin; the kinematics are left in `ws.data`.
+    pub(crate) fn collision_free(&self, q: &[f64], ws: &mut Workspace) -> bool {
+        if self.collisions().is_empty() {
+            return true;
+        }
+        self.place(q, &mut ws.data);
+        self.collisions().iter().all(|c| c.closest(&ws.data.link_poses, c.margin) >= c.margin)
     }
 
     /// The residual, errors and Jacobian at `q` (new buffers), e.g. to check a constraint's

@@ -20,6 +20,10 @@ use std::time::{Duration, Instant};
 /// Iterations of the repair that restores a failed start's supports and constraints.
 const REPAIR_ITERATIONS: usize = 30;
 
+/// Draws a random start may take to find one clear of collision (the last draw is kept
+/// either way).
+const CLEAR_DRAWS: usize = 16;
+
 /// How long restarts run one after another on the calling thread before going parallel.
 const SERIAL_BUDGET: Duration = Duration::from_millis(1);
 
@@ -78,7 +82,19 @@ fn run_start(
             let fraction = 0.1 * (1 + (i - 1) % 4) as f64;
             Stream::new(opts.seed, index as u64).perturbation(q0, problem.lower(), problem.upper(), fraction)
         }
-        _ => Stream::new(opts.seed, index as u64).configuration(problem.lower(), problem.upper()),
+        // A random start in collision begins by climbing out of it: draw again (from the
+        // start's own stream, so still reproducible) until a start keeps the collision margins.
+        _ => {
+            let mut stream = Stream::new(opts.seed, index as u64);
+            let mut q = stream.configuration(problem.lower(), problem.upper());
+            for _ in 1..CLEAR_DRAWS {
+                if problem.collision_free(&q, ws) {
+                    break;
+                }
+                q = stream.configuration(problem.lower(), problem.upper());
+            }
+            q
+        }
     };
     let ctx = Ctx { problem, opts, cancel };
     let mut attempt = methods::run(method, &ctx, &start, ws);
