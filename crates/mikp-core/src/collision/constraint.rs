@@ -99,11 +99,21 @@ impl CollisionConstraint {
     }
 
     /// The smallest signed distance over every checked pair at `q` with the root at `base`
-    /// (a fresh check: every pair measured); `f64::INFINITY` when nothing is checked.
+    /// (a fresh check); `f64::INFINITY` when nothing is checked. Exact without measuring every
+    /// pair: the pairs closer than a cutoff are measured, from `margin + activation` up
+    /// (multiplied by 4 each time, then unbounded) until one is found; every pair left out is
+    /// farther than the cutoff, so the smallest one found is the smallest of all.
     pub fn min_distance(&self, model: &Model, q: &[f64], base: &crate::math::Pose) -> f64 {
         let mut data = KinematicsData::new(model);
         data.update_unchecked(model, q, base);
-        self.proximities(&data.link_poses, f64::INFINITY).iter().map(|(_, p)| p.distance).fold(f64::INFINITY, f64::min)
+        let mut cutoff = (self.margin + self.activation).max(1e-3);
+        loop {
+            let found = self.closest(&data.link_poses, cutoff);
+            if found < cutoff || cutoff == f64::INFINITY {
+                return found;
+            }
+            cutoff = if cutoff < 10.0 { 4.0 * cutoff } else { f64::INFINITY };
+        }
     }
 
     /// Adds `scale` times the translational Jacobian of the world point `p` fixed to `link`
