@@ -41,8 +41,8 @@ fn main() {
     let hands = ["left_rubber_hand", "right_rubber_hand"];
     let starts: Vec<Vector3<f64>> =
         hands.iter().map(|h| data.link_poses[g1.link_id(h).unwrap()].translation.vector).collect();
-    let mut ns = Vec::with_capacity(frames);
-    let mut failed = 0;
+    // Per frame: the time [us] and whether it reached its targets.
+    let mut frames_us: Vec<(f64, bool)> = Vec::with_capacity(frames);
     for k in 0..frames {
         let targets: Vec<Target> = hands
             .iter()
@@ -52,15 +52,15 @@ fn main() {
             .collect();
         let t0 = Instant::now();
         let sol = tracker.update(&targets).unwrap();
-        ns.push(t0.elapsed().as_nanos() as f64);
-        failed += usize::from(!sol.success);
+        frames_us.push((t0.elapsed().as_nanos() as f64 / 1e3, sol.success));
     }
-    ns.sort_by(f64::total_cmp);
-    let at = |p: f64| ns[((ns.len() - 1) as f64 * p).round() as usize] / 1e3;
-    println!(
-        "tracking/g1-feet-stability-two-hands: {frames} frames, median {:.1} us, p99 {:.1} us, max {:.1} us ({failed} frames out of reach)",
-        at(0.5),
-        at(0.99),
-        at(1.0)
-    );
+    let stats = |pick: &dyn Fn(bool) -> bool| {
+        let mut us: Vec<f64> = frames_us.iter().filter(|f| pick(f.1)).map(|f| f.0).collect();
+        us.sort_by(f64::total_cmp);
+        let at = |p: f64| us.get(((us.len().max(1) - 1) as f64 * p).round() as usize).copied().unwrap_or(f64::NAN);
+        format!("{} frames, median {:.1} us, p99 {:.1} us, max {:.1} us", us.len(), at(0.5), at(0.99), at(1.0))
+    };
+    println!("tracking/g1-feet-stability-two-hands: all {}", stats(&|_| true));
+    println!("  reached: {}", stats(&|ok| ok));
+    println!("  out of reach: {}", stats(&|ok| !ok));
 }

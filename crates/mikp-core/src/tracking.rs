@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
-use crate::solve::{Problem, Solution, Workspace, solve_from};
+use crate::solve::{Detached, Effort, Problem, Solution, Workspace, solve_in};
 use nalgebra::Vector6;
 use std::sync::Arc;
 use std::time::Instant;
@@ -60,22 +60,66 @@ fn check_dt(dt: f64) -> Result<()> {
     }
 }
 
-/// The frame problem of `spec` (built at its own start) with `targets`, starting at `q` and
-/// bounded to `q ± speed * dt`.
-fn frame<'m>(
-    model: &'m Model,
-    spec: &Spec,
+/// A frame's effort ([`Effort`]): it has stalled after 3 iterations without shrinking the
+/// merit by 0.1% (a frame out of reach stops there; the next frame resumes from its answer).
+const FRAME_EFFORT: Effort = Effort { stall_window: 3, progress: 1e-3 };
+
+/// A frame's problem and the workspace it is solved in, kept from one frame to the next.
+#[derive(Debug, Clone)]
+struct Frame {
+    /// `spec` built at its own start; each frame replaces its targets, start and bounds.
+    problem: Detached,
+    ws: Workspace,
+}
+
+impl Frame {
+    /// The frame of `spec`, and whether its start holds the supports and constraints.
+    fn at_start(model: &Model, spec: &Spec) -> Result<(Self, bool)> {
+        let problem = spec.build(model)?;
+        let mut ws = Workspace::new(&problem);
+        let held = broken(&problem, problem.q0(), spec.options.tolerance, &mut ws)? == 0.0;
+        Ok((Frame { problem: problem.detach(), ws }, held))
+    }
+}
+
+/// What a frame starts from: the previous answer, and whether it held the supports and
+/// constraints (known from the previous frame, so a failed frame checks its start only when
+/// it did not).
+#[derive(Debug, Clone, Copy)]
+struct Start<'a> {
+    q: &'a [f64],
+    held: bool,
+}
+
+/// Sets `problem` up as the frame of `targets` from `start`, bounded to `q ± speed * dt`, and
+/// solves it in `ws` (resized when the targets changed shape). Returns the answer and whether
+/// it holds the supports and constraints.
+fn solve_frame(
+    problem: &mut Problem<'_>,
+    ws: &mut Workspace,
     targets: &[Target],
-    q: &[f64],
-    speed: &[f64],
-    dt: f64,
-) -> Result<Problem<'m>> {
-    let mut problem = spec.build(model)?;
-    problem.set_targets(targets, spec.options.tolerance)?;
-    problem.set_start(q)?;
-    let lower: Vec<f64> = q.iter().zip(speed).map(|(v, s)| v - s * dt).collect();
-    let upper: Vec<f64> = q.iter().zip(speed).map(|(v, s)| v + s * dt).collect();
-    problem.with_bounds(&lower, &upper)
+    start: Start<'_>,
+    (speed, dt): (&[f64], f64),
+    opts: &SolveOptions,
+    t0: Instant,
+) -> Result<(Solution, bool)> {
+    problem.set_targets(targets, opts.tolerance)?;
+    problem.set_start(start.q)?;
+    problem.set_bounds_around(start.q, speed, dt)?;
+    if !ws.fits(problem) {
+        *ws = Workspace::new(problem);
+    }
+    let sol = solve_in(problem, start.q, opts, t0, FRAME_EFFORT, ws)?;
+    if sol.success {
+        return Ok((sol, true));
+    }
+    let start_broken = if start.held { 0.0 } else { broken(problem, start.q, opts.tolerance, ws)? };
+    let answer_broken = broken(problem, &sol.q, opts.tolerance, ws)?;
+    if answer_broken > start_broken {
+        let hold = SolveOptions { max_iterations: 0, restarts: 0, ..opts.clone() };
+        return Ok((solve_in(problem, start.q, &hold, t0, FRAME_EFFORT, ws)?, start.held));
+    }
+    Ok((sol, answer_broken == 0.0))
 }
 
 /// How far `q` breaks the problem's supports and constraints beyond the tolerance (0 when all
@@ -83,21 +127,6 @@ fn frame<'m>(
 fn broken(problem: &Problem<'_>, q: &[f64], tol: f64, ws: &mut Workspace) -> Result<f64> {
     let ev = problem.verify_in(q, ws)?;
     Ok(problem.hard_violation(ev, tol))
-}
-
-/// Solves one frame from `q`: the solver's answer, or `q` itself (checked afresh) when the
-/// answer would break the supports or constraints more than `q` does.
-fn solve_frame(problem: &Problem<'_>, q: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
-    let sol = solve_from(problem, q, opts, t0)?;
-    if sol.success {
-        return Ok(sol);
-    }
-    let mut ws = Workspace::new(problem);
-    if broken(problem, &sol.q, opts.tolerance, &mut ws)? > broken(problem, q, opts.tolerance, &mut ws)? {
-        let hold = SolveOptions { max_iterations: 0, restarts: 0, ..opts.clone() };
-        return solve_from(problem, q, &hold, t0);
-    }
-    Ok(sol)
 }
 
 /// A tracking loop at a fixed control period: [`Tracker::update`] takes the frame's targets
@@ -129,6 +158,11 @@ pub struct Tracker {
     dt: f64,
     speed: Vec<f64>,
     q: Vec<f64>,
+    /// Whether `q` holds the supports and constraints.
+    held: bool,
+    /// The frame problem and workspace, built once and reused by every frame (`None` only
+    /// while a frame runs).
+    frame: Option<Frame>,
 }
 
 impl Tracker {
@@ -141,9 +175,9 @@ impl Tracker {
         check_dt(dt)?;
         let spec = Spec { targets: Vec::new(), ..spec.clone() };
         let q = spec.start(&model);
-        spec.build(&model)?;
+        let (frame, held) = Frame::at_start(&model, &spec)?;
         let speed = velocity_limits(&model);
-        Ok(Tracker { model, q, spec, dt, speed })
+        Ok(Tracker { model, q, spec, dt, speed, held, frame: Some(frame) })
     }
 
     /// A tracker from its parts (see [`Tracker::new`]).
@@ -169,8 +203,18 @@ impl Tracker {
     /// masks); the tracker's state is then unchanged.
     pub fn update(&mut self, targets: &[Target]) -> Result<Solution> {
         let t0 = Instant::now();
-        let problem = frame(&self.model, &self.spec, targets, &self.q, &self.speed, self.dt)?;
-        let sol = solve_frame(&problem, &self.q, &self.spec.options, t0)?;
+        // A frame that panicked (never expected) took the kept one with it: build it again.
+        let Frame { problem, mut ws } = match self.frame.take() {
+            Some(frame) => frame,
+            None => Frame::at_start(&self.model, &self.spec)?.0,
+        };
+        let mut problem = problem.attach(&self.model);
+        let start = Start { q: &self.q, held: self.held };
+        let speed = (self.speed.as_slice(), self.dt);
+        let out = solve_frame(&mut problem, &mut ws, targets, start, speed, &self.spec.options, t0);
+        self.frame = Some(Frame { problem: problem.detach(), ws });
+        let (sol, held) = out?;
+        self.held = held;
         self.q.clone_from(&sol.q);
         Ok(sol)
     }
@@ -180,8 +224,8 @@ impl Tracker {
     /// anything [`Spec::build`] refuses at the new start (the tracker is then unchanged).
     pub fn reset(&mut self, q: Vec<f64>, base_pose: Pose) -> Result<()> {
         let spec = Spec { q0: Some(q.clone()), base_pose, ..self.spec.clone() };
-        spec.build(&self.model)?;
-        (self.spec, self.q) = (spec, q);
+        let (frame, held) = Frame::at_start(&self.model, &spec)?;
+        (self.spec, self.q, self.held, self.frame) = (spec, q, held, Some(frame));
         Ok(())
     }
 
@@ -232,8 +276,11 @@ pub fn velocity_step(model: &Model, spec: &Spec, dt: f64) -> Result<VelocityStep
     let t0 = Instant::now();
     let q0 = spec.start(model);
     let base = Spec { targets: Vec::new(), ..spec.clone() };
-    let problem = frame(model, &base, &spec.targets, &q0, &velocity_limits(model), dt)?;
-    let solution = solve_frame(&problem, &q0, &spec.options, t0)?;
+    let (Frame { problem, mut ws }, held) = Frame::at_start(model, &base)?;
+    let mut problem = problem.attach(model);
+    let speed = (velocity_limits(model), dt);
+    let start = Start { q: &q0, held };
+    let (solution, _) = solve_frame(&mut problem, &mut ws, &spec.targets, start, (&speed.0, dt), &spec.options, t0)?;
     let qd = solution.q.iter().zip(&q0).map(|(a, b)| (a - b) / dt).collect();
     let (b0, b1) = (problem.base_pose_at(&q0), solution.base_pose);
     let v = (b1.translation.vector - b0.translation.vector) / dt;

@@ -55,6 +55,23 @@ pub(crate) struct Ctx<'a, 'm> {
     pub(crate) problem: &'a Problem<'m>,
     pub(crate) opts: &'a SolveOptions,
     pub(crate) cancel: Cancel<'a>,
+    pub(crate) effort: Effort,
+}
+
+/// How long a start goes on without progress. Every solve uses [`Effort::FULL`] but a tracker
+/// frame, which starts at the previous answer inside a small box: a frame out of reach stops
+/// as soon as its steps stop shrinking the merit, and the next frame resumes from its answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Effort {
+    /// Iterations without a relative merit decrease of `progress` after which a start has
+    /// stalled.
+    pub(crate) stall_window: usize,
+    pub(crate) progress: f64,
+}
+
+impl Effort {
+    /// A whole solve's: [`STALL_WINDOW`] iterations without a relative decrease of 1e-9.
+    pub(crate) const FULL: Effort = Effort { stall_window: STALL_WINDOW, progress: 1e-9 };
 }
 
 /// The outcome of one start.
@@ -194,10 +211,11 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
     // model of a hundred thousand joints one iteration cannot overrun them by several passes.
     let status = 'iterate: loop {
         let met = ws.current.satisfied(opts.tolerance);
-        if met && (!polish || tiny_step || since_best >= STALL_WINDOW / 3) {
+        let window = ctx.effort.stall_window;
+        if met && (!polish || tiny_step || since_best >= window / 3) {
             break Status::Converged;
         }
-        if tiny_step || since_best >= STALL_WINDOW {
+        if tiny_step || since_best >= window {
             break Status::Stalled;
         }
         if iterations >= opts.max_iterations {
@@ -290,7 +308,7 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
         tiny_step = step < opts.step_tolerance;
         let now_active = problem.first_unmet_group(&ws.current, opts.tolerance);
         let m = merit(&ws.current, lexicographic, now_active);
-        if now_active != active || m < best * (1.0 - 1e-9) {
+        if now_active != active || m < best * (1.0 - ctx.effort.progress) {
             (active, best, since_best) = (now_active, m, 0);
         } else {
             since_best += 1;

@@ -35,9 +35,11 @@ mod solution;
 mod workspace;
 
 pub use assembly::Evaluation;
+pub(crate) use descent::Effort;
 pub use methods::{Method, VariableRule};
-pub(crate) use multi_start::solve_from;
 pub use multi_start::{solve, solve_batch};
+pub(crate) use multi_start::{solve_from, solve_in};
+pub(crate) use problem::Detached;
 pub use problem::{Anchor, Problem};
 pub use solution::{IterationRecord, Solution, Status};
 pub use workspace::Workspace;

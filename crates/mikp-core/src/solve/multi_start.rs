@@ -2,7 +2,7 @@
 //! own stream of `seed`), run in parallel with rayon until a success, all starts, or the
 //! timeout, whichever comes first.
 
-use super::descent::{Attempt, Cancel, Ctx, descend};
+use super::descent::{Attempt, Cancel, Ctx, Effort, descend};
 use super::methods;
 use super::methods::Method;
 use super::methods::prioritized::Hierarchical;
@@ -60,15 +60,8 @@ fn verdict(problem: &Problem<'_>, q: &[f64], tolerance: f64, ws: &mut Workspace)
     Verdict { success, residual, broken, errors, base, report: problem.stability_report_of(&mut ws.data) }
 }
 
-fn run_start(
-    problem: &Problem<'_>,
-    q0: &[f64],
-    opts: &SolveOptions,
-    method: Method,
-    index: usize,
-    cancel: Cancel<'_>,
-    ws: &mut Workspace,
-) -> Checked {
+fn run_start(ctx: Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Checked {
+    let (problem, opts, cancel) = (ctx.problem, ctx.opts, ctx.cancel);
     let start = match index {
         0 => q0.to_vec(),
         // With supports, a configuration drawn over the whole range puts the legs anywhere and
@@ -80,7 +73,6 @@ fn run_start(
         }
         _ => Stream::new(opts.seed, index as u64).configuration(problem.lower(), problem.upper()),
     };
-    let ctx = Ctx { problem, opts, cancel };
     let mut attempt = methods::run(method, &ctx, &start, ws);
     let mut check = verdict(problem, &attempt.q, opts.tolerance, ws);
     let mut repair_iterations = 0;
@@ -91,7 +83,7 @@ fn run_start(
     if !check.success && check.broken > 0.0 && cancel.check().is_none() {
         let hard = problem.hard_part();
         let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
-        let ctx = Ctx { problem: &hard, opts: &repair, cancel };
+        let ctx = Ctx { problem: &hard, opts: &repair, cancel, effort: Effort::FULL };
         let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
         let fixed_check = verdict(problem, &fixed.q, opts.tolerance, ws);
         if fixed_check.broken < check.broken {
@@ -165,6 +157,20 @@ pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
 /// problem at its last via point), with the clock started at `t0` (before the problem was
 /// built, so that building counts against the timeout and in [`Solution::time`]).
 pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
+    solve_in(problem, q0, opts, t0, Effort::FULL, &mut Workspace::new(problem))
+}
+
+/// [`solve_from`] with `effort` (see [`Effort`]), start 0 and the serial restarts in `ws` (a
+/// workspace of `problem`, which a tracker reuses from frame to frame; the parallel waves make
+/// their own).
+pub(crate) fn solve_in(
+    problem: &Problem<'_>,
+    q0: &[f64],
+    opts: &SolveOptions,
+    t0: Instant,
+    effort: Effort,
+    ws: &mut Workspace,
+) -> Result<Solution> {
     opts.validate()?;
     problem.model.check_configuration(q0)?;
     let deadline = opts.timeout.map(|s| t0 + Duration::from_secs_f64(s.min(1e9)));
@@ -181,7 +187,7 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
             return None;
         }
         ran.fetch_add(1, Ordering::Relaxed);
-        let c = run_start(problem, q0, opts, method, index, cancel, ws);
+        let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws);
         if c.success {
             first_success.fetch_min(index, Ordering::Relaxed);
         }
@@ -216,14 +222,13 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
     // thread: between waves the budget and the first success are checked, so a huge
     // `restarts` costs nothing beyond the timeout. The answer is the lowest-index success
     // whichever path found it.
-    let mut ws = Workspace::new(problem);
-    let mut best = run(0, &mut ws);
+    let mut best = run(0, ws);
     let mut next = 1usize;
     let done = |best: &Option<Checked>| best.as_ref().is_some_and(|b| b.success && opts.select == Select::First);
     // The next starts on this thread too, for up to SERIAL_BUDGET: most problems that start 0
     // misses fall to the first few restarts, which then cost no thread-pool wake-up.
     while next < starts && !done(&best) && t0.elapsed() < SERIAL_BUDGET && !stopped() {
-        if let Some(c) = run(next, &mut ws) {
+        if let Some(c) = run(next, ws) {
             best = Some(match best.take() {
                 Some(b) => pick(b, c),
                 None => c,

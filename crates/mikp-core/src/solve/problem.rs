@@ -109,6 +109,58 @@ pub struct Problem<'m> {
     bounds: Option<Arc<(Vec<f64>, Vec<f64>)>>,
 }
 
+/// A [`Problem`] without its model: what an owner of the model (a tracker, which holds it in
+/// an `Arc`) keeps between calls so that it does not build the problem again, and attaches
+/// again to that same model with [`Detached::attach`]. The fields are [`Problem`]'s (both
+/// conversions destructure every field, so a field added to one must be added to the other).
+#[derive(Debug, Clone)]
+pub(crate) struct Detached {
+    equations: Vec<Equation>,
+    constraints: Vec<Placed>,
+    anchor: Option<Anchor>,
+    supports: Vec<PlacedSupport>,
+    base_pose: Pose,
+    q0: Vec<f64>,
+    rows: usize,
+    groups: usize,
+    stability: Option<Arc<StabilityConstraint>>,
+    collisions: Vec<Arc<CollisionConstraint>>,
+    bounds: Option<Arc<(Vec<f64>, Vec<f64>)>>,
+}
+
+impl Detached {
+    /// The problem again, on `model`, which must be the model it was built on.
+    pub(crate) fn attach(self, model: &Model) -> Problem<'_> {
+        let Detached {
+            equations,
+            constraints,
+            anchor,
+            supports,
+            base_pose,
+            q0,
+            rows,
+            groups,
+            stability,
+            collisions,
+            bounds,
+        } = self;
+        Problem {
+            model,
+            equations,
+            constraints,
+            anchor,
+            supports,
+            base_pose,
+            q0,
+            rows,
+            groups,
+            stability,
+            collisions,
+            bounds,
+        }
+    }
+}
+
 fn check_pose(pose: &Pose, what: impl Fn() -> String) -> Result<()> {
     let m = pose.to_homogeneous();
     match m.iter().find(|v| !v.is_finite()) {
@@ -567,17 +619,55 @@ impl<'m> Problem<'m> {
                 return Err(Error::bad_argument(name, format!("has {} values, the model has {dof} joints", b.len())));
             }
         }
-        let (m_lo, m_hi) = (self.model.lower(), self.model.upper());
-        let lo: Vec<f64> = lower.iter().zip(m_lo).map(|(a, b)| a.max(*b)).collect();
-        let hi: Vec<f64> = upper.iter().zip(m_hi).map(|(a, b)| a.min(*b)).collect();
-        if let Some(i) = (0..dof).find(|&i| lower[i].is_nan() || upper[i].is_nan() || lo[i] > hi[i]) {
-            return Err(Error::bad_argument(
-                "bounds",
-                format!("joint {i}: [{}, {}] is empty within the model's limits", lower[i], upper[i]),
-            ));
-        }
-        self.bounds = Some(Arc::new((lo, hi)));
+        let mut bounds = (vec![0.0; dof], vec![0.0; dof]);
+        intersect_limits(self.model, |i| (lower[i], upper[i]), &mut bounds)?;
+        self.bounds = Some(Arc::new(bounds));
         Ok(self)
+    }
+
+    /// The problem without its model (see [`Detached`]).
+    pub(crate) fn detach(self) -> Detached {
+        let Problem {
+            model: _,
+            equations,
+            constraints,
+            anchor,
+            supports,
+            base_pose,
+            q0,
+            rows,
+            groups,
+            stability,
+            collisions,
+            bounds,
+        } = self;
+        Detached {
+            equations,
+            constraints,
+            anchor,
+            supports,
+            base_pose,
+            q0,
+            rows,
+            groups,
+            stability,
+            collisions,
+            bounds,
+        }
+    }
+
+    /// Keeps the joints within `q ± speed * dt` intersected with the model's limits (a
+    /// tracker's frame): [`Problem::with_bounds`] in place, reusing the previous frame's
+    /// buffers. `q` and `speed` have the model's length. Errors: an empty range (a `q` far
+    /// outside the limits), after which the bounds are partly written and must be set again
+    /// before the problem is solved.
+    pub(crate) fn set_bounds_around(&mut self, q: &[f64], speed: &[f64], dt: f64) -> Result<()> {
+        let dof = self.model.dof();
+        let mut bounds = self.bounds.take().unwrap_or_else(|| Arc::new((vec![0.0; dof], vec![0.0; dof])));
+        let done =
+            intersect_limits(self.model, |i| (q[i] - speed[i] * dt, q[i] + speed[i] * dt), Arc::make_mut(&mut bounds));
+        self.bounds = Some(bounds);
+        done
     }
 
     /// Replaces the targets (the supports and constraints stay as bound at the start).
@@ -600,6 +690,23 @@ impl<'m> Problem<'m> {
         self.q0.extend_from_slice(q);
         Ok(())
     }
+}
+
+/// Writes `range(i)` intersected with the model's limits into `out` for every joint `i`.
+/// Errors: a NaN bound or an empty range.
+fn intersect_limits(model: &Model, range: impl Fn(usize) -> (f64, f64), out: &mut (Vec<f64>, Vec<f64>)) -> Result<()> {
+    let (m_lo, m_hi) = (model.lower(), model.upper());
+    for i in 0..model.dof() {
+        let (lower, upper) = range(i);
+        (out.0[i], out.1[i]) = (lower.max(m_lo[i]), upper.min(m_hi[i]));
+        if lower.is_nan() || upper.is_nan() || out.0[i] > out.1[i] {
+            return Err(Error::bad_argument(
+                "bounds",
+                format!("joint {i}: [{lower}, {upper}] is empty within the model's limits"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The equation of target `index`: its link's offset point and frame to its goal (seed Eq. 4.6).

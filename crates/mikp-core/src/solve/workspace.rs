@@ -37,6 +37,17 @@ impl Workspace {
         }
     }
 
+    /// Whether the buffers, made for a problem on the same model, are sized for `problem` (the
+    /// same rows, priority groups, equations and constraints): a tracker keeps its workspace
+    /// while the frames' targets keep their shape.
+    pub(crate) fn fits(&self, problem: &Problem<'_>) -> bool {
+        let ev = &self.current;
+        ev.e.len() == problem.rows
+            && ev.group_costs.len() == problem.groups
+            && ev.errors.len() == problem.equations.len()
+            && ev.violations.len() == problem.constraints.len()
+    }
+
     /// Sizes `j6` and, with `stacked`, the stacked Jacobian of `current` (or `candidate`) for
     /// `dof` joints, allocating only the first time.
     pub(crate) fn size_jacobians(&mut self, dof: usize, stacked: Option<bool>) {
