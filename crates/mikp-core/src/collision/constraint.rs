@@ -74,6 +74,11 @@ impl CollisionConstraint {
         }
     }
 
+    /// The distance every pair must keep \[m\] (`d_ij(q) >= margin`).
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
     /// The measured pairs closer than `cutoff` at the world link poses, with their row.
     fn proximities(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> Vec<(usize, Proximity)> {
         match &self.checked {

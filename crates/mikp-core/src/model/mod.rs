@@ -71,6 +71,28 @@ fn check_finite(element: &str, what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// Checks a collision shape given through [`Model::with_collision_geometry`]: sizes finite and
+/// positive (a capsule's length may be 0, a ball), a mesh with its hull loaded.
+fn check_collision_shape(shape: &Shape, link: &str) -> Result<()> {
+    let (sizes, zero_ok): (Vec<f64>, Vec<f64>) = match shape {
+        Shape::Box { size } => (size.iter().copied().collect(), vec![]),
+        Shape::Sphere { radius } => (vec![*radius], vec![]),
+        Shape::Cylinder { radius, length } => (vec![*radius, *length], vec![]),
+        Shape::Capsule { radius, length } => (vec![*radius], vec![*length]),
+        Shape::Mesh { hull, .. } if hull.is_empty() => {
+            return Err(Error::bad_argument("collision shape", format!("of link '{link}' is a mesh without a hull")));
+        }
+        Shape::Mesh { .. } => (vec![], vec![]),
+    };
+    if sizes.iter().any(|v| !(v.is_finite() && *v > 0.0)) || zero_ok.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+        return Err(Error::bad_argument(
+            "collision shape",
+            format!("of link '{link}' must have finite positive sizes, got {shape:?}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks a link's mass properties: a negative or non-finite mass, or a non-finite centre of
 /// mass or inertia, break the CoM and are errors. A non-physical inertia tensor (not
 /// symmetric, or with a clearly negative principal moment) is only a warning pushed on
@@ -620,6 +642,24 @@ impl Model {
             let id = self.link_id(link)?;
             self.link_aliases.push((alias.to_string(), id));
         }
+        Ok(self)
+    }
+
+    /// The model with more collision shapes: each `(link name, shape placed in the link frame)`
+    /// is added to that link's collision geometry (after its URDF `<collision>` shapes) and the
+    /// checked pairs are computed afresh on next use. An unknown link is
+    /// [`Error::UnknownLink`]; a shape with a non-finite or non-positive size, or a mesh
+    /// without a loaded hull, is [`Error::BadArgument`].
+    pub fn with_collision_geometry<'a>(
+        mut self,
+        shapes: impl IntoIterator<Item = (&'a str, Geometry)>,
+    ) -> Result<Model> {
+        for (link, geometry) in shapes {
+            let id = self.link_id(link)?;
+            check_collision_shape(&geometry.shape, link)?;
+            self.links[id].collisions.push(geometry);
+        }
+        self.collision = std::sync::OnceLock::new();
         Ok(self)
     }
 

@@ -34,7 +34,7 @@
 
 use crate::math::{Pose, translation};
 use crate::model::dh::{Convention, DhChain, DhEffector, DhRobot, DhRow};
-use crate::model::{Inertial, Limits, Link, Mimic, Model};
+use crate::model::{Geometry, Inertial, Limits, Link, Mimic, Model, Shape};
 use nalgebra::{Matrix3, Point3, Vector3};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -484,7 +484,93 @@ fn build(coupled: bool) -> Model {
     let model = Model::from_dh(&robot).expect("the built-in NAO tables are valid");
     let library = POSTURES.iter().map(|(name, values)| ((*name).to_string(), posture(&model, values))).collect();
     let model = model.with_postures(library).expect("the built-in NAO postures lie within the limits");
-    model.with_link_aliases(ALDEBARAN_NAMES.iter().copied()).expect("the aliases name links of the NAO")
+    model
+        .with_link_aliases(ALDEBARAN_NAMES.iter().copied())
+        .and_then(|m| m.with_collision_geometry(collision_geometry()))
+        .expect("the aliases and collision shapes name links of the NAO")
+}
+
+/// B-Human's simulated NAO (`bhuman/BHumanCodeRelease`,
+/// `Config/Scenes/Includes/NaoV6H25.rsi2` @8245f77): the section and placement of its
+/// collision shapes \[m\], the source of every collision size below that is not one of
+/// Aldebaran's link lengths ([`NaoDimensions`]).
+struct BHumanScene;
+
+impl BHumanScene {
+    /// Torso box: depth (x), width (y), height (z), centred 20 mm above the torso origin.
+    const TORSO_BOX: [f64; 3] = [0.100, 0.120, 0.190];
+    /// Height of the torso box's centre above the torso origin.
+    const TORSO_BOX_Z: f64 = 0.020;
+    /// Head sphere radius, centred 55 mm above the HeadPitch axis.
+    const HEAD_RADIUS: f64 = 0.062;
+    /// Height of the head sphere's centre above the HeadPitch axis.
+    const HEAD_Z: f64 = 0.055;
+    /// Side of the upper arm's square section (box 140 x 50 x 50 mm).
+    const UPPER_ARM_SIDE: f64 = 0.050;
+    /// Side of the forearm's square section (box 55 x 47 x 47 mm).
+    const FOREARM_SIDE: f64 = 0.047;
+    /// Side of the hand's square section (box 80 x 50 x 50 mm).
+    const HAND_SIDE: f64 = 0.050;
+    /// Side of the thigh's and the tibia's square section (boxes 70 x 70 x 90 mm).
+    const LEG_SIDE: f64 = 0.070;
+    /// Foot box: length (x), width (y), height (z).
+    const FOOT_BOX: [f64; 3] = [0.150, 0.075, 0.030];
+    /// Centre of the left foot's box in the ankle frame (the right foot's is mirrored in y).
+    const FOOT_BOX_CENTRE: [f64; 3] = [0.020, 0.003, -0.03011];
+}
+
+/// A capsule from `a` to `b` (link frame \[m\]) of radius `radius`.
+fn capsule(a: Vector3<f64>, b: Vector3<f64>, radius: f64) -> Geometry {
+    let axis = b - a;
+    let turn = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &axis).unwrap_or_else(|| {
+        // Opposite to z (the legs): half a turn about x.
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI)
+    });
+    Geometry {
+        origin: Pose::from_parts(nalgebra::Translation3::from((a + b) / 2.0), turn),
+        shape: Shape::Capsule { radius, length: axis.norm() },
+    }
+}
+
+/// The built-in NAO's collision model, one convex shape per link that has a body (every link
+/// frame is parallel to the torso frame at the zero posture, at the joint that drives it):
+/// - `torso`: B-Human's torso box; `Head`: B-Human's head sphere.
+/// - `LBicep`/`RBicep` (upper arms): a capsule from the shoulder to the elbow
+///   (UpperArmLength, +-ElbowOffsetY), `LForeArm`/`RForeArm`: from the elbow to the wrist
+///   (LowerArmLength), `l_wrist`/`r_wrist` (hands): from the wrist to the hand's effector
+///   point (HandOffsetX, -HandOffsetZ); radius half the side of B-Human's box section.
+/// - `LThigh`/`RThigh`: a capsule from the hip to the knee (ThighLength), `LTibia`/`RTibia`:
+///   from the knee to the ankle (TibiaLength); radius half of B-Human's 70 mm section.
+/// - `l_ankle`/`r_ankle` (feet): B-Human's foot box, its bottom 0.08 mm above the sole.
+///
+/// The small joint housings between them (Neck, shoulders, elbows' yaw links, pelvis and hip
+/// links, ankle pitch links) have no shape of their own: the neighbouring capsules cover them.
+fn collision_geometry() -> Vec<(&'static str, Geometry)> {
+    type D = NaoDimensions;
+    type B = BHumanScene;
+    let at = |x: f64, y: f64, z: f64| Vector3::new(x, y, z);
+    let o = Vector3::zeros();
+    let placed =
+        |origin: Vector3<f64>, shape: Shape| Geometry { origin: translation(origin.x, origin.y, origin.z), shape };
+    let mut out = vec![
+        ("torso", placed(at(0.0, 0.0, B::TORSO_BOX_Z), Shape::Box { size: Vector3::from(B::TORSO_BOX) })),
+        ("Head", placed(at(0.0, 0.0, B::HEAD_Z), Shape::Sphere { radius: B::HEAD_RADIUS })),
+    ];
+    for (side, bicep, forearm, wrist, thigh, tibia, ankle) in [
+        (1.0, "LBicep", "LForeArm", "l_wrist", "LThigh", "LTibia", "l_ankle"),
+        (-1.0, "RBicep", "RForeArm", "r_wrist", "RThigh", "RTibia", "r_ankle"),
+    ] {
+        let [fx, fy, fz] = B::FOOT_BOX_CENTRE;
+        out.extend([
+            (bicep, capsule(o, at(D::UPPER_ARM_LENGTH, side * D::ELBOW_OFFSET_Y, 0.0), B::UPPER_ARM_SIDE / 2.0)),
+            (forearm, capsule(o, at(D::LOWER_ARM_LENGTH, 0.0, 0.0), B::FOREARM_SIDE / 2.0)),
+            (wrist, capsule(o, at(D::HAND_OFFSET_X, 0.0, -D::HAND_OFFSET_Z), B::HAND_SIDE / 2.0)),
+            (thigh, capsule(o, at(0.0, 0.0, -D::THIGH_LENGTH), B::LEG_SIDE / 2.0)),
+            (tibia, capsule(o, at(0.0, 0.0, -D::TIBIA_LENGTH), B::LEG_SIDE / 2.0)),
+            (ankle, placed(at(fx, side * fy, fz), Shape::Box { size: Vector3::from(B::FOOT_BOX) })),
+        ]);
+    }
+    out
 }
 
 /// Aldebaran's (NAOqi's) effector and chain names for the NAO's links, as hints for an unknown

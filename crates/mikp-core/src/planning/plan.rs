@@ -277,9 +277,10 @@ pub struct PlanMetrics {
     pub joint_motion: f64,
     /// Smallest stability margin along the plan \[m\] (when stability was asked for).
     pub min_margin: Option<f64>,
-    /// With collision constraints: the smallest distance over their pairs at the instants the
-    /// certificate checked \[m\] (every instant in between is certified collision-free, see
-    /// [`super::collision`]).
+    /// With collision constraints: a certified lower bound on the smallest distance over their
+    /// pairs at every instant of the motion \[m\] (pairs beyond 0.25 m count as 0.25 m away);
+    /// a successful plan keeps at least half of each constraint's margin at every instant
+    /// ([`super::collision::MARGIN_FRACTION`]).
     pub min_distance: Option<f64>,
     /// Smallest ZMP margin of the timed plan \[m\] (when stability was asked for).
     pub min_zmp_margin: Option<f64>,
@@ -535,7 +536,7 @@ struct Check {
     min_margin: f64,
     max_deviation: f64,
     max_drift: f64,
-    /// With collision constraints: the smallest distance at the checked instants.
+    /// With collision constraints: the certified lower bound on the distance along the path.
     min_distance: Option<f64>,
 }
 
