@@ -578,6 +578,18 @@ class Robot:
     def from_urdf_string(xml: str) -> Robot:
         """Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`; with no
         file to resolve them against, collision meshes are not read)."""
+    def simplified_collision(self, kind: Literal["capsules", "spheres"]) -> Robot:
+        """The robot with every collision shape replaced by one that contains it, for speed.
+
+        ``"capsules"``: each shape's bounding capsule along its principal axis (a cylinder's
+        along its own axis); ``"spheres"``: its bounding ball. A simplified distance never
+        exceeds the exact one, so a posture clear by the simplified check is clear; the
+        checked pairs are computed afresh (an SRDF's disabled pairs stay disabled). What it
+        gives away is measured in ``docs/collision.md``.
+
+        Raises:
+            ValueError: ``kind`` is neither ``"capsules"`` nor ``"spheres"``.
+        """
     def chain(self, base_link: str, tip_link: str) -> Robot:
         """The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
 
@@ -635,7 +647,8 @@ class Robot:
         Each is a dictionary with ``link``, ``origin`` (a (4, 4) pose in the link frame),
         ``type`` (``"box"``, ``"sphere"``, ``"cylinder"``, ``"capsule"`` or ``"mesh"``) and the
         shape's parameters in metres: ``size`` (3 side lengths), ``radius``, ``length`` (along
-        z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none.
+        z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none but
+        what is given them (the built-in NAO's capsules, see :func:`mikp.models.nao`).
 
         Raises:
             ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.

@@ -13,7 +13,10 @@ def nao(*, coupled_hips: bool = True) -> Robot:
     Five D-H chains (Head, LArm, RArm, LLeg, RLeg) with Aldebaran's dimensions, joint ranges,
     masses and centres of mass; link names as in the ros-naoqi URDF, plus the effector frames
     ``l_gripper``/``r_gripper`` and ``l_sole``/``r_sole`` (whose contact points are the sole
-    outline). The hands' open/close joints are not modelled.
+    outline). The hands' open/close joints are not modelled. Its collision model, for
+    :class:`mikp.SelfCollision`, is a capsule per limb link along Aldebaran's link lengths
+    (radii half the sections of B-Human's simulated NAO), and B-Human's torso box, head sphere
+    and foot boxes (sources in ``docs/collision.md``).
 
     Args:
         coupled_hips: When true (the real robot: one motor), ``RHipYawPitch`` follows

@@ -129,9 +129,11 @@ impl PyPlan {
     /// the integral of the squared Cartesian jerk of the first step's first target point
     /// [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
     /// of its world positions every millisecond; with :class:`SelfCollision` or
-    /// :class:`Collision` in ``constraints``, ``min_distance``: the smallest distance of their
-    /// pairs at the instants the collision certificate checked (every instant between via
-    /// points is certified collision-free; None without them).
+    /// :class:`Collision` in ``constraints``, ``min_distance``: a certified lower bound on the
+    /// smallest distance of their pairs at every instant of the motion (pairs farther than
+    /// 0.25 m count as 0.25 m away; None without them). A successful plan keeps at least half
+    /// of each constraint's margin at every instant between via points (the via points keep
+    /// all of it), by conservative advancement on a bound of how fast the links move.
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner.metrics;

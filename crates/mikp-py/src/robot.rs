@@ -160,6 +160,24 @@ impl PyRobot {
         })
     }
 
+    /// The robot with every collision shape replaced by one that contains it, for speed.
+    ///
+    /// ``"capsules"``: each shape's bounding capsule along its principal axis (a cylinder's
+    /// along its own axis); ``"spheres"``: its bounding ball. A simplified distance never
+    /// exceeds the exact one, so a posture clear by the simplified check is clear; the
+    /// checked pairs are computed afresh (an SRDF's disabled pairs stay disabled). What it
+    /// gives away is measured in ``docs/collision.md``.
+    ///
+    /// Raises:
+    ///     ValueError: ``kind`` is neither ``"capsules"`` nor ``"spheres"``.
+    fn simplified_collision(&self, kind: &str) -> PyResult<Self> {
+        guard(|| {
+            let how = mikp_core::collision::Simplification::from_name(kind).map_err(PyMikpError::from)?;
+            let model = (*self.model).clone().with_simplified_collision(how);
+            Ok(PyRobot { model: Arc::new(model), source: self.source.clone() })
+        })
+    }
+
     /// The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
     ///
     /// The chain is rooted at ``base_link``; links branching off the path are left out. A
@@ -261,7 +279,8 @@ impl PyRobot {
     /// Each is a dictionary with ``link``, ``origin`` (a (4, 4) pose in the link frame),
     /// ``type`` (``"box"``, ``"sphere"``, ``"cylinder"``, ``"capsule"`` or ``"mesh"``) and the
     /// shape's parameters in metres: ``size`` (3 side lengths), ``radius``, ``length`` (along
-    /// z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none.
+    /// z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none but
+    /// what is given them (the built-in NAO's capsules, see :func:`mikp.models.nao`).
     ///
     /// Raises:
     ///     ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.

@@ -13,13 +13,17 @@
 //!   world witness points, after a broad phase on world bounding boxes, so that far pairs cost
 //!   one box test.
 //! - [`CollisionConstraint`]: the inequality rows of the solver.
+//! - [`Simplification`]: bounding capsules or spheres in place of the shapes, for speed
+//!   ([`Model::with_simplified_collision`]).
 
 mod constraint;
 mod obstacle;
 pub mod pairs;
+pub mod simplify;
 
 pub use constraint::CollisionConstraint;
 pub use obstacle::{Obstacle, ObstacleShape};
+pub use simplify::Simplification;
 
 use crate::math::Pose;
 use crate::model::{Model, Shape};

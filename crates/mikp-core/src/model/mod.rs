@@ -663,6 +663,16 @@ impl Model {
         Ok(self)
     }
 
+    /// The model with every collision shape replaced by `replace(link index, shape)` (for
+    /// [`crate::collision::Simplification`]); the checked pairs are computed afresh on next use.
+    pub(crate) fn with_collisions_replaced(mut self, replace: impl Fn(usize, &Geometry) -> Geometry) -> Model {
+        for (i, link) in self.links.iter_mut().enumerate() {
+            link.collisions = link.collisions.iter().map(|g| replace(i, g)).collect();
+        }
+        self.collision = std::sync::OnceLock::new();
+        self
+    }
+
     /// The value of every movable joint at `q`, mimic followers included (`multiplier *
     /// leader + offset`), as (joint name, value) in joint order: what a library that keeps
     /// mimic joints as coordinates of its own (Pinocchio) needs. `q` must have `dof` values

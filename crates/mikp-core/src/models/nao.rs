@@ -31,6 +31,9 @@
 //! and effort limits: ros-naoqi `naoV50_generated_urdf/nao.urdf`. Masses, CoMs and inertias:
 //! ros-naoqi NaoH25V50 URDF, equal to B-Human massCalibrationH25V5.cfg. Sole outline: the HULKs
 //! `LEFT_SOLE_OUTLINE` (32 points; the right foot mirrored), FootHeight 45.19 mm (Aldebaran V3.3).
+//! Collision shapes: capsules along Aldebaran's link lengths with radii from B-Human's
+//! simulated NAO (`Config/Scenes/Includes/NaoV6H25.rsi2`), and that scene's torso box, head
+//! sphere and foot boxes (see `collision_geometry` and `docs/collision.md`).
 
 use crate::math::{Pose, translation};
 use crate::model::dh::{Convention, DhChain, DhEffector, DhRobot, DhRow};
