@@ -196,3 +196,27 @@ def test_solves_with_self_collision_are_clear_by_coal() -> None:
         d = min(coal_distance(nao, shapes, s.q, a, b) for a, b in nao.collision_pairs)
         assert d >= margin - SEPARATED_TOL, d
     assert any(nao.in_collision(s.q) for s in plain if s.success), "some plain solutions collide"
+
+
+@pytest.mark.parametrize("kind", ["capsules", "spheres"])
+def test_simplified_shapes_never_report_more_clearance(kind: str) -> None:
+    """Bounding capsules or spheres hold the exact shapes: every pair both models check is
+    no farther apart with them (to GJK's tolerance), and the exact collisions are all caught."""
+    nao = mikp.models.nao()
+    simple = nao.simplified_collision(kind)
+    assert {g["type"] for g in simple.geometries("collision")} <= {"capsule", "sphere"}
+    rng = np.random.default_rng(6)
+    looser = 0
+    for _ in range(40):
+        q = rng.uniform(nao.lower, nao.upper)
+        exact = {(r.a, r.b): r.distance for r in nao.distances(q)}
+        for r in simple.distances(q):
+            if (r.a, r.b) in exact:
+                assert r.distance <= exact[(r.a, r.b)] + PENETRATION_TOL * (exact[(r.a, r.b)] < 0) + SEPARATED_TOL
+                looser += r.distance < exact[(r.a, r.b)] - 1e-3
+    assert looser > 0, "the torso box and the feet are not capsules: some pairs lose clearance"
+
+
+def test_simplified_collision_rejects_unknown_kinds() -> None:
+    with pytest.raises(ValueError, match="capsules"):
+        mikp.models.nao().simplified_collision("boxes")  # type: ignore[arg-type]
