@@ -220,3 +220,20 @@ def test_simplified_shapes_never_report_more_clearance(kind: str) -> None:
 def test_simplified_collision_rejects_unknown_kinds() -> None:
     with pytest.raises(ValueError, match="capsules"):
         mikp.models.nao().simplified_collision("boxes")  # type: ignore[arg-type]
+
+
+def test_standing_on_the_floor_exempts_the_feet_fixed_to_the_soles() -> None:
+    """The soles are shapeless frames fixed to the feet, whose boxes touch the floor: with both
+    soles as supports the feet are not checked against the floor, the rest of the body is (a
+    target at the floor is out of reach with a 5 cm floor margin, reachable without)."""
+    nao = mikp.models.nao()
+    q0 = nao.postures["stand"]
+    feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    floor_z = nao.link_pose(q0, "l_sole")[2, 3]
+    floor = mikp.Obstacle.half_space([0.0, 0.0, 1.0], floor_z, name="floor")
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3]
+    reachable = mikp.Target("r_gripper", hand + [0.02, 0.0, 0.02])
+    sol = nao.solve([reachable], supports=feet, q0=q0, constraints=[mikp.Collision(floor, 0.01)])
+    assert sol.success and sol.min_distance is not None and sol.min_distance >= 0.01 - 1e-9
+    low = mikp.Target("r_gripper", [hand[0] + 0.05, hand[1], floor_z + 0.02])
+    assert not nao.solve([low], supports=feet, q0=q0, constraints=[mikp.Collision(floor, 0.05)]).success

@@ -214,7 +214,8 @@ class Obstacle:
     @staticmethod
     def half_space(normal: npt.ArrayLike, offset: float = 0.0, name: str | None = None) -> Obstacle:
         """The solid ``normal . x <= offset`` (the free side is ``normal . x >= offset``); the
-        floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports."""
+        floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports (nor the
+        links fixed to them)."""
     @property
     def name(self) -> str | None:
         """The name given, or None."""
@@ -253,7 +254,8 @@ class SelfCollision:
 @final
 class Collision:
     """Every link with a collision shape at least ``margin`` [m] from every obstacle; half-spaces
-    (the floor) are not checked against the solve's supports.
+    (the floor) are not checked against the solve's supports and the links fixed to them (a
+    sole frame's foot).
 
     Args:
         obstacles: One :class:`Obstacle` or a sequence of them.

@@ -80,7 +80,8 @@ impl PyObstacle {
     }
 
     /// The solid ``normal . x <= offset`` (the free side is ``normal . x >= offset``); the
-    /// floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports.
+    /// floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports (nor the
+    /// links fixed to them).
     #[staticmethod]
     #[pyo3(signature = (normal, offset=0.0, name=None), text_signature = "(normal, offset=0.0, name=None)")]
     fn half_space(normal: &Bound<'_, PyAny>, offset: f64, name: Option<String>) -> PyResult<Self> {
@@ -179,7 +180,8 @@ impl PySelfCollision {
 }
 
 /// Every link with a collision shape at least ``margin`` [m] from every obstacle; half-spaces
-/// (the floor) are not checked against the solve's supports.
+/// (the floor) are not checked against the solve's supports and the links fixed to them (a
+/// sole frame's foot).
 ///
 /// Args:
 ///     obstacles: One :class:`Obstacle` or a sequence of them.

@@ -35,10 +35,13 @@ impl Simplification {
     }
 }
 
-/// Points whose convex hull is the shape (in the shape frame), with the shape's own axis when
-/// it has one; `None` for a sphere or a capsule, which stay what they are for capsules, and for
-/// a mesh without a hull.
-fn outline(shape: &Shape) -> Option<(Vec<Point3<f64>>, Option<Vector3<f64>>)> {
+/// Points whose convex hull is a shape (in the shape frame), and the shape's own axis when it
+/// has one.
+type Outline = (Vec<Point3<f64>>, Option<Vector3<f64>>);
+
+/// The [`Outline`] of `shape`; `None` for a sphere or a capsule, which stay what they are for
+/// capsules, and for a mesh without a hull.
+fn outline(shape: &Shape) -> Option<Outline> {
     match shape {
         Shape::Box { size } => {
             let h = size / 2.0;

@@ -326,7 +326,11 @@ impl<'m> Problem<'m> {
             }
             ConstraintSpec::Collision { obstacles, clearance: c } => {
                 let anchor = self.anchor.as_ref().map(|a| a.link);
-                let supports = self.supports.iter().map(|s| s.link).collect();
+                // The floor is not checked against the supports and the links fixed to them
+                // (a shapeless sole frame's foot).
+                let supports = (0..self.model.links().len())
+                    .filter(|&l| self.supports.iter().any(|s| crate::collision::pairs::rigid(self.model, l, s.link)))
+                    .collect();
                 let rows = CollisionConstraint::obstacles(
                     self.model,
                     obstacles.clone(),
