@@ -197,7 +197,7 @@ def test_gravity_direction_and_errors(nao: mikp.Robot) -> None:
     with pytest.raises(ValueError, match="zero length"):
         mikp.Stability(0.01, gravity=[0, 0, 0])
     with pytest.raises(ValueError, match="no contact points"):
-        nao.stability_margin(q, [mikp.Support("torso")])
+        nao.stability_margin(q, [mikp.Support("Neck")])
     with pytest.raises(ValueError, match="supports are needed"):
         nao.solve([mikp.Target("r_gripper", np.zeros(3))], constraints=[mikp.Stability(0.01)])
     with pytest.raises(ValueError, match="contacts"):
