@@ -262,7 +262,8 @@ class Obstacle:
     @staticmethod
     def half_space(normal: npt.ArrayLike, offset: float = 0.0, name: str | None = None) -> Obstacle:
         """The solid ``normal . x <= offset`` (the free side is ``normal . x >= offset``); the
-        floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports."""
+        floor is ``half_space([0, 0, 1], 0.0)``. Never checked against a solve's supports (nor the
+        links fixed to them)."""
     @property
     def name(self) -> str | None:
         """The name given, or None."""
@@ -307,7 +308,8 @@ class SelfCollision:
 @final
 class Collision:
     """Every link with a collision shape at least ``margin`` [m] from every obstacle; half-spaces
-    (the floor) are not checked against the solve's supports.
+    (the floor) are not checked against the solve's supports and the links fixed to them (a
+    sole frame's foot).
 
     Args:
         obstacles: One :class:`Obstacle` or a sequence of them.
@@ -467,9 +469,11 @@ class Plan:
         default the first step's first target point)
         [m^2/s^5] (the seed's minimum-jerk criterion, Eq. 6.34-6.39), by finite differences
         of its world positions every millisecond; with :class:`SelfCollision` or
-        :class:`Collision` in ``constraints``, ``min_distance``: the smallest distance of their
-        pairs at the instants the collision certificate checked (every instant between via
-        points is certified collision-free; None without them)."""
+        :class:`Collision` in ``constraints``, ``min_distance``: a certified lower bound on the
+        smallest distance of their pairs at every instant of the motion (pairs farther than
+        0.25 m count as 0.25 m away; None without them). A successful plan keeps at least half
+        of each constraint's margin at every instant between via points (the via points keep
+        all of it), by conservative advancement on a bound of how fast the links move."""
     @property
     def stops(self) -> _FloatArray:
         """(k,): the times [s] at which the motion is at rest: the start, the end, each step's
@@ -631,6 +635,18 @@ class Robot:
     def from_urdf_string(xml: str) -> Robot:
         """Loads a robot from URDF text (same checks and warnings as :meth:`from_urdf`; with no
         file to resolve them against, collision meshes are not read)."""
+    def simplified_collision(self, kind: Literal["capsules", "spheres"]) -> Robot:
+        """The robot with every collision shape replaced by one that contains it, for speed.
+
+        ``"capsules"``: each shape's bounding capsule along its principal axis (a cylinder's
+        along its own axis); ``"spheres"``: its bounding ball. A simplified distance never
+        exceeds the exact one, so a posture clear by the simplified check is clear; the
+        checked pairs are computed afresh (an SRDF's disabled pairs stay disabled). What it
+        gives away is measured in ``docs/collision.md``.
+
+        Raises:
+            ValueError: ``kind`` is neither ``"capsules"`` nor ``"spheres"``.
+        """
     def chain(self, base_link: str, tip_link: str) -> Robot:
         """The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
 
@@ -688,7 +704,8 @@ class Robot:
         Each is a dictionary with ``link``, ``origin`` (a (4, 4) pose in the link frame),
         ``type`` (``"box"``, ``"sphere"``, ``"cylinder"``, ``"capsule"`` or ``"mesh"``) and the
         shape's parameters in metres: ``size`` (3 side lengths), ``radius``, ``length`` (along
-        z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none.
+        z), or ``filename`` (as written in the URDF) and ``scale``. D-H models have none but
+        what is given them (the built-in NAO's capsules, see :func:`mikp.models.nao`).
 
         Raises:
             ValueError: ``kind`` is neither ``"visual"`` nor ``"collision"``.
