@@ -21,7 +21,7 @@
 //! `argmax d . c`. Starting from three directions, every edge of the inner polygon is tried in
 //! its outward normal: a point beyond it is inserted as a vertex, otherwise the edge is on the
 //! region's boundary. It ends with the exact polygon (to [`EDGE_TOL`]) after about two LPs per
-//! vertex. The LPs share one feasible set, so [`super::simplex`] runs phase 1 once and
+//! vertex. The LPs share one feasible set, so the private `simplex` module runs phase 1 once and
 //! warm-starts every direction from the last optimum.
 //!
 //! The result is a [`SupportPolygon`] in the same plane coordinates as the projected hull, so
