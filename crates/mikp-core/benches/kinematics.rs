@@ -2,7 +2,7 @@
 //! 7-DoF arm (Panda, `panda_link0..panda_link8`), a 32-DoF humanoid (Talos full) and the
 //! built-in 23-DoF NAO.
 //!
-//! The URDFs come from `example-robot-data` (PyPI): set `EXAMPLE_ROBOT_DATA` to its `robots`
+//! The URDFs come from `example-robot-data` (PyPI): set `EXAMPLE_ROBOT_DATA_ROBOTS` to its `robots`
 //! folder, or have the Python that `python3` runs import it (`pip install example-robot-data`);
 //! without it only the NAO is measured.
 
@@ -24,7 +24,7 @@ fn robots() -> Vec<(String, Model, &'static str)> {
             let talos = Model::from_urdf_file(dir.join("talos_data/robots/talos_full_v2.urdf")).unwrap();
             list.push((format!("talos-{}dof", talos.dof()), talos, "gripper_left_base_link"));
         }
-        None => eprintln!("example-robot-data not found (set EXAMPLE_ROBOT_DATA): benchmarking the NAO only"),
+        None => eprintln!("example-robot-data not found (set EXAMPLE_ROBOT_DATA_ROBOTS): benchmarking the NAO only"),
     }
     list
 }

@@ -61,7 +61,7 @@ fn cases() -> Vec<Case> {
         },
     ];
     let Some(dir) = robots_dir() else {
-        eprintln!("example-robot-data not found (set EXAMPLE_ROBOT_DATA): benchmarking the NAO only");
+        eprintln!("example-robot-data not found (set EXAMPLE_ROBOT_DATA_ROBOTS): benchmarking the NAO only");
         return list;
     };
     let panda = Model::from_urdf_file(dir.join("panda_description/urdf/panda.urdf")).unwrap();

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-/// example-robot-data's `robots` folder: `EXAMPLE_ROBOT_DATA`, or where the Python that
+/// example-robot-data's `robots` folder: `EXAMPLE_ROBOT_DATA_ROBOTS`, or where the Python that
 /// `python3` runs has it installed (`pip install example-robot-data`); `None` without it.
 pub(crate) fn robots_dir() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("EXAMPLE_ROBOT_DATA") {
+    if let Some(dir) = std::env::var_os("EXAMPLE_ROBOT_DATA_ROBOTS") {
         return Some(PathBuf::from(dir));
     }
     let out = std::process::Command::new("python3")
