@@ -893,7 +893,10 @@ impl PyRobot {
     /// (k, 2) vertices, counter-clockwise, in the plane coordinates of :meth:`gcom` and
     /// :meth:`support_polygon`. ``"friction"`` raises ``ValueError`` for contacts without any
     /// static equilibrium; a region of no area (one contact) has one or two vertices.
-    #[pyo3(signature = (q, supports, base_pose=None, model="projected", mu=None, sides=None, gravity=None))]
+    #[pyo3(
+        signature = (q, supports, base_pose=None, model="projected", mu=None, sides=None, gravity=None),
+        text_signature = "(self, q, supports, base_pose=None, model='projected', mu=0.7, sides=8, gravity=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn support_region<'py>(
         &self,
