@@ -7,6 +7,7 @@ import json
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -85,6 +86,18 @@ def test_demo_writes_its_plots(name: str, tmp_path: Path) -> None:
         assert image.shape[0] > 300 and image.shape[1] > 500
         assert image[..., :3].std() > 0.05, f"{png.name} looks blank"
         assert f"wrote {png}" in result.stderr
+    # the demo's stable plan shows its bar when it lasts over a second: the same plan timed
+    # here says whether it does on this machine
+    robot = mikp.models.nao()
+    demo = demos.DEMOS[name](robot)
+    start = time.perf_counter()
+    robot.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
+    spent = time.perf_counter() - start
+    bars = re.findall(r"plan: +(\d+)%\|[^|]*\| *(\d+)/(\d+)", result.stderr)
+    if spent > 1.5:
+        assert bars and bars[-1] == ("100", "1", "1"), result.stderr[-500:]
+    elif spent < 0.5:
+        assert not bars, result.stderr[-500:]
 
 
 def test_demo_rejects_unknown_methods_in_one_line() -> None:
