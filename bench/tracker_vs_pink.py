@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=100_000)
     ap.add_argument("--robots-dir", default=None)
     ap.add_argument("--timeout", type=float, default=None, help="per frame [s]")
-    ap.add_argument("--max-iter", type=int, default=mikp._mikp.defaults()["solve"]["max_iter"], help="per frame")
+    ap.add_argument("--max-iter", type=int, default=mikp._mikp.defaults()["frame"]["max_iter"], help="per frame (default the tracker's)")
     args = ap.parse_args()
     import pink  # type: ignore[import-untyped]
     from pink.tasks import ComTask, FrameTask, PostureTask  # type: ignore[import-untyped]
