@@ -141,3 +141,29 @@ def test_joint_trajectory_draws_the_sampled_motion_and_its_limits(nao: mikp.Robo
         assert any(np.isclose(level, limit) for level in levels)
     with pytest.raises(ValueError, match="unknown joints"):
         mikp.viz.joint_trajectory(nao, plan, joints=["nope"])
+
+
+def test_support_regions_draws_the_projected_hull_and_the_friction_region() -> None:
+    """Two floor contacts and a hand on a wall: the figure fills the projected hull and the
+    friction region with the vertices ``support_region`` gives for each model, and marks the
+    GCoM where ``gcom`` puts it; with the wall the two regions differ."""
+    body = mikp.Robot.from_urdf_string(
+        '<robot name="one"><link name="body"><inertial><origin xyz="0.1 0 0.8"/><mass value="1"/>'
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>'
+    )
+    q = np.zeros(0)
+    supports = [
+        mikp.Support("body", contacts=[[0.0, 0.1, 0.0], [0.0, -0.1, 0.0], [0.1, 0.1, 0.0], [0.1, -0.1, 0.0]], mu=0.8),
+        mikp.Support("body", contacts=[[0.5, 0.0, 1.0]], normals=[-1.0, 0.0, 0.0], mu=0.8),
+    ]
+    fig = mikp.viz.support_regions(body, q, supports, mu=0.8)
+    ax = fig.axes[0]
+    drawn = {p.get_label(): p.get_path().vertices[:-1] for p in ax.patches}
+    projected = body.support_region(q, supports)
+    friction = body.support_region(q, supports, model="friction", mu=0.8)
+    assert set(drawn) == {"projected hull", "friction region"}
+    np.testing.assert_allclose(drawn["projected hull"][: len(projected)], projected, atol=1e-12)
+    np.testing.assert_allclose(drawn["friction region"][: len(friction)], friction, atol=1e-12)
+    assert len(projected) != len(friction) or not np.allclose(projected, friction, atol=1e-3)
+    (marker,) = [line for line in ax.lines if line.get_label() == "GCoM"]
+    np.testing.assert_allclose(np.ravel(marker.get_xydata()), body.gcom(q, supports), atol=1e-12)

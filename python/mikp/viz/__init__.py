@@ -1,5 +1,5 @@
 """Pictures of mikp's results: matplotlib figures (:mod:`mikp.viz.plots`: :func:`posture`,
-:func:`convergence`, :func:`gcom_path`, :func:`plan_metrics`, :func:`joint_trajectory`) and a 3D
+:func:`convergence`, :func:`gcom_path`, :func:`plan_metrics`, :func:`joint_trajectory`, :func:`support_regions`) and a 3D
 view in the browser (:mod:`mikp.viz.viewer`: :func:`view`, :func:`export_html`, :func:`figure`),
 and a live meshcat view for loops (:mod:`mikp.viz.live`: :class:`LiveViewer`).
 
@@ -14,7 +14,7 @@ except ImportError as e:  # pragma: no cover - depends on the environment
     raise ImportError('mikp.viz needs matplotlib: pip install "mikp[viz]"') from e
 
 from mikp.viz.live import LiveViewer
-from mikp.viz.plots import convergence, gcom_path, joint_trajectory, plan_metrics, posture
+from mikp.viz.plots import convergence, gcom_path, joint_trajectory, plan_metrics, posture, support_regions
 from mikp.viz.viewer import export_html, figure, view
 
 __all__ = [
@@ -26,5 +26,6 @@ __all__ = [
     "joint_trajectory",
     "plan_metrics",
     "posture",
+    "support_regions",
     "view",
 ]

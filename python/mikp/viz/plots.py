@@ -1,5 +1,5 @@
-"""Matplotlib figures of postures, convergence, GCoM paths, plan metrics (seed chapter 8) and
-the joint trajectories of timed plans.
+"""Matplotlib figures of postures, convergence, GCoM paths, plan metrics (seed chapter 8),
+the support regions with and without friction, and the joint trajectories of timed plans.
 
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
 state, no display needed); save it with ``fig.savefig("name.png")``.
@@ -210,6 +210,50 @@ def gcom_path(
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     ax.set_title("GCoM path and support polygon")
+    return _finish(fig, title)
+
+
+def support_regions(
+    robot: mikp.Robot,
+    q: npt.ArrayLike,
+    supports: Sequence[mikp.Support | str],
+    *,
+    base_pose: npt.ArrayLike | None = None,
+    mu: float | None = None,
+    sides: int | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The two regions the GCoM may be in at ``q``, seen from above: the seed's projected hull
+    of the contacts and the static-equilibrium region with friction
+    (:meth:`mikp.Robot.support_region` with ``model="projected"`` and ``"friction"``), with the
+    GCoM. ``mu`` and ``sides`` default to :class:`mikp.Stability`'s.
+
+    >>> import mikp, mikp.viz
+    >>> nao = mikp.models.nao()
+    >>> fig = mikp.viz.support_regions(nao, nao.postures["stand"], ["l_sole", "r_sole"])
+    >>> [p.get_label() for p in fig.axes[0].patches]
+    ['projected hull', 'friction region']
+    """
+    supports = _as_supports(supports)
+    default = mikp.Stability()
+    mu = default.mu if mu is None else mu
+    sides = default.sides if sides is None else sides
+    regions = (
+        ("projected hull", "tab:green", robot.support_region(q, supports, base_pose=base_pose)),
+        ("friction region", "tab:blue", robot.support_region(q, supports, base_pose=base_pose, model="friction", mu=mu, sides=sides)),
+    )
+    gcom = robot.gcom(q, supports, base_pose=base_pose)
+    fig = Figure(figsize=(6, 5))
+    ax = fig.subplots()
+    for label, color, region in regions:
+        ax.fill(*_closed(region).T, color=color, alpha=0.2, ec=color, lw=1.5, label=label)
+    ax.plot(*gcom, "o", color="tab:red", label="GCoM")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    ax.set_title("Support regions: projected and with friction")
     return _finish(fig, title)
 
 
