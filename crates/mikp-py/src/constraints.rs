@@ -88,11 +88,8 @@ impl PyStability {
         let d = Stability::default();
         let inner = Stability {
             margin,
-            gravity: gravity_of(gravity)?,
             priority: priority.map(priority_of).transpose()?.unwrap_or(d.priority),
-            model: StabilityModel::from_name(model).map_err(PyMikpError::from)?,
-            mu: mu.unwrap_or(d.mu),
-            sides: sides_of(sides)?,
+            ..stability_model_of(model, mu, sides, gravity)?
         };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyStability { inner })
@@ -255,6 +252,24 @@ pub(crate) fn normals_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<
 }
 
 /// `sides=`: the pyramid's edge count, default the core's (the core checks its range).
-pub(crate) fn sides_of(sides: Option<IntArg>) -> PyResult<usize> {
+fn sides_of(sides: Option<IntArg>) -> PyResult<usize> {
     Ok(sides.map(|s| s.count("sides")).transpose()?.unwrap_or(Stability::default().sides))
+}
+
+/// The stability model keywords (`model`, `mu`, `sides`, `gravity`) of `Stability` and
+/// `Robot.support_region` as a core [`Stability`] with the default margin and priority.
+pub(crate) fn stability_model_of(
+    model: &str,
+    mu: Option<f64>,
+    sides: Option<IntArg>,
+    gravity: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Stability> {
+    let d = Stability::default();
+    Ok(Stability {
+        gravity: gravity_of(gravity)?,
+        model: StabilityModel::from_name(model).map_err(PyMikpError::from)?,
+        mu: mu.unwrap_or(d.mu),
+        sides: sides_of(sides)?,
+        ..d
+    })
 }

@@ -913,14 +913,7 @@ impl PyRobot {
             let q = vector(q, self.model.dof(), "q")?;
             let base = pose(base_pose, "base_pose")?;
             let supports = crate::solve::supports_of(Some(supports))?;
-            let d = mikp_core::problem::Stability::default();
-            let stability = mikp_core::problem::Stability {
-                gravity: crate::constraints::gravity_of(gravity)?,
-                model: mikp_core::problem::StabilityModel::from_name(model).map_err(PyMikpError::from)?,
-                mu: mu.unwrap_or(d.mu),
-                sides: crate::constraints::sides_of(sides)?,
-                ..d
-            };
+            let stability = crate::constraints::stability_model_of(model, mu, sides, gravity)?;
             let region = mikp_core::stability::support_region(&self.model, &q, &base, &supports, &stability)
                 .map_err(PyMikpError::from)?;
             let flat: Vec<f64> = region.vertices.iter().flat_map(|v| [v.x, v.y]).collect();
