@@ -7,7 +7,6 @@ import json
 import re
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +41,7 @@ def table_rows(stdout: str) -> list[dict[str, str]]:
 
 
 def test_demo_raise_hand_runs_every_method_with_and_without_stability() -> None:
-    result = mikp_cli("demo", "raise-hand")
+    result = mikp_cli("demo", "raise-hand", "--progress", "always")
     assert result.returncode == 0, result.stderr
     rows = table_rows(result.stdout)
     assert sorted({r["method"] for r in rows}) == sorted(mikp.METHODS)
@@ -50,28 +49,21 @@ def test_demo_raise_hand_runs_every_method_with_and_without_stability() -> None:
     literal = ("single_variable_diagonal", "single_variable_column_sum", "top_k_seed", "mikp_star_seed", "interval_init_seed")
     assert all(r["success"] == "True" for r in rows if r["method"] not in literal and r["stability"] == "no")
     assert all(float(r["margin"]) >= 0.01 - 1e-6 for r in rows if r["stability"] == "yes" and r["success"] == "True")
-    # a progress bar on stderr (never on stdout, which holds the table) for a demo over a second:
-    # the bar's clock starts before the first solve, so the solves' own times bound its age
-    times = sorted(float(r["time"]) for r in rows)  # [ms]
+    # the progress bar goes to stderr (never to stdout, which holds the table) and ends full
     assert "demo:" not in result.stdout
-    if sum(times[:-1]) < 1500:
-        pytest.skip(f"this demo took only {sum(times):.0f} ms of solving here: too quick for the bar")
     bars = re.findall(r"demo: +(\d+)%\|[^|]*\| *(\d+)/(\d+)", result.stderr)
     assert bars and bars[-1] == ("100", str(len(rows)), str(len(rows))), result.stderr[-500:]
 
 
-def test_a_demo_under_a_second_shows_no_bar() -> None:
-    result = mikp_cli("demo", "raise-hand", "--methods", "damped")
+def test_demo_progress_never_shows_no_bar() -> None:
+    result = mikp_cli("demo", "reach", "--methods", "damped", "--progress", "never")
     assert result.returncode == 0, result.stderr
-    spent = sum(float(r["time"]) for r in table_rows(result.stdout))
-    if spent > 300:
-        pytest.skip(f"two damped solves took {spent:.0f} ms here")
     assert "demo:" not in result.stderr and "%|" not in result.stderr
 
 
 @pytest.mark.parametrize("name", ["raise-hand", "stand-to-sit", "reach"])
 def test_demo_writes_its_plots(name: str, tmp_path: Path) -> None:
-    result = mikp_cli("demo", name, "--methods", "auto,damped", "--out", str(tmp_path))
+    result = mikp_cli("demo", name, "--methods", "auto,damped", "--out", str(tmp_path), "--progress", "always")
     assert result.returncode == 0, result.stderr
     rows = table_rows(result.stdout)
     stable = next(r for r in rows if r["method"] == "auto" and r["stability"] == "yes")
@@ -86,18 +78,9 @@ def test_demo_writes_its_plots(name: str, tmp_path: Path) -> None:
         assert image.shape[0] > 300 and image.shape[1] > 500
         assert image[..., :3].std() > 0.05, f"{png.name} looks blank"
         assert f"wrote {png}" in result.stderr
-    # the demo's stable plan shows its bar when it lasts over a second: the same plan timed
-    # here says whether it does on this machine
-    robot = mikp.models.nao()
-    demo = demos.DEMOS[name](robot)
-    start = time.perf_counter()
-    robot.plan(demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)])
-    spent = time.perf_counter() - start
+    # the stable plan behind the plots draws its own bar, one step long
     bars = re.findall(r"plan: +(\d+)%\|[^|]*\| *(\d+)/(\d+)", result.stderr)
-    if spent > 1.5:
-        assert bars and bars[-1] == ("100", "1", "1"), result.stderr[-500:]
-    elif spent < 0.5:
-        assert not bars, result.stderr[-500:]
+    assert bars and bars[-1] == ("100", "1", "1"), result.stderr[-500:]
 
 
 def test_demo_rejects_unknown_methods_in_one_line() -> None:

@@ -48,32 +48,33 @@ def test_a_failing_callback_stops_the_batch_and_bad_values_are_refused(nao: mikp
         nao.plan(nao.neutral(), [], progress=3)
 
 
-def test_the_cli_shows_a_bar_on_demos_and_plans_after_a_second(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: object) -> None:
+def test_the_cli_progress_modes(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: object) -> None:
     import mikp.__main__ as cli
     from mikp._progress import Bar
 
-    bar = cli._bar("demo", "solve")
-    assert isinstance(bar, Bar) and bar.delay == 1.0 and bar.optional  # hidden for work under a second
+    auto, always = cli._bar("demo", "solve", "auto"), cli._bar("demo", "solve", "always")
+    assert isinstance(auto, Bar) and auto.delay == 1.0 and auto.optional  # hidden for work under a second
+    assert isinstance(always, Bar) and always.delay == 0.0 and cli._bar("demo", "solve", "never") is None
     shown: list[str] = []
-    monkeypatch.setattr(cli, "_bar", lambda desc, unit: shown.append(desc) or Bar(desc, unit))  # no delay
-    assert cli.main(["demo", "reach", "--methods", "auto", "--out", str(tmp_path)]) == 0
+    made = cli._bar
+    monkeypatch.setattr(cli, "_bar", lambda desc, unit, mode: shown.append(f"{desc} {mode}") or made(desc, unit, mode))
+    assert cli.main(["demo", "reach", "--methods", "auto", "--out", str(tmp_path), "--progress", "always"]) == 0
     err = capsys.readouterr().err
-    assert shown == ["demo", "plan"] and "demo" in err and "2/2" in err and "1/1" in err
+    assert shown == ["demo always", "plan always"] and "demo" in err and "2/2" in err and "1/1" in err
 
 
-def test_the_delay_counts_from_the_bar_not_from_its_first_call(capsys: pytest.CaptureFixture[str]) -> None:
-    """A one-step plan calls its callback once, at the end: its bar must still show when the step
-    took longer than the delay."""
-    import time
-
+@pytest.mark.parametrize(("age", "shown"), [(0.0, False), (0.9, False), (1.1, True), (30.0, True)])
+def test_a_delayed_bar_counts_its_delay_from_when_it_is_made(
+    age: float, shown: bool, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the CLI's `--progress auto` bar: work that ends within its delay of the bar's making shows
+    # nothing, work that ends later shows the full bar even when its first report is its last
+    # (a one-step plan); the bar's clock is set by hand, so no timing of this machine is involved
     from mikp._progress import Bar
 
-    slow = Bar("plan", "step", delay=0.05)
-    time.sleep(0.1)  # one long step
-    slow(1, 1)
+    bar = Bar("plan", "step", delay=1.0)
+    made = bar._made
+    monkeypatch.setattr("mikp._progress.time.monotonic", lambda: made + age)
+    bar(1, 1)
     err = capsys.readouterr().err
-    assert "plan: 100%" in err and "1/1" in err
-    quick = Bar("plan", "step", delay=30.0)
-    quick(1, 2)
-    quick(2, 2)
-    assert capsys.readouterr().err == ""
+    assert ("plan: 100%" in err and "1/1" in err) == shown, err

@@ -1,9 +1,10 @@
 """Command line entry point: ``mikp`` or ``python -m mikp``.
 
-- ``mikp demo raise-hand|stand-to-sit|reach [--out DIR]``: a seed chapter 8 experiment on the
-  built-in NAO, solved by every method with and without stability, as a table; with ``--out``
-  the plots (posture, convergence, GCoM path, via-point metrics) as PNG files. ``mikp`` alone
-  runs ``mikp demo raise-hand``.
+- ``mikp demo NAME [--out DIR] [--methods M,M] [--progress auto|always|never]``: a seed
+  chapter 8 experiment on the built-in NAO, solved by every method with and without
+  stability, as a table; with ``--out`` the plots (posture, convergence, GCoM path, via-point
+  metrics) as PNG files. Progress bars go to stderr: ``auto`` (default) shows one for work
+  that lasts over a second. ``mikp`` alone runs ``mikp demo raise-hand``.
 - ``mikp solve [--urdf FILE [--srdf FILE]] --target LINK X Y Z [--quat W X Y Z | --rpy R P Y]
   [--support LINK ...] [--contacts LINK FILE] [--stability MARGIN]
   [--self-collision [MARGIN]] [--q0 FILE | --posture NAME] [--method M]
@@ -84,8 +85,9 @@ def _info(robot: mikp.Robot, links: bool = False) -> str:
     return "\n".join(lines)
 
 
-def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow], out: Path) -> list[Path]:
-    """The demo's figures as PNG files in ``out``; returns their paths."""
+def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow], out: Path, progress: str) -> list[Path]:
+    """The demo's figures as PNG files in ``out`` (the plan's bar in the ``--progress`` mode);
+    returns their paths."""
     from mikp import viz  # the viz extra: imported only when plots are asked for
 
     out.mkdir(parents=True, exist_ok=True)
@@ -109,7 +111,7 @@ def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow],
             runs, title=f"{demo.title}: convergence {label} stability"
         )
     plan = robot.plan(
-        demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)], progress=_bar("plan", "step")
+        demo.q0, [mikp.Step(demo.targets, demo.supports)], constraints=[mikp.Stability(demo.margin)], progress=_bar("plan", "step", progress)
     )
     figures[f"{demo.name}-gcom-path.png"] = viz.gcom_path(
         robot, plan, demo.supports, title=f"{demo.title}: planned motion with stability (success {plan.success})"
@@ -125,9 +127,15 @@ def _write_plots(robot: mikp.Robot, demo: demos.Demo, rows: list[demos.DemoRow],
     return paths
 
 
-def _bar(desc: str, unit: str) -> Bar:
-    """A progress bar on stderr for work that lasts more than a second (none without tqdm)."""
-    return Bar(desc, unit, delay=1.0, optional=True)
+#: The delay of each ``--progress`` mode [s] (``None``: no bar).
+PROGRESS_DELAYS: dict[str, float | None] = {"auto": 1.0, "always": 0.0, "never": None}
+
+
+def _bar(desc: str, unit: str, mode: str) -> Bar | None:
+    """The progress bar on stderr of a ``--progress`` mode: ``auto`` for work that lasts more
+    than a second, ``always``, or ``never`` (``None``); none at all without tqdm."""
+    delay = PROGRESS_DELAYS[mode]
+    return None if delay is None else Bar(desc, unit, delay=delay, optional=True)
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -138,10 +146,10 @@ def _demo(args: argparse.Namespace) -> int:
     if unknown:
         raise ValueError(f"unknown method(s) {', '.join(unknown)}; choose from {', '.join(mikp.METHODS)}")
     print(f"{demo.title} (built-in NAO, stability margin {demo.margin} m)")
-    rows = demos.run(robot, demo, methods, progress=_bar("demo", "solve"))
+    rows = demos.run(robot, demo, methods, progress=_bar("demo", "solve", args.progress))
     print(demos.table(rows))
     if args.out:
-        for path in _write_plots(robot, demo, rows, Path(args.out)):
+        for path in _write_plots(robot, demo, rows, Path(args.out), args.progress):
             print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -353,6 +361,8 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("name", choices=list(demos.DEMOS), help="which experiment")
     demo.add_argument("--out", metavar="DIR", help="write the plots as PNG files here (needs mikp[viz])")
     demo.add_argument("--methods", metavar="M,M", help="comma-separated methods (default: all)")
+    demo.add_argument("--progress", choices=list(PROGRESS_DELAYS), default="auto",
+                      help="progress bars on stderr: auto (default: for work over a second), always or never")
     core = mikp._mikp.defaults()["solve"]  # the core's defaults, not copies of them
     solve = sub.add_parser("solve", help="solve one IK problem and print the answer")
     solve.add_argument("--urdf", help="a URDF file (default: the built-in NAO)")
