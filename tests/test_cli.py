@@ -83,6 +83,33 @@ def test_demo_writes_its_plots(name: str, tmp_path: Path) -> None:
     assert bars and bars[-1] == ("100", "1", "1"), result.stderr[-500:]
 
 
+def test_demo_lean_on_wall_prints_both_reaches_and_draws_both_regions(tmp_path: Path) -> None:
+    result = mikp_cli("demo", "lean-on-wall", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    feet, wall = (re.split(r"\s{2,}", line.strip()) for line in lines[2:4])
+    assert feet[0] == "feet" and wall[0].startswith("feet + left hand")
+    assert float(wall[1]) > float(feet[1]) and float(feet[2]) >= 0.005 - 1e-6 and float(wall[2]) >= 0.005 - 1e-6
+    assert {p.name for p in tmp_path.iterdir()} == {"lean-on-wall-regions.png", "lean-on-wall-posture.png"}
+    for png in tmp_path.iterdir():
+        assert imread(png)[..., :3].std() > 0.05, f"{png.name} looks blank"
+
+
+def test_solve_takes_the_friction_model_as_the_api_does(nao: mikp.Robot) -> None:
+    # the CLI only converts: its answer is the API's with the same Stability, bit for bit
+    q0 = nao.postures["stand"]
+    goal = nao.link_pose(q0, "r_gripper")[:3, 3] + [0.15, 0.0, -0.05]
+    feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    args = ["--target", "r_gripper", *map(str, goal), "--support", "l_sole", "--support", "r_sole", "--posture", "stand"]
+    out = json.loads(mikp_cli("solve", *args, "--stability", "0.01", "--stability-model", "friction", "--mu", "0.4").stdout)
+    api = nao.solve([mikp.Target("r_gripper", goal)], supports=feet, q0=q0, constraints=[mikp.Stability(0.01, model="friction", mu=0.4)])
+    assert out["success"] and api.success and out["q"] == api.q.tolist() and out["margin"] == api.margin
+    wrong = mikp_cli("solve", *args, "--mu", "0.4")
+    assert wrong.returncode == 2 and "need --stability" in wrong.stderr
+    bad = mikp_cli("solve", *args, "--stability", "0.01", "--stability-model", "friction", "--mu", "-1")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "mu" in bad.stderr.splitlines()[-1]
+
+
 def test_demo_rejects_unknown_methods_in_one_line() -> None:
     result = mikp_cli("demo", "reach", "--methods", "auto,newton")
     assert result.returncode == 2

@@ -17,6 +17,7 @@ from conftest import hull, signed_distance
 from scipy.optimize import linprog
 
 import mikp
+from mikp import demos
 
 OUTER = 16  # sides of the oracle's circumscribed pyramid
 TOL = 1e-6  # [m] band about the region's boundary where the bracketing cones may disagree
@@ -156,3 +157,26 @@ def test_no_friction_solve_reported_successful_fails_the_independent_lp(nao: mik
         assert balances(pts, normals, np.full(len(pts), 0.6), com, OUTER, 1 / np.cos(np.pi / OUTER), 0.0)
         assert sol.stable and sol.margin >= 0.005 - 1e-6
     assert successes >= 1
+
+
+def test_leaning_on_a_wall_reaches_further_and_the_lp_agrees(nao: mikp.Robot) -> None:
+    """The lean-on-wall demo: the right hand goes further forward with the left hand pressing on
+    a wall. At that answer the oracle finds forces holding the robot with the wall (outer cones)
+    and the CoM outside the feet's own region (their hull: flat feet), so the wall is what
+    holds it; the feet and the hand on the wall have not moved."""
+    lean = demos.lean_on_wall(nao)
+    assert lean.wall_reach >= lean.feet_reach + 0.05, (lean.feet_reach, lean.wall_reach)
+    sol, mu = lean.wall_solution, lean.stability.mu
+    assert sol.success and sol.stable and sol.margin >= lean.stability.margin - 1e-6
+    poses = nao.fk(sol.q, base_pose=sol.base_pose)
+    stand = nao.fk(nao.postures["stand"])
+    for foot in ("l_sole", "r_sole"):
+        assert np.allclose(poses[foot], stand[foot], atol=1e-6)
+    assert np.allclose(poses["l_gripper"][:3, 3], demos.WALL_POINT, atol=1e-6)
+    assert np.allclose(poses["r_gripper"][:3, 3], [lean.wall_reach, -0.10, demos.REACH_HEIGHT], atol=1e-4)
+    feet = np.vstack([nao.contact_points(s) @ poses[s][:3, :3].T + poses[s][:3, 3] for s in ("l_sole", "r_sole")])
+    points = np.vstack([feet, demos.WALL_POINT])
+    normals = np.vstack([np.tile([0.0, 0.0, 1.0], (len(feet), 1)), demos.WALL_NORMAL])
+    com = nao.com(sol.q, base_pose=sol.base_pose)[:2]
+    assert balances(points, normals, np.full(len(points), mu), com, OUTER, 1 / np.cos(np.pi / OUTER), 0.0)
+    assert signed_distance(hull(feet[:, :2]), com) < -0.01, "the feet alone would not hold it"

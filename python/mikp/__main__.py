@@ -4,9 +4,12 @@
   chapter 8 experiment on the built-in NAO, solved by every method with and without
   stability, as a table; with ``--out`` the plots (posture, convergence, GCoM path, via-point
   metrics) as PNG files. Progress bars go to stderr: ``auto`` (default) shows one for work
-  that lasts over a second. ``mikp`` alone runs ``mikp demo raise-hand``.
+  that lasts over a second. ``mikp`` alone runs ``mikp demo raise-hand``. ``mikp demo
+  lean-on-wall [--out DIR]``: how far the NAO's hand reaches with the other hand on a wall,
+  under the friction model (beyond the seed), and the regions' plot.
 - ``mikp solve [--urdf FILE [--srdf FILE]] --target LINK X Y Z [--quat W X Y Z | --rpy R P Y]
-  [--support LINK ...] [--contacts LINK FILE] [--stability MARGIN]
+  [--support LINK ...] [--contacts LINK FILE] [--stability MARGIN
+  [--stability-model projected|friction] [--mu MU]]
   [--self-collision [MARGIN]] [--q0 FILE | --posture NAME] [--method M]
   [--max-iter N] [--timeout S]``: one IK solve, printed as a JSON object (or ``--format
   table``); exit code 0 when solved, 1 when not. ``--quat``/``--rpy`` after a ``--target`` make
@@ -138,7 +141,38 @@ def _bar(desc: str, unit: str, mode: str) -> Bar | None:
     return None if delay is None else Bar(desc, unit, delay=delay, optional=True)
 
 
+def _lean(out: str | None) -> int:
+    """``mikp demo lean-on-wall``: :func:`mikp.demos.lean_on_wall` as a table; with ``out`` the
+    regions and the leaning posture as PNG files."""
+    robot = mikp.models.nao()
+    lean = demos.lean_on_wall(robot)
+    st = lean.stability
+    print(f"right hand reaching forward, leaning on a wall (built-in NAO, friction model, mu {st.mu}, margin {st.margin} m)")
+    rows = [("supports", "furthest reach x [m]", "margin [m]")]
+    for label, reach, sol in (("feet", lean.feet_reach, lean.feet_solution), ("feet + left hand on the wall", lean.wall_reach, lean.wall_solution)):
+        rows.append((label, f"{reach:.2f}", f"{sol.margin:+.4f}"))
+    print("\n".join(_columns(rows, right=frozenset({1, 2}))))
+    if out:
+        from mikp import viz
+
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        sol, supports = lean.wall_solution, lean.feet + [lean.wall]
+        figures = {
+            "lean-on-wall-regions.png": viz.support_regions(robot, sol.q, supports, base_pose=sol.base_pose, mu=st.mu,
+                                                            title="leaning on a wall: projected hull and friction region"),
+            "lean-on-wall-posture.png": viz.posture(robot, sol.q, base_pose=sol.base_pose, supports=supports,
+                                                    title=f"right hand {lean.wall_reach:.2f} m forward, left hand on the wall"),
+        }
+        for name, fig in figures.items():
+            fig.savefig(folder / name, dpi=110)
+            print(f"wrote {folder / name}", file=sys.stderr)
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
+    if args.name == demos.LEAN:
+        return _lean(args.out)
     robot = mikp.models.nao()
     demo = demos.DEMOS[args.name](robot)
     methods = args.methods.split(",") if args.methods else None
@@ -297,7 +331,13 @@ def _solve(args: argparse.Namespace) -> int:
     targets = _targets(args)
     supports = _supports(args)
     q0, base_pose = _start(robot, args)
-    constraints: list[mikp.Stability | mikp.SelfCollision] = [mikp.Stability(args.stability)] if args.stability is not None else []
+    if args.stability is None and (args.stability_model is not None or args.mu is not None):
+        raise ValueError("--stability-model and --mu need --stability MARGIN")
+    model = {} if args.stability_model is None else {"model": args.stability_model}
+    friction = {} if args.mu is None else {"mu": args.mu}
+    constraints: list[mikp.Stability | mikp.SelfCollision] = (
+        [mikp.Stability(args.stability, **model, **friction)] if args.stability is not None else []
+    )
     if args.self_collision is not None:
         constraints.append(mikp.SelfCollision(args.self_collision))
     for link in [t.link for t in targets] + args.support:
@@ -358,7 +398,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"mikp {mikp.__version__}")
     sub = parser.add_subparsers(dest="command")
     demo = sub.add_parser("demo", help="a seed chapter 8 experiment on the built-in NAO")
-    demo.add_argument("name", choices=list(demos.DEMOS), help="which experiment")
+    demo.add_argument("name", choices=[*demos.DEMOS, demos.LEAN], help="which experiment")
     demo.add_argument("--out", metavar="DIR", help="write the plots as PNG files here (needs mikp[viz])")
     demo.add_argument("--methods", metavar="M,M", help="comma-separated methods (default: all)")
     demo.add_argument("--progress", choices=list(PROGRESS_DELAYS), default="auto",
@@ -384,6 +424,11 @@ def _parser() -> argparse.ArgumentParser:
     start.add_argument("--posture", metavar="NAME", help="start from the robot's named posture (the NAO's, or an SRDF's group_state)")
     solve.add_argument("--method", default=core["method"], choices=mikp.METHODS)
     solve.add_argument("--stability", type=float, metavar="MARGIN", help="keep the GCoM this far inside the support polygon [m]")
+    stab = mikp._mikp.defaults()["Stability"]
+    solve.add_argument("--stability-model", choices=["projected", "friction"],
+                       help=f"projected: the seed's hull of the contacts along gravity (default {stab['model']}); friction: "
+                            "the static-equilibrium region with friction cones at the contacts (normals: each support frame's z)")
+    solve.add_argument("--mu", type=float, help=f"friction coefficient of the friction model (default {stab['mu']})")
     clearance = mikp._mikp.defaults()["SelfCollision"]["margin"]
     solve.add_argument("--self-collision", type=float, nargs="?", const=clearance, metavar="MARGIN",
                        help=f"keep every checked link pair this far apart [m] (default {clearance})")

@@ -207,6 +207,80 @@ def table(rows: Sequence[DemoRow]) -> str:
     return "\n".join(lines)
 
 
+@dataclass(frozen=True)
+class Lean:
+    """The result of :func:`lean_on_wall`: how far forward the right hand reaches, stable under
+    the friction model, with the feet alone and with the left hand also pressing on a wall.
+
+    ``wall`` is the left hand's support (its contact normal the wall's, in the hand's frame),
+    ``q_wall``/``base_wall`` the posture that puts the hand there (stable on the feet alone),
+    ``feet_reach``/``wall_reach`` the furthest forward ``x`` [m] of the right hand's goal that
+    was solved, and ``feet_solution``/``wall_solution`` those solves."""
+
+    feet: list[mikp.Support]
+    wall: mikp.Support
+    stability: mikp.Stability
+    q_wall: _FloatArray
+    base_wall: _FloatArray
+    feet_reach: float
+    wall_reach: float
+    feet_solution: mikp.Solution
+    wall_solution: mikp.Solution
+
+
+#: The CLI name of :func:`lean_on_wall` (a demo of its own kind, not a :class:`Demo`).
+LEAN = "lean-on-wall"
+
+#: Where :func:`lean_on_wall` puts the left hand: a point of a wall in front of the NAO [m]
+#: (world frame of the standing posture; the floor is at z = -0.321), the wall's normal
+#: pointing back at the robot, and the height of the right hand's goals.
+WALL_POINT, WALL_NORMAL, REACH_HEIGHT = (0.30, 0.10, -0.15), (-1.0, 0.0, 0.0), -0.20
+
+
+def _furthest(
+    robot: mikp.Robot, supports: list[mikp.Support], q0: _FloatArray, base: _FloatArray, stability: mikp.Stability, xs: _FloatArray
+) -> tuple[float, mikp.Solution]:
+    """The largest ``x`` of ``xs`` (increasing) up to which the right hand reaches
+    ``(x, -0.10, REACH_HEIGHT)``, each goal solved from ``q0``, and that solve."""
+    best: tuple[float, mikp.Solution] | None = None
+    for x in xs:
+        sol = robot.solve([mikp.Target("r_gripper", [x, -0.10, REACH_HEIGHT])], supports=supports, q0=q0, base_pose=base, constraints=[stability])
+        if not sol.success:
+            break
+        best = (float(x), sol)
+    if best is None:
+        raise RuntimeError(f"the first reach, x = {xs[0]} m, was not solved")
+    return best
+
+
+def lean_on_wall(robot: mikp.Robot, mu: float = 0.7, margin: float = 0.005) -> Lean:
+    """Beyond the seed (static equilibrium with friction, issue 18): the built-in NAO puts its
+    left hand on a wall in front (:data:`WALL_POINT`), stable on its feet alone, then reaches
+    forward and down with its right hand, first on its feet alone, then leaning on the wall
+    (the hand a third support whose contact normal is the wall's), both under
+    ``mikp.Stability(margin, model="friction", mu=mu)``. The wall holds the robot back, so the
+    hand goes further.
+
+    >>> import mikp
+    >>> from mikp import demos
+    >>> lean = demos.lean_on_wall(mikp.models.nao())
+    >>> lean.wall_reach > lean.feet_reach + 0.05
+    True
+    """
+    feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    q0 = robot.postures["stand"]
+    placed = robot.solve([mikp.Target("l_gripper", WALL_POINT)], supports=feet, q0=q0, constraints=[mikp.Stability(0.01)])
+    if not placed.success:
+        raise RuntimeError(f"the left hand cannot be put on the wall: {placed}")
+    hand = robot.link_pose(placed.q, "l_gripper", base_pose=placed.base_pose)
+    wall = mikp.Support("l_gripper", contacts=[[0.0, 0.0, 0.0]], normals=[hand[:3, :3].T @ np.array(WALL_NORMAL)])
+    stability = mikp.Stability(margin, model="friction", mu=mu)
+    xs = np.round(np.arange(0.26, 0.70, 0.02), 6)
+    feet_reach, feet_sol = _furthest(robot, feet, q0, np.eye(4), stability, xs)
+    wall_reach, wall_sol = _furthest(robot, feet + [wall], placed.q, placed.base_pose, stability, xs)
+    return Lean(feet, wall, stability, placed.q, placed.base_pose, feet_reach, wall_reach, feet_sol, wall_sol)
+
+
 def via_points(robot: mikp.Robot, demo: Demo, n: int) -> tuple[list[_FloatArray], list[_FloatArray]]:
     """Seed Eq. 7.13 on a demo's first target: the start, ``n`` via points on the straight line
     from the target point's start to its goal, and the goal, each solved by IK from the previous
