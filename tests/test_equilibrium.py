@@ -180,3 +180,43 @@ def test_leaning_on_a_wall_reaches_further_and_the_lp_agrees(nao: mikp.Robot) ->
     com = nao.com(sol.q, base_pose=sol.base_pose)[:2]
     assert balances(points, normals, np.full(len(points), mu), com, OUTER, 1 / np.cos(np.pi / OUTER), 0.0)
     assert signed_distance(hull(feet[:, :2]), com) < -0.01, "the feet alone would not hold it"
+
+
+def _holds(nao: mikp.Robot, q: np.ndarray, base: np.ndarray, mu: float) -> bool:
+    """The LP oracle at the CoM of ``(q, base)`` with the lean-on-wall contacts where they are
+    at that posture (the soles' outlines, normal their z; the left hand's origin, normal -x)."""
+    poses = nao.fk(q, base_pose=base)
+    feet = [nao.contact_points(s) @ poses[s][:3, :3].T + poses[s][:3, 3] for s in ("l_sole", "r_sole")]
+    normals = [np.tile(poses[s][:3, 2], (len(f), 1)) for s, f in zip(("l_sole", "r_sole"), feet)]
+    points = np.vstack([*feet, poses["l_gripper"][:3, 3]])
+    normals_all = np.vstack([*normals, demos.WALL_NORMAL])
+    return balances(points, normals_all, np.full(len(points), mu), nao.com(q, base_pose=base)[:2], OUTER, 1 / np.cos(np.pi / OUTER), 0.0)
+
+
+def test_every_entry_point_keeps_the_friction_model(nao: mikp.Robot) -> None:
+    """solve_batch, plan (dense samples of the whole motion) and the tracker, leaning on the wall
+    under the friction model: every answer they call successful, and every instant of the plan,
+    holds by the LP oracle, and the hand on the wall stays there."""
+    lean = demos.lean_on_wall(nao)
+    supports, mu, q0, base = lean.feet + [lean.wall], lean.stability.mu, lean.q_wall, lean.base_wall
+    goals = [[mikp.Target("r_gripper", [x, -0.10, demos.REACH_HEIGHT])] for x in np.linspace(0.30, lean.wall_reach, 4)]
+    batch = nao.solve_batch(goals, supports=supports, q0=q0, base_pose=base, constraints=[lean.stability])
+    assert all(s.success for s in batch)
+    for s in batch:
+        assert s.stable and _holds(nao, s.q, s.base_pose, mu)
+    # the plan stops short of the furthest goal, which is solved at its margin's edge (0.0055 m
+    # for 0.005 asked) and leaves no room to certify the motion into it
+    nearer = [mikp.Target("r_gripper", [lean.wall_reach - 0.02, -0.10, demos.REACH_HEIGHT])]
+    plan = nao.plan(q0, [mikp.Step(nearer, supports)], base_pose=base, constraints=[lean.stability])
+    assert plan.success
+    qs, bases = plan.dense(60)
+    for q, b in zip(qs, bases):
+        assert _holds(nao, q, b, mu)
+        assert np.allclose(nao.link_pose(q, "l_gripper", base_pose=b)[:3, 3], demos.WALL_POINT, atol=1e-3)
+    tracker = nao.tracker(supports=supports, constraints=[lean.stability], q0=q0, base_pose=base, dt=0.01)
+    reached = False
+    for _ in range(100):
+        sol = tracker.update(goals[0])
+        assert sol.stable and _holds(nao, sol.q, sol.base_pose, mu)
+        reached |= sol.success
+    assert reached, "the tracker got to the goal within a second"
