@@ -121,3 +121,28 @@ def test_velocity_step_integrates_within_limits(g1: tuple[mikp.Robot, PinFK]) ->
     assert np.all(free_twist == 0.0) and np.all(np.abs(free_qd) <= speed * (1 + 1e-9))
     with pytest.raises(ValueError):
         robot.velocity_step(q, [], -1.0)
+
+
+def test_a_far_reachable_goal_with_stability_is_reached_not_frozen(nao: mikp.Robot) -> None:
+    """The NAO's right hand 34 cm forward and low, feet planted, stable: frames end with the feet
+    a little off and the legs at the frame's speed bounds; if the repair cannot restore the feet,
+    every later frame is held at the same posture (the tracker froze 0.17 m from the goal)."""
+    feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+    q0 = nao.postures["stand"]
+    tracker = nao.tracker(supports=feet, constraints=[mikp.Stability(0.005)], q0=q0, dt=DT)
+    soles = {f.link: nao.link_pose(q0, f.link) for f in feet}
+    polygon = hull(np.vstack([(nao.contact_points(f) @ p[:3, :3].T + p[:3, 3])[:, :2] for f, p in soles.items()]))
+    goal = np.array([0.34, -0.10, -0.20])
+    prev, frames = q0, []
+    for k in range(200):
+        sol = tracker.update(mikp.Target("r_gripper", goal))
+        assert np.all(np.abs(sol.q - prev) <= tracker.velocity_limits * DT * (1 + 1e-12) + 1e-15), k
+        for link, pose in soles.items():
+            assert np.abs(nao.link_pose(sol.q, link, base_pose=sol.base_pose) - pose).max() < 1e-6, (k, link)
+        assert signed_distance(polygon, nao.com(sol.q, base_pose=sol.base_pose)[:2]) >= 0.005 - 1e-6, k
+        frames.append(sol.residual)
+        prev = sol.q
+        if sol.success:
+            break
+    assert sol.success, f"stuck at {frames[-1]:.3f} m after {len(frames)} frames"
+    assert np.linalg.norm(nao.link_pose(sol.q, "r_gripper", base_pose=sol.base_pose)[:3, 3] - goal) <= 1e-4

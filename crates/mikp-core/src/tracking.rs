@@ -287,3 +287,50 @@ pub fn velocity_step(model: &Model, spec: &Spec, dt: f64) -> Result<VelocityStep
     let w = (b1.rotation * b0.rotation.inverse()).scaled_axis() / dt;
     Ok(VelocityStep { qd, base_twist: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z), solution })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::KinematicsData;
+    use crate::problem::Stability;
+    use nalgebra::Vector3;
+
+    /// A reachable target far from the start, with the feet and stability: the NAO's right hand
+    /// 34 cm forward and low. Frames end with the feet slightly off (the last prioritized step's
+    /// drift) and the legs at the frame's speed bounds; the repair must restore them, or every
+    /// later frame is held where it is (the tracker froze at 0.17 m from the goal).
+    #[test]
+    fn a_far_reachable_goal_is_reached_without_freezing() {
+        let nao = Arc::new(crate::models::nao());
+        let stand = nao.postures().iter().find(|(n, _)| n == "stand").unwrap().1.clone();
+        let spec = Spec::default()
+            .options(frame_options())
+            .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
+            .constraint(ConstraintSpec::Stability(Stability::new(0.005)))
+            .q0(stand.clone());
+        let mut tracker = Tracker::new(nao.clone(), &spec, 0.01).unwrap();
+        let mut data = KinematicsData::new(&nao);
+        data.update(&nao, &stand, &Pose::identity()).unwrap();
+        let feet: Vec<Pose> = ["l_sole", "r_sole"].iter().map(|l| *data.link_pose(nao.link_id(l).unwrap())).collect();
+        let goal = [Target::position("r_gripper", Vector3::new(0.34, -0.10, -0.20))];
+        let mut reached = None;
+        for frame in 0..150 {
+            let before = tracker.q().to_vec();
+            let sol = tracker.update(&goal).unwrap();
+            for ((a, b), v) in sol.q.iter().zip(&before).zip(tracker.speed_limits()) {
+                assert!((a - b).abs() <= v * 0.01 + 1e-12, "frame {frame} moved a joint too fast");
+            }
+            data.update(&nao, &sol.q, &sol.base_pose).unwrap();
+            for (l, pose) in ["l_sole", "r_sole"].iter().zip(&feet) {
+                let now = data.link_pose(nao.link_id(l).unwrap());
+                assert!((now.translation.vector - pose.translation.vector).norm() < 1e-6, "frame {frame}: {l} moved");
+            }
+            assert!(sol.margin.unwrap() >= 0.005 - 1e-6, "frame {frame} lost stability");
+            if sol.success {
+                reached = Some(frame);
+                break;
+            }
+        }
+        assert!(reached.is_some(), "the tracker never reached a reachable goal");
+    }
+}

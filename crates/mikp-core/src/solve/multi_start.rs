@@ -2,8 +2,9 @@
 //! own stream of `seed`), run in parallel with rayon until a success, all starts, or the
 //! timeout, whichever comes first.
 
-use super::descent::{Attempt, Cancel, Ctx, Effort, descend};
+use super::descent::{Attempt, Cancel, Ctx, Effort, StepRule, descend};
 use super::methods;
+use super::methods::Damped;
 use super::methods::Method;
 use super::methods::prioritized::Hierarchical;
 use super::problem::Problem;
@@ -93,19 +94,32 @@ fn run_start(ctx: Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mu
     let mut check = verdict(problem, &attempt.q, opts.tolerance, ws);
     let mut repair_iterations = 0;
     // A failed start may have traded the supports or the stability for the targets: restore
-    // them first (a short hierarchical descent on the hard part alone, from where it ended),
-    // so that a failure still leaves the feet where they were (not when the budget is spent:
-    // the repair would stop before its first step, after a pass for nothing).
+    // them first (a short descent on the hard part alone, from where it ended), so that a
+    // failure still leaves the feet where they were (not when the budget is spent: the repair
+    // would stop before its first step, after a pass for nothing). The strict hierarchy goes
+    // first; where it leaves something broken, damped least squares tries from its answer.
+    // The hierarchy alone can be stuck: a tracker frame that ended with the feet 2e-5 m off and
+    // its leg joints at the frame's speed bounds got a zero step from it (the blocked joints
+    // left no direction), so every following frame was held at the same posture and the
+    // tracker froze; damped least squares, whose damping keeps the other joints in the step,
+    // restored the feet in 3 iterations.
     if !check.success && check.broken > 0.0 && cancel.check().is_none() {
         let hard = problem.hard_part();
         let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
         let ctx = Ctx { problem: &hard, opts: &repair, cancel, effort: Effort::FULL };
-        let fixed = descend(&ctx, &attempt.q, &mut Workspace::new(&hard), &mut Hierarchical::default());
-        let fixed_check = verdict(problem, &fixed.q, opts.tolerance, ws);
-        if fixed_check.broken < check.broken {
-            repair_iterations = fixed.iterations;
-            attempt.q = fixed.q;
-            check = fixed_check;
+        let mut hard_ws = Workspace::new(&hard);
+        let rules: [&mut dyn StepRule; 2] = [&mut Hierarchical::default(), &mut Damped::new()];
+        for rule in rules {
+            if check.broken == 0.0 || cancel.check().is_some() {
+                break;
+            }
+            let fixed = descend(&ctx, &attempt.q, &mut hard_ws, rule);
+            let fixed_check = verdict(problem, &fixed.q, opts.tolerance, ws);
+            if fixed_check.broken < check.broken {
+                repair_iterations += fixed.iterations;
+                attempt.q = fixed.q;
+                check = fixed_check;
+            }
         }
     }
     Checked {
