@@ -1153,6 +1153,10 @@ class Robot:
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Robot], tuple[tuple[object, ...]]]:
+        """Pickling: ``(mikp._pickle.robot, (recipe,))``, the recipe being the calls that made
+        the robot (a URDF file is read again from its absolute path, so a process on another
+        machine needs the same files at the same place)."""
 
 def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve

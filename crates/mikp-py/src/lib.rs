@@ -8,6 +8,7 @@ mod constraints;
 mod convert;
 mod defaults;
 mod errors;
+mod origin;
 mod plan;
 mod robot;
 mod signals;
@@ -75,13 +76,13 @@ mod _mikp {
     /// The built-in NAO, RHipYawPitch coupled to LHipYawPitch (dof 23).
     #[pyfunction]
     fn nao() -> PyRobot {
-        PyRobot::new(mikp_core::models::nao())
+        PyRobot::new(mikp_core::models::nao(), crate::origin::Origin::Nao { coupled_hips: true })
     }
 
     /// The built-in NAO with independent hip yaw-pitch joints (dof 24).
     #[pyfunction]
     fn nao_independent_hips() -> PyRobot {
-        PyRobot::new(mikp_core::models::nao_independent_hips())
+        PyRobot::new(mikp_core::models::nao_independent_hips(), crate::origin::Origin::Nao { coupled_hips: false })
     }
 
     /// Panics inside mikp's panic guard (a test hook): raises :class:`MikpError`.

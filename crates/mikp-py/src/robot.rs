@@ -3,6 +3,7 @@
 use crate::convert::IntArg;
 use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, vector};
 use crate::errors::{PyMikpError, guard, warn_model};
+use crate::origin::Origin;
 use crate::signals::{Runs, enter};
 use crate::solve::{PySolution, SolveKeywords, solve_many, solve_one, spec_of};
 use mikp_core::planning::PlanOptions;
@@ -35,13 +36,15 @@ pub(crate) struct PyRobot {
     pub(crate) model: Arc<Model>,
     /// The URDF file the model came from (absolute), to resolve mesh file names against.
     source: Option<std::path::PathBuf>,
+    /// How it was made, for pickling.
+    origin: Arc<Origin>,
 }
 
 type Res<T> = Result<T, PyMikpError>;
 
 impl PyRobot {
-    pub(crate) fn new(model: Model) -> Self {
-        PyRobot { model: Arc::new(model), source: None }
+    pub(crate) fn new(model: Model, origin: Origin) -> Self {
+        PyRobot { model: Arc::new(model), source: None, origin: Arc::new(origin) }
     }
 
     fn data(&self, q: &Bound<'_, PyAny>, base_pose: Option<&Bound<'_, PyAny>>) -> PyResult<KinematicsData> {
@@ -140,12 +143,14 @@ impl PyRobot {
     fn from_urdf(py: Python<'_>, path: std::path::PathBuf, srdf: Option<std::path::PathBuf>) -> PyResult<Self> {
         guard(|| {
             let mut model = Model::from_urdf_file(&path).map_err(PyMikpError::from)?;
-            if let Some(srdf) = srdf {
-                let srdf = mikp_core::model::Srdf::from_file(&srdf).map_err(PyMikpError::from)?;
+            if let Some(srdf) = &srdf {
+                let srdf = mikp_core::model::Srdf::from_file(srdf).map_err(PyMikpError::from)?;
                 model = model.with_srdf(&srdf).map_err(PyMikpError::from)?;
             }
             warn_model(py, &model)?;
-            Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok() })
+            let absolute = |p: &std::path::Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+            let origin = Origin::Urdf { path: absolute(&path), srdf: srdf.as_deref().map(absolute) };
+            Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok(), origin: Arc::new(origin) })
         })
     }
 
@@ -156,7 +161,7 @@ impl PyRobot {
         guard(|| {
             let model = Model::from_urdf_str(xml).map_err(PyMikpError::from)?;
             warn_model(py, &model)?;
-            Ok(PyRobot::new(model))
+            Ok(PyRobot::new(model, Origin::UrdfText(xml.to_owned())))
         })
     }
 
@@ -174,7 +179,8 @@ impl PyRobot {
         guard(|| {
             let how = mikp_core::collision::Simplification::from_name(kind).map_err(PyMikpError::from)?;
             let model = (*self.model).clone().with_simplified_collision(how);
-            Ok(PyRobot { model: Arc::new(model), source: self.source.clone() })
+            let origin = Origin::Simplified(self.origin.clone(), kind.to_owned());
+            Ok(PyRobot { model: Arc::new(model), source: self.source.clone(), origin: Arc::new(origin) })
         })
     }
 
@@ -187,7 +193,10 @@ impl PyRobot {
     ///     UnknownLinkError: an unknown link name.
     ///     ValueError: ``tip_link`` is not below ``base_link``.
     fn chain(&self, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        guard(|| Ok(PyRobot::new(self.model.chain(base_link, tip_link).map_err(PyMikpError::from)?)))
+        guard(|| {
+            let model = self.model.chain(base_link, tip_link).map_err(PyMikpError::from)?;
+            Ok(PyRobot::new(model, Origin::Chain(self.origin.clone(), base_link.to_owned(), tip_link.to_owned())))
+        })
     }
 
     /// The robot's name.
@@ -1184,6 +1193,13 @@ impl PyRobot {
     fn disabled_collisions(&self) -> Vec<(String, String)> {
         let links = self.model.links();
         self.model.disabled_collisions().iter().map(|&(a, b)| (links[a].name.clone(), links[b].name.clone())).collect()
+    }
+
+    /// Pickling: ``(mikp._pickle.robot, (recipe,))``, the recipe being the calls that made
+    /// the robot (a URDF file is read again from its absolute path, so a process on another
+    /// machine needs the same files at the same place).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, pyo3::types::PyTuple>,))> {
+        Ok((py.import("mikp._pickle")?.getattr("robot")?, (self.origin.to_py(py)?,)))
     }
 
     fn __repr__(&self) -> String {

@@ -1,0 +1,38 @@
+//! How a `Robot` was made, so that pickling makes it again: `Robot.__reduce__` hands
+//! `mikp._pickle.robot` the recipe as nested plain tuples (Ray workers, multiprocessing).
+
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The call that made a robot, with the arguments it took.
+#[derive(Debug)]
+pub(crate) enum Origin {
+    /// `Robot.from_urdf(path, srdf)`, with absolute paths.
+    Urdf { path: PathBuf, srdf: Option<PathBuf> },
+    /// `Robot.from_urdf_string(xml)`.
+    UrdfText(String),
+    /// `mikp.models.nao(coupled_hips=...)`.
+    Nao { coupled_hips: bool },
+    /// `parent.chain(base_link, tip_link)`.
+    Chain(Arc<Origin>, String, String),
+    /// `parent.simplified_collision(kind)`.
+    Simplified(Arc<Origin>, String),
+}
+
+impl Origin {
+    /// The recipe as a tuple `(kind, *arguments)`, parents as nested tuples.
+    pub(crate) fn to_py<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let text = |p: &PathBuf| p.display().to_string();
+        match self {
+            Origin::Urdf { path, srdf } => ("urdf", text(path), srdf.as_ref().map(text)).into_pyobject(py),
+            Origin::UrdfText(xml) => ("urdf_string", xml.as_str()).into_pyobject(py),
+            Origin::Nao { coupled_hips } => ("nao", *coupled_hips).into_pyobject(py),
+            Origin::Chain(parent, base, tip) => {
+                ("chain", parent.to_py(py)?, base.as_str(), tip.as_str()).into_pyobject(py)
+            }
+            Origin::Simplified(parent, kind) => ("simplified", parent.to_py(py)?, kind.as_str()).into_pyobject(py),
+        }
+    }
+}
