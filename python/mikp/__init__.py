@@ -16,7 +16,7 @@ Example:
     True
 """
 
-from mikp import interop, models
+from mikp import _pickle, batch, interop, maps, models
 from mikp._mikp import (
     METHODS,
     Collision,
@@ -36,6 +36,8 @@ from mikp._mikp import (
     __version__,
 )
 from mikp.exceptions import MikpError, ModelError, ModelWarning, UnknownJointError, UnknownLinkError
+
+_pickle.register()
 
 __all__ = [
     "Collision",
@@ -59,6 +61,8 @@ __all__ = [
     "UnknownJointError",
     "UnknownLinkError",
     "__version__",
+    "batch",
     "interop",
+    "maps",
     "models",
 ]

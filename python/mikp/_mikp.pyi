@@ -100,6 +100,9 @@ class Target:
     def weight(self) -> float: ...
     @property
     def priority(self) -> int: ...
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Target], tuple[tuple[object, ...]]]:
+        """Pickling, exactly: ``(mikp._pickle.target, (state,))``, the goal and offset as
+        translation and unit quaternion (a (4, 4) matrix would not give back the same bits)."""
 
 @final
 class Support:
@@ -141,6 +144,9 @@ class Support:
     def normals(self) -> _FloatArray | None: ...
     @property
     def mu(self) -> float | None: ...
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Support], tuple[tuple[object, ...]]]:
+        """Pickling, exactly: ``(mikp._pickle.support, (state,))``, the offset as translation and
+        unit quaternion."""
 
 @final
 class Stability:

@@ -2,8 +2,11 @@
 of :mod:`mikp.maps` and :mod:`mikp.batch`, multiprocessing).
 
 A :class:`mikp.Robot` pickles as the calls that made it (its ``__reduce__`` gives the recipe
-to :func:`robot`); the problem's parts (targets, supports, constraints, obstacles) pickle as
-their constructors' arguments, read back from their properties (:func:`register`)."""
+to :func:`robot`); a target or a support as its exact state (:func:`target`, :func:`support`:
+poses as stored quaternions, so an unpickled one is the same bits); the constraints and
+obstacles as their constructors' arguments, read back from their properties
+(:func:`register`; an obstacle's pose through its (4, 4) matrix, which may differ from the
+original in the last bits)."""
 
 from __future__ import annotations
 
@@ -35,12 +38,14 @@ def robot(recipe: tuple[Any, ...]) -> _mikp.Robot:
     raise ValueError(f"unknown robot recipe {kind!r}")
 
 
-def _target(t: _mikp.Target) -> tuple[Any, ...]:
-    return _call, (_mikp.Target, (t.link, t.goal), dict(offset=t.offset, mask=t.mask, weight=t.weight, priority=t.priority))
+def target(state: tuple[Any, ...]) -> _mikp.Target:
+    """The target of the state its ``__reduce__`` gave (its poses as exact quaternions)."""
+    return _mikp.Target._from_state(*state)  # type: ignore[attr-defined, no-any-return]
 
 
-def _support(s: _mikp.Support) -> tuple[Any, ...]:
-    return _mikp.Support, (s.link, s.offset, s.contacts, s.normals, s.mu)
+def support(state: tuple[Any, ...]) -> _mikp.Support:
+    """The support of the state its ``__reduce__`` gave (its offset as an exact quaternion)."""
+    return _mikp.Support._from_state(*state)  # type: ignore[attr-defined, no-any-return]
 
 
 def _stability(s: _mikp.Stability) -> tuple[Any, ...]:
@@ -81,8 +86,6 @@ def _call(cls: Any, args: tuple[Any, ...], keywords: dict[str, Any]) -> Any:
 def register() -> None:
     """Registers the problem parts' reducers with :mod:`copyreg` (done on ``import mikp``)."""
     reducers: dict[type, Any] = {
-        _mikp.Target: _target,
-        _mikp.Support: _support,
         _mikp.Stability: _stability,
         _mikp.JointChange: _joint_change,
         _mikp.Posture: _posture,

@@ -36,3 +36,20 @@ impl Origin {
         }
     }
 }
+
+/// A pose as seven numbers, the translation then the unit quaternion `(i, j, k, w)` exactly as
+/// stored, so that pickling gives back the same bits (a (4, 4) matrix would not).
+pub(crate) fn pose_state(p: &mikp_core::math::Pose) -> [f64; 7] {
+    let (t, q) = (p.translation.vector, p.rotation.quaternion());
+    [t.x, t.y, t.z, q.i, q.j, q.k, q.w]
+}
+
+/// The pose of a [`pose_state`]; a ValueError unless the quaternion is a unit one (to 1e-9).
+pub(crate) fn pose_from_state(s: [f64; 7]) -> PyResult<mikp_core::math::Pose> {
+    let q = nalgebra::Quaternion::new(s[6], s[3], s[4], s[5]);
+    if !s.iter().all(|v| v.is_finite()) || (q.norm() - 1.0).abs() > 1e-9 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!("not a pickled pose: {s:?}")));
+    }
+    let rotation = nalgebra::UnitQuaternion::new_unchecked(q);
+    Ok(mikp_core::math::Pose::from_parts(nalgebra::Translation3::new(s[0], s[1], s[2]), rotation))
+}

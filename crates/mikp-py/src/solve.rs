@@ -3,15 +3,17 @@
 
 use crate::convert::{IntArg, matrix_to_py, pose, pose_to_py, shape_of, vector};
 use crate::errors::PyMikpError;
+use crate::origin::{pose_from_state, pose_state};
 use crate::signals::{Runs, enter, enter_watched};
 use mikp_core::Model;
 use mikp_core::math::Pose;
 use mikp_core::problem::{Mask, Method, Select, SolveOptions, Spec, Support, Target};
 use mikp_core::solve::Solution;
+use nalgebra::{Point3, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyString, PyTuple};
 use std::time::Duration;
 
 /// A point on a link that must reach a world pose (seed section 4.1.2).
@@ -90,6 +92,30 @@ impl PyTarget {
         inner.mask = parse_mask(mask, default_mask)?;
         inner.weight = weight;
         inner.priority = u32::try_from(priority.within("priority", 0, u32::MAX.into(), false)?).expect("in range");
+        inner.validate().map_err(PyMikpError::from)?;
+        Ok(PyTarget { inner })
+    }
+
+    /// Pickling, exactly: ``(mikp._pickle.target, (state,))``, the goal and offset as
+    /// translation and unit quaternion (a (4, 4) matrix would not give back the same bits).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyTuple>,))> {
+        let t = &self.inner;
+        let state = (t.link.as_str(), pose_state(&t.pose), pose_state(&t.offset), t.mask.0, t.weight, t.priority);
+        Ok((py.import("mikp._pickle")?.getattr("target")?, (state.into_pyobject(py)?,)))
+    }
+
+    /// The target of a pickled state (see ``__reduce__``).
+    #[staticmethod]
+    fn _from_state(
+        link: String,
+        pose: [f64; 7],
+        offset: [f64; 7],
+        mask: [bool; 6],
+        weight: f64,
+        priority: u32,
+    ) -> PyResult<Self> {
+        let (pose, offset) = (pose_from_state(pose)?, pose_from_state(offset)?);
+        let inner = Target { link, pose, offset, mask: Mask(mask), weight, priority };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyTarget { inner })
     }
@@ -206,6 +232,43 @@ impl PySupport {
     #[getter]
     fn mu(&self) -> Option<f64> {
         self.inner.mu
+    }
+
+    /// Pickling, exactly: ``(mikp._pickle.support, (state,))``, the offset as translation and
+    /// unit quaternion.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyTuple>,))> {
+        let s = &self.inner;
+        let points = |v: &Vec<Point3<f64>>| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
+        let vectors = |v: &Vec<Vector3<f64>>| v.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>();
+        let state = (
+            s.link.as_str(),
+            pose_state(&s.offset),
+            s.contacts.as_ref().map(points),
+            s.normals.as_ref().map(vectors),
+            s.mu,
+        );
+        Ok((py.import("mikp._pickle")?.getattr("support")?, (state.into_pyobject(py)?,)))
+    }
+
+    /// The support of a pickled state (see ``__reduce__``).
+    #[staticmethod]
+    #[pyo3(signature = (link, offset, contacts, normals, mu))]
+    fn _from_state(
+        link: String,
+        offset: [f64; 7],
+        contacts: Option<Vec<[f64; 3]>>,
+        normals: Option<Vec<[f64; 3]>>,
+        mu: Option<f64>,
+    ) -> PyResult<Self> {
+        let inner = Support {
+            link,
+            offset: pose_from_state(offset)?,
+            contacts: contacts.map(|c| c.into_iter().map(Point3::from).collect()),
+            normals: normals.map(|n| n.into_iter().map(Vector3::from).collect()),
+            mu,
+        };
+        inner.validate().map_err(PyMikpError::from)?;
+        Ok(PySupport { inner })
     }
 
     #[getter]
