@@ -22,9 +22,9 @@ import numpy as np
 from mikp import _mikp, _progress
 from mikp.exceptions import MikpError
 
-#: The answer fields a chunk keeps per problem, with their per-problem shapes (``dof``: the
-#: robot's). ``margin`` is NaN when no stability was asked.
-FIELDS = ("success", "q", "base_pose", "residual", "margin")
+#: The answer fields a chunk keeps per problem: its index in the job, ``success``, ``q``
+#: (dof,), ``base_pose`` (4, 4), ``residual``, ``margin`` (NaN when no stability was asked).
+FIELDS = ("index", "success", "q", "base_pose", "residual", "margin")
 BACKENDS = ("local", "ray")
 
 
@@ -74,7 +74,9 @@ class Job:
         """Solves chunk ``c``: its answers as arrays, one row per problem (:data:`FIELDS`)."""
         sols = robot.solve_batch(self.problems(c), supports=self.supports, constraints=self.constraints, q0=self.q0, **self.options)
         margin = [np.nan if s.margin is None else s.margin for s in sols]
+        span = self.span(c)
         return {
+            "index": np.arange(span.start, span.stop, dtype=np.int64),
             "success": np.array([s.success for s in sols], dtype=bool),
             "q": np.array([s.q for s in sols], dtype=float).reshape(len(sols), robot.dof),
             "base_pose": np.array([s.base_pose for s in sols], dtype=float).reshape(len(sols), 4, 4),
@@ -86,11 +88,16 @@ class Job:
 class Store:
     """Finished chunks, in memory or under ``path`` (``meta.json`` and one Parquet file per
     chunk, ``chunks/000012.parquet``, written to a temporary name and renamed, so a chunk file
-    is whole or absent). Opening a path that holds another job's chunks is a ValueError."""
+    is whole or absent). Opening a path that holds another job's chunks is a ValueError.
 
-    def __init__(self, path: str | os.PathLike[str] | None, meta: dict[str, Any]) -> None:
+    With ``only_success`` (a map), a chunk keeps the rows of its successful problems only (their
+    ``index`` says which), so that a map of millions of poses holds the solutions it reached,
+    not every failed attempt."""
+
+    def __init__(self, path: str | os.PathLike[str] | None, meta: dict[str, Any], *, only_success: bool = False) -> None:
         self.path = None if path is None else Path(path)
         self.meta = meta
+        self.only_success = only_success
         self._memory: dict[int, dict[str, np.ndarray]] = {}
         if self.path is None:
             return
@@ -112,16 +119,21 @@ class Store:
 
     def write(self, c: int, result: dict[str, np.ndarray]) -> None:
         """Keeps chunk ``c``'s answers (an atomic file write on disk)."""
+        if self.only_success:
+            result = {name: result[name][result["success"]] for name in FIELDS}
         if self.path is None:
             self._memory[c] = result
             return
         pa, pq = _parquet()
-        n = len(result["success"])
+        n = len(result["index"])
         columns = {}
         for name in FIELDS:
-            values = result[name].reshape(n, -1)
-            flat = pa.array(values.ravel())
-            columns[name] = flat if values.shape[1] == 1 and result[name].ndim == 1 else pa.FixedSizeListArray.from_arrays(flat, values.shape[1])
+            values = result[name]
+            if values.ndim == 1:
+                columns[name] = pa.array(values)
+            else:
+                width = int(np.prod(values.shape[1:]))
+                columns[name] = pa.FixedSizeListArray.from_arrays(pa.array(values.reshape(n * width)), width)
         target = self.path / "chunks" / f"{c:06d}.parquet"
         tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         pq.write_table(pa.table(columns), tmp)
@@ -137,14 +149,14 @@ class Store:
         for name in FIELDS:
             column = table.column(name).combine_chunks()
             if hasattr(column, "flatten"):
-                out[name] = column.flatten().to_numpy(zero_copy_only=False).reshape(len(table), -1)
+                out[name] = column.flatten().to_numpy(zero_copy_only=False).reshape(len(table), column.type.list_size)
             else:
                 out[name] = column.to_numpy(zero_copy_only=False)
         out["base_pose"] = out["base_pose"].reshape(-1, 4, 4)
         return out
 
     def assemble(self, chunks: int) -> dict[str, np.ndarray]:
-        """Every chunk's answers, concatenated in problem order."""
+        """Every chunk's answers (the rows it kept), concatenated in problem order."""
         parts = [self.read(c) for c in range(chunks)]
         return {name: np.concatenate([p[name] for p in parts]) for name in FIELDS}
 
@@ -225,13 +237,13 @@ def open_finished(path: str | os.PathLike[str], format: str, what: str) -> tuple
     return meta, root
 
 
-def finished_answers(root: Path, meta: dict[str, Any]) -> dict[str, np.ndarray]:
-    """Every answer of the finished run at ``root``.
+def finished_answers(root: Path, meta: dict[str, Any], *, only_success: bool = False) -> dict[str, np.ndarray]:
+    """Every answer of the finished run at ``root`` (:meth:`Store.assemble`).
 
     Raises:
         ValueError: chunks are missing (running the same call again finishes the run).
     """
-    store = Store(root, meta)
+    store = Store(root, meta, only_success=only_success)
     chunks = -(-int(meta["size"]) // int(meta["chunk"]))
     missing = sorted(set(range(chunks)) - store.done())
     if missing:

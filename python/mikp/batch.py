@@ -110,7 +110,7 @@ def solve(
     }
     store = _chunks.Store(path, meta)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="batch", retries=retries)
-    return BatchResult(**answers)
+    return _result(answers)
 
 
 def load(path: str | os.PathLike[str]) -> BatchResult:
@@ -121,4 +121,8 @@ def load(path: str | os.PathLike[str]) -> BatchResult:
         ValueError: a run whose chunks are not all written (run the same call to finish it).
     """
     meta, root = _chunks.open_finished(path, _FORMAT, "batch")
-    return BatchResult(**_chunks.finished_answers(root, meta))
+    return _result(_chunks.finished_answers(root, meta))
+
+
+def _result(answers: dict[str, np.ndarray]) -> BatchResult:
+    return BatchResult(**{name: answers[name] for name in BatchResult._fields})

@@ -305,9 +305,9 @@ def reachability(
         "chunk": chunk,
         "size": job.size,
     }
-    store = _chunks.Store(path, meta)
+    store = _chunks.Store(path, meta, only_success=True)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="reachability", retries=retries)
-    return _map_of(meta, answers["success"], np.flatnonzero(answers["success"]), answers)
+    return _map_of(meta, answers)
 
 
 def load(path: str | os.PathLike[str]) -> ReachabilityMap:
@@ -319,29 +319,29 @@ def load(path: str | os.PathLike[str]) -> ReachabilityMap:
         ValueError: a run whose chunks are not all written (run the same call to finish it).
     """
     meta, root = _chunks.open_finished(path, _FORMAT, "reachability map")
-    size, dof = int(meta["size"]), int(meta["dof"])
+    dof = int(meta["dof"])
     if (root / "map.parquet").exists():
         _, pq = _chunks._parquet()
         table = pq.read_table(root / "map.parquet")
-        pose = table.column("pose").to_numpy()
-        n = len(pose)
+        n = len(table)
         answers = {
+            "index": table.column("pose").to_numpy(),
             "q": _flat(table, "q").reshape(n, dof),
             "base_pose": _flat(table, "base_pose").reshape(n, 4, 4),
             "margin": table.column("margin").to_numpy(),
         }
-        reached = np.zeros(size, dtype=bool)
-        reached[pose] = True
-        return _map_of(meta, reached, np.arange(n), answers, pose)
-    answers = _chunks.finished_answers(root, meta)
-    return _map_of(meta, answers["success"], np.flatnonzero(answers["success"]), answers)
+        return _map_of(meta, answers)
+    return _map_of(meta, _chunks.finished_answers(root, meta, only_success=True))
 
 
-def _map_of(meta: dict[str, Any], reached: np.ndarray, rows: np.ndarray, answers: dict[str, np.ndarray], pose: np.ndarray | None = None) -> ReachabilityMap:
+def _map_of(meta: dict[str, Any], reached_rows: dict[str, np.ndarray]) -> ReachabilityMap:
+    """The map of the answers of its reached poses (``index``: their pose numbers)."""
     k = len(meta["orientations"])
-    pose = rows if pose is None else pose
+    pose = reached_rows["index"]
+    reached = np.zeros(int(meta["size"]), dtype=bool)
+    reached[pose] = True
     voxel = np.stack(np.unravel_index(pose // k, tuple(meta["shape"])), axis=1)
-    solutions = Solutions(voxel, pose % k, answers["q"][rows], answers["base_pose"][rows], answers["margin"][rows])
+    solutions = Solutions(voxel, pose % k, reached_rows["q"], reached_rows["base_pose"], reached_rows["margin"])
     return ReachabilityMap(meta, reached, solutions)
 
 
