@@ -292,3 +292,23 @@ def test_bad_input_is_a_clear_error(nao: mikp.Robot, monkeypatch: pytest.MonkeyP
     monkeypatch.setitem(sys.modules, "ray", None)
     with pytest.raises(ImportError, match=r"mikp\[ray\]"):
         mikp.maps.reachability(arm, "r_gripper", backend="ray", **box)
+
+
+def test_pickling_gives_back_the_same_bits(nao: mikp.Robot) -> None:
+    import pickle
+
+    turn = np.array([[0.36, 0.48, -0.8, 0.1], [-0.8, 0.6, 0.0, 0.2], [0.48, 0.64, 0.6, 0.3], [0, 0, 0, 1]])
+    target = mikp.Target("r_gripper", turn, offset=turn, mask="position", weight=2.0, priority=1)
+    support = mikp.Support("l_sole", offset=turn, contacts=[[0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]], mu=0.4)
+    box = mikp.Obstacle.box([0.1, 0.2, 0.3], pose=turn, name="box")
+    for thing in (target, support, box, mikp.Obstacle.half_space([0, 0, 1], 0.1), mikp.Stability(0.02, model="friction")):
+        back = pickle.loads(pickle.dumps(thing))
+        assert type(back) is type(thing) and repr(back) == repr(thing)
+        assert pickle.dumps(back) == pickle.dumps(thing), "the state round-trips exactly"
+    assert pickle.loads(pickle.dumps(box))._pose_state() == box._pose_state()  # type: ignore[attr-defined]
+    arm = pickle.loads(pickle.dumps(nao.chain("torso", "r_gripper").simplified_collision("capsules")))
+    assert arm.name == nao.chain("torso", "r_gripper").name and arm.dof == 5
+    q = np.full(5, 0.3)
+    assert np.array_equal(arm.link_pose(q, "r_gripper"), nao.chain("torso", "r_gripper").link_pose(q, "r_gripper"))
+    urdf = kinova()
+    assert pickle.loads(pickle.dumps(urdf)).source_path == urdf.source_path

@@ -5,8 +5,7 @@ A :class:`mikp.Robot` pickles as the calls that made it (its ``__reduce__`` give
 to :func:`robot`); a target or a support as its exact state (:func:`target`, :func:`support`:
 poses as stored quaternions, so an unpickled one is the same bits); the constraints and
 obstacles as their constructors' arguments, read back from their properties
-(:func:`register`; an obstacle's pose through its (4, 4) matrix, which may differ from the
-original in the last bits)."""
+(:func:`register`; an obstacle's pose as its stored quaternion, :func:`obstacle`)."""
 
 from __future__ import annotations
 
@@ -75,7 +74,12 @@ def _obstacle(o: _mikp.Obstacle) -> tuple[Any, ...]:
         return _mikp.Obstacle.half_space, (p["normal"], p["offset"], o.name)
     shape = {"box": ("size",), "sphere": ("radius",), "capsule": ("radius", "length"), "cylinder": ("radius", "length")}
     args = tuple(p[k] for k in shape.get(o.kind, ("vertices",)))
-    return getattr(_mikp.Obstacle, o.kind), (*args, o.pose, o.name)
+    return obstacle, (o.kind, (*args, None, o.name), o._pose_state())  # type: ignore[attr-defined]
+
+
+def obstacle(kind: str, args: tuple[Any, ...], pose: list[float]) -> _mikp.Obstacle:
+    """The obstacle ``Obstacle.<kind>(*args)`` at the stored pose ``pose`` (exact)."""
+    return getattr(_mikp.Obstacle, kind)(*args)._placed(pose)  # type: ignore[no-any-return]
 
 
 def _call(cls: Any, args: tuple[Any, ...], keywords: dict[str, Any]) -> Any:

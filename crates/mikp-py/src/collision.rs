@@ -141,6 +141,19 @@ impl PyObstacle {
         crate::convert::pose_to_py(py, &self.inner.pose)
     }
 
+    /// The pose as stored (translation, unit quaternion), for exact pickling.
+    fn _pose_state(&self) -> [f64; 7] {
+        crate::origin::pose_state(&self.inner.pose)
+    }
+
+    /// This obstacle at the stored pose ``state`` (see ``_pose_state``), for exact pickling.
+    fn _placed(&self, state: [f64; 7]) -> PyResult<Self> {
+        let pose = crate::origin::pose_from_state(state)?;
+        let inner =
+            Obstacle::new(self.inner.shape.clone(), pose, self.inner.name.clone()).map_err(PyMikpError::from)?;
+        Ok(PyObstacle { inner })
+    }
+
     fn __repr__(&self) -> String {
         format!("Obstacle.{}(name={:?})", self.kind(), self.inner.name)
     }
