@@ -100,6 +100,9 @@ class Target:
     def weight(self) -> float: ...
     @property
     def priority(self) -> int: ...
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Target], tuple[tuple[object, ...]]]:
+        """Pickling, exactly: ``(mikp._pickle.target, (state,))``, the goal and offset as
+        translation and unit quaternion (a (4, 4) matrix would not give back the same bits)."""
 
 @final
 class Support:
@@ -141,6 +144,9 @@ class Support:
     def normals(self) -> _FloatArray | None: ...
     @property
     def mu(self) -> float | None: ...
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Support], tuple[tuple[object, ...]]]:
+        """Pickling, exactly: ``(mikp._pickle.support, (state,))``, the offset as translation and
+        unit quaternion."""
 
 @final
 class Stability:
@@ -1153,6 +1159,10 @@ class Robot:
     def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
+    def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Robot], tuple[tuple[object, ...]]]:
+        """Pickling: ``(mikp._pickle.robot, (recipe,))``, the recipe being the calls that made
+        the robot (a URDF file is read again from its absolute path, so a process on another
+        machine needs the same files at the same place)."""
 
 def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
