@@ -57,6 +57,21 @@ impl Evaluation {
             StepLimit::Free
         }
     }
+
+    /// Leaves joint `c` out of the step: its column of the Jacobian is zeroed, and so is its
+    /// entry of every pending row, so that a row the active set activates later in the same
+    /// iteration does not bring the joint back. (It did: the activated row's full Jacobian row
+    /// moved a joint blocked at its limit, which the support and target rows, blind to it, did
+    /// not account for. With the hierarchy's null-space projection the joint took the whole
+    /// target correction, several radians, and broke the support loop: the seed's 8.1 with
+    /// stability stalled at 0.11 m.)
+    pub(crate) fn block_column(&mut self, c: usize) {
+        for r in 0..self.jacobian.nrows() {
+            self.jacobian[(r, c)] = 0.0;
+        }
+        let n = self.jacobian.ncols();
+        self.pending_rows.iter_mut().skip(c).step_by(n.max(1)).for_each(|v| *v = 0.0);
+    }
 }
 
 /// What the active set makes of a proposed step.
@@ -77,4 +92,31 @@ pub(crate) struct Pending {
     pub(crate) value: f64,
     pub(crate) hold: f64,
     pub(crate) group: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    /// A pending row activated after a joint was blocked does not bring the joint back.
+    #[test]
+    fn an_activated_row_keeps_a_blocked_joint_out() {
+        let mut ev = Evaluation {
+            e: vec![0.1, 0.0],
+            jacobian: Mat::from_fn(2, 3, |r, c| if r == 0 { 1.0 + c as f64 } else { 0.0 }),
+            cost: 0.005,
+            group_costs: vec![0.005],
+            errors: vec![(0.1, 0.0)],
+            violations: vec![0.0],
+            pending: vec![Pending { row: 1, value: 2e-3, hold: 5e-4, group: 0 }],
+            pending_rows: vec![1.0, 1.0, 1.0],
+            base: crate::math::Pose::identity(),
+        };
+        ev.block_column(1);
+        assert_eq!((0..2).map(|r| ev.jacobian[(r, 1)]).collect::<Vec<_>>(), [0.0, 0.0]);
+        // The step lowers the row's value below its hold point: the row is activated.
+        assert_eq!(ev.limit_step(&[-1.0, 0.0, -1.0]), StepLimit::Activate);
+        assert_eq!((0..3).map(|c| ev.jacobian[(1, c)]).collect::<Vec<_>>(), [1.0, 0.0, 1.0]);
+    }
 }

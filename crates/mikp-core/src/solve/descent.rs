@@ -146,9 +146,7 @@ fn release_blocked_joints(problem: &Problem<'_>, q: &[f64], ws: &mut Workspace) 
         }
         let g: f64 = (0..ev.jacobian.nrows()).map(|r| ev.jacobian[(r, c)] * ev.e[r]).sum();
         if (at_lower && g < 0.0) || (at_upper && g > 0.0) {
-            for r in 0..ev.jacobian.nrows() {
-                ev.jacobian[(r, c)] = 0.0;
-            }
+            ev.block_column(c);
         }
     }
 }
@@ -157,15 +155,13 @@ fn release_blocked_joints(problem: &Problem<'_>, q: &[f64], ws: &mut Workspace) 
 /// that the step is computed again without them; returns whether any was zeroed.
 fn fix_blocked_joints(problem: &Problem<'_>, q: &[f64], dq: &[f64], ws: &mut Workspace) -> bool {
     let (lower, upper) = (problem.lower(), problem.upper());
-    let jac = &mut ws.current.jacobian;
+    let ev = &mut ws.current;
     let mut any = false;
     for c in 0..q.len() {
         let span = 1e-9 * (1.0 + q[c].abs());
         let blocked = (q[c] <= lower[c] + span && dq[c] < 0.0) || (q[c] >= upper[c] - span && dq[c] > 0.0);
-        if blocked && (0..jac.nrows()).any(|r| jac[(r, c)] != 0.0) {
-            for r in 0..jac.nrows() {
-                jac[(r, c)] = 0.0;
-            }
+        if blocked && (0..ev.jacobian.nrows()).any(|r| ev.jacobian[(r, c)] != 0.0) {
+            ev.block_column(c);
             any = true;
         }
     }
