@@ -252,6 +252,14 @@ def test_jerk_metric_matches_the_minimum_jerk_law() -> None:
     assert fast.duration < law.duration
 
 
+def jerk_step(plan: mikp.Plan) -> float:
+    """The sampling period of ``Plan.metrics["jerk"]`` (``mikp.planning`` docs: 1 ms, or 1/2000
+    of a shorter motion, fitted to the duration): a law whose accelerations ramp over about a
+    millisecond has a jerk integral that sampling at another rate estimates differently."""
+    h = min(1e-3, plan.duration / 2000)
+    return plan.duration / np.ceil(plan.duration / h)
+
+
 def jerk_integral(positions: np.ndarray, dt: float) -> float:
     """``int |p'''|^2 dt`` of positions sampled every ``dt`` (at rest before and after), by
     central third differences, independently of the planner's metric."""
@@ -321,6 +329,7 @@ def test_min_jerk_keeps_stability_and_the_zmp(nao: mikp.Robot) -> None:
     assert jerks[1] < 0.7 * jerks[0], jerks
     # The jerk of another point on request: the right hand's.
     hand = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], jerk_link="r_gripper")
-    _, q, _, _, bases = hand.at_rate(DT)
-    hand_jerk = jerk_integral(np.array([nao.link_pose(qk, "r_gripper", base_pose=b)[:3, 3] for qk, b in zip(q, bases)]), DT)
+    dt = jerk_step(hand)
+    _, q, _, _, bases = hand.at_rate(dt)
+    hand_jerk = jerk_integral(np.array([nao.link_pose(qk, "r_gripper", base_pose=b)[:3, 3] for qk, b in zip(q, bases)]), dt)
     assert hand.metrics["jerk"] == pytest.approx(hand_jerk, rel=0.05)

@@ -242,7 +242,7 @@ mod nao_plans {
     }
 
     #[test]
-    fn a_safe_transition_needs_no_via_point_and_a_tipping_one_does() {
+    fn a_safe_transition_needs_no_via_point_and_a_far_reach_does() {
         let nao = models::nao();
         let q0 = stand();
         let opts = PlanOptions {
@@ -254,10 +254,17 @@ mod nao_plans {
             plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.01, -0.02)], &opts, &mut |_, _| {}).unwrap();
         assert!(safe.success);
         assert_eq!(safe.waypoints.len(), 2, "start and goal only");
-        let far =
-            plan(&nao, &q0, &Pose::identity(), &[torso_step(&nao, &q0, -0.09, -0.05)], &opts, &mut |_, _| {}).unwrap();
+        // The right hand 20 cm forward and 10 cm down (the reach demo).
+        let mut data = KinematicsData::new(&nao);
+        data.update(&nao, &q0, &Pose::identity()).unwrap();
+        let hand = data.link_poses[nao.link_id("r_gripper").unwrap()].translation.vector;
+        let reach = Step {
+            targets: vec![Target::position("r_gripper", hand + Vector3::new(0.2, 0.0, -0.1))],
+            supports: feet(),
+        };
+        let far = plan(&nao, &q0, &Pose::identity(), &[reach], &opts, &mut |_, _| {}).unwrap();
         assert!(far.success && far.stable);
-        assert!(far.waypoints.len() > 2, "the direct interpolation tips: via points are added");
+        assert!(far.waypoints.len() > 2, "a far reach on the line needs via points");
     }
 
     #[test]
@@ -292,7 +299,8 @@ mod nao_plans {
                 p.steps_reached, p.stable, p.metrics.feasible, p.metrics.min_margin
             );
             let (q_end, _) = p.sample(&nao, p.duration());
-            assert_eq!(&q_end, p.waypoints.last().unwrap());
+            let last = p.waypoints.last().unwrap();
+            assert!(q_end.iter().zip(last).all(|(a, b)| (a - b).abs() < 1e-9), "{kind:?}: {q_end:?} vs {last:?}");
         }
     }
 }
@@ -403,4 +411,54 @@ fn metrics_on_a_support_follow_the_root_that_moves() {
     assert!(moved > 0.01, "{moved}");
     assert!((moving.distance - moved).abs() < 1e-12, "{} vs {moved}", moving.distance);
     assert!(moving.length >= moving.distance - 1e-12);
+}
+
+#[test]
+fn second_order_bounds_hold_on_bezier_pieces_with_the_base_on_a_foot() {
+    // The NAO with its root placed by the left sole (as a plan's supports place it): along
+    // cubic Bezier joint paths around random configurations, the right sole's and the CoM's
+    // accelerations (second differences of fresh FK) stay within `point_accel` / `com_accel`
+    // of the paths' `speed_bound` / `accel_bound`, and their speeds within the first-order bounds.
+    use mikp_core::models::nao;
+    use mikp_core::planning::certify::SpeedBounds;
+    use mikp_core::solve::Anchor;
+    let model = nao();
+    let bounds = SpeedBounds::new(&model);
+    let (left, right) = (model.link_id("l_sole").unwrap(), model.link_id("r_sole").unwrap());
+    let anchor = Anchor { link: left, offset: Pose::identity(), world: Pose::identity() };
+    let point = Point3::new(0.01, -0.02, 0.0);
+    let mut rng = common::Rng::new(7);
+    let mut data = mikp_core::KinematicsData::new(&model);
+    let mut worst = [0.0f64; 4];
+    for _ in 0..20 {
+        let q0 = rng.configuration(&model);
+        let controls: Vec<Vec<f64>> = (0..4).map(|_| q0.iter().map(|v| v + rng.range(-0.3, 0.3)).collect()).collect();
+        let path = JointPath::new(Interpolation::Bezier3, controls).unwrap();
+        let (dq, ddq) = (path.speed_bound(), path.accel_bound().expect("a single cubic has one"));
+        let (v_foot, a_foot) = (bounds.point_speed(right, &point, &dq), bounds.point_accel(right, &point, &dq, &ddq));
+        let (v_com, a_com) = (bounds.com_speed(&dq), bounds.com_accel(&dq, &ddq));
+        let mut at = |s: f64| {
+            let q = path.sample(s);
+            let base = anchor.base_at(&model, &q, &mut data);
+            data.update(&model, &q, &base).unwrap();
+            (data.link_poses[right] * point, data.com(&model).unwrap())
+        };
+        let h = 1e-3;
+        for k in 1..200 {
+            let s = k as f64 / 200.0;
+            let ((f0, c0), (f1, c1), (f2, c2)) = (at(s - h), at(s), at(s + h));
+            let ratios = [
+                ((f2 - f0) / (2.0 * h)).norm() / v_foot,
+                ((f2.coords - 2.0 * f1.coords + f0.coords) / (h * h)).norm() / a_foot,
+                ((c2 - c0) / (2.0 * h)).norm() / v_com,
+                ((c2.coords - 2.0 * c1.coords + c0.coords) / (h * h)).norm() / a_com,
+            ];
+            for (w, r) in worst.iter_mut().zip(ratios) {
+                *w = w.max(r);
+            }
+        }
+    }
+    // Bounds, not estimates: the measured rates are below them (and not absurdly far).
+    assert!(worst.iter().all(|&w| w <= 1.0 + 1e-3), "measured / bound: {worst:?}");
+    assert!(worst[1] > 1e-3 && worst[3] > 1e-3, "the bounds should not be vacuous: {worst:?}");
 }

@@ -13,6 +13,22 @@
 //! likewise for the deviation of the effector from a line. The bounds hold with the base
 //! implied by a support as well: relative to the support every joint moves only the part of the
 //! robot on its far side, and the tree-path distance bounds that part's points too.
+//!
+//! # Second order
+//! A point's acceleration along the path, `x'' = sum_j J_j q_j'' + sum_jk H_jk q_j' q_k'`, is
+//! bounded too: `|J_j| <= r_j`, and for two revolute joints the mixed second derivative is the
+//! axis of the one nearer the supports crossed with the other's `J_k`, so `|H_jk| <= max(r_j,
+//! r_k) <= r_j + r_k` (at most 1 with a prismatic joint, whose `r` is 1); summed over the pairs,
+//! `|x''| <= sum_j r_j |q_j''| + 2 (sum_j r_j |q_j'|) (sum_k f_k |q_k'|)` with `f_k` the
+//! joint's mimic factors (1 for a plain joint), and the CoM's bound is again the mass-weighted
+//! mean ([`SpeedBounds::com_accel`], [`SpeedBounds::point_accel`]). On an interval of length
+//! `delta_s` a function whose derivative changes at most `M` per unit departs from the chord
+//! of its two end values by at most `M delta_s^2 / 8`; the margin (the signed distance to a
+//! convex polygon is concave), the deviation (the distance to a segment is convex) and the
+//! drift (a norm) are then at least as good as the worse end sample, less that. So the
+//! allowance at `n` samples is the smaller of `V / (2 n)` and `M / (8 n^2)` ([`Allowance`]):
+//! quadratic in the spacing, which proves a tenth of a millimetre of drift of a second foot
+//! with tens of samples where the first-order bound needed tens of thousands.
 
 use crate::model::{JointKind, Model};
 use nalgebra::Point3;
@@ -25,6 +41,42 @@ pub struct SpeedBounds {
     /// Per link and joint: bound on the distance from the joint's axis to the link origin.
     reach: Vec<Vec<f64>>,
     prismatic: Vec<bool>,
+    /// Per joint (configuration index): the sum of the mimic factors' magnitudes of the joints
+    /// it drives (1 for a plain joint).
+    factors: Vec<f64>,
+}
+
+/// The allowance of a sampled check: a quantity that changes at most `speed` per unit of the
+/// path parameter and whose derivative changes at most `accel` per unit (see the module docs;
+/// `inf` where unknown) is, between samples `1 / n` apart, within the smaller of `speed / (2 n)`
+/// and `accel / (8 n^2)` of the worse neighbouring sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Allowance {
+    /// First-order bound \[per unit of the path parameter\].
+    pub speed: f64,
+    /// Second-order bound \[per unit squared\].
+    pub accel: f64,
+}
+
+impl Allowance {
+    /// The allowance with `n` (> 0) intervals.
+    pub fn at(&self, n: usize) -> f64 {
+        let n = n as f64;
+        let first = self.speed / (2.0 * n);
+        let second = self.accel / (8.0 * n * n);
+        // NaN (an infinite bound times a zero step) proves nothing.
+        let first = if first.is_nan() { f64::INFINITY } else { first };
+        if second.is_nan() { first } else { first.min(second) }
+    }
+
+    /// The number of intervals (at least 1) whose allowance is at most `room` (> 0).
+    pub fn intervals(&self, room: f64) -> f64 {
+        let first = self.speed / (2.0 * room);
+        let second = (self.accel / (8.0 * room)).sqrt();
+        let first = if first.is_nan() { f64::INFINITY } else { first };
+        let best = if second.is_nan() { first } else { first.min(second) };
+        best.max(1.0)
+    }
 }
 
 impl SpeedBounds {
@@ -61,11 +113,13 @@ impl SpeedBounds {
         let dof = model.dof();
         let mut reach = vec![vec![0.0; dof]; n];
         let mut prismatic = vec![false; dof];
+        let mut factors = vec![0.0; dof];
         let total = model.total_mass();
         let mut com = vec![0.0; dof];
         for joint in joints {
             let Some((col, factor)) = joint.column() else { continue };
             prismatic[col] |= joint.kind == JointKind::Prismatic;
+            factors[col] += factor.abs();
             // The axis passes through the child link's origin.
             let d = dist_from(joint.child);
             for (l, link) in links.iter().enumerate() {
@@ -77,7 +131,7 @@ impl SpeedBounds {
                 }
             }
         }
-        SpeedBounds { com, reach, prismatic }
+        SpeedBounds { com, reach, prismatic, factors }
     }
 
     /// Bound on the CoM's speed for the joint step `dq` (per unit of the segment parameter).
@@ -87,11 +141,33 @@ impl SpeedBounds {
 
     /// Bound on the speed of `point` (in `link`'s frame) for the joint step `dq`.
     pub fn point_speed(&self, link: usize, point: &Point3<f64>, dq: &[f64]) -> f64 {
-        self.reach[link]
-            .iter()
-            .zip(dq)
-            .zip(&self.prismatic)
-            .map(|((r, d), &p)| (if p { *r } else { r + point.coords.norm() }) * d.abs())
-            .sum()
+        self.point_reach(link, point).zip(dq).map(|(r, d)| r * d.abs()).sum()
+    }
+
+    /// Per joint, the bound on the distance from its axis to `point` (in `link`'s frame), times
+    /// the joint's mimic factors: the tree-path bound to the link's origin plus `|point|`.
+    fn point_reach<'a>(&'a self, link: usize, point: &'a Point3<f64>) -> impl Iterator<Item = f64> + 'a {
+        let far = point.coords.norm();
+        (self.reach[link].iter().zip(&self.prismatic).zip(&self.factors))
+            .map(move |((r, &p), f)| if p { *r } else { r + f * far })
+    }
+
+    /// `sum_k f_k |dq_k|` of the module docs' second-order bound.
+    fn factored(&self, dq: &[f64]) -> f64 {
+        self.factors.iter().zip(dq).map(|(f, d)| f * d.abs()).sum()
+    }
+
+    /// Bound on the CoM's acceleration along a path whose joint speeds are at most `dq` and
+    /// joint accelerations at most `ddq` (per unit of the path parameter; see the module docs).
+    pub fn com_accel(&self, dq: &[f64], ddq: &[f64]) -> f64 {
+        let direct: f64 = self.com.iter().zip(ddq).map(|(b, a)| b * a.abs()).sum();
+        direct + 2.0 * self.com_speed(dq) * self.factored(dq)
+    }
+
+    /// Bound on the acceleration of `point` (in `link`'s frame) along a path whose joint
+    /// speeds are at most `dq` and joint accelerations at most `ddq` (see the module docs).
+    pub fn point_accel(&self, link: usize, point: &Point3<f64>, dq: &[f64], ddq: &[f64]) -> f64 {
+        let direct: f64 = self.point_reach(link, point).zip(ddq).map(|(r, a)| r * a.abs()).sum();
+        direct + 2.0 * self.point_speed(link, point, dq) * self.factored(dq)
     }
 }

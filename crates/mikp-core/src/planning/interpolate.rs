@@ -288,6 +288,34 @@ impl JointPath {
         bound
     }
 
+    /// Per joint, a bound on `|d^2 q / ds^2|` over a path whose `dq/ds` is continuous: of a
+    /// path through one or two via points 0, of a single Bezier curve ([`Interpolation::Bezier3`] of at most
+    /// four points, such as a [`JointPath::piece`]) the largest second-derivative control value
+    /// `d (d - 1) |P_{i+2} - 2 P_{i+1} + P_i|` (convex hull property); `None` for the other
+    /// paths, whose certificates keep the first-order bound ([`super::certify`]).
+    pub fn accel_bound(&self) -> Option<Vec<f64>> {
+        let p = &self.points;
+        let n = p.len();
+        let dof = p[0].len();
+        match self.kind {
+            // One or two via points: a point or a straight segment, whatever the interpolation.
+            _ if n <= 2 => Some(vec![0.0; dof]),
+            Interpolation::Bezier3 if n <= 4 => {
+                let d = (n - 1) as f64;
+                Some(
+                    (0..dof)
+                        .map(|j| {
+                            (0..n - 2).map(|i| (p[i + 2][j] - 2.0 * p[i + 1][j] + p[i][j]).abs()).fold(0.0, f64::max)
+                                * d
+                                * (d - 1.0)
+                        })
+                        .collect(),
+                )
+            }
+            _ => None,
+        }
+    }
+
     /// Per joint, the box `(lowest, highest)` that holds the whole path.
     pub fn range(&self) -> &[(f64, f64)] {
         &self.range
@@ -622,6 +650,29 @@ mod tests {
                 (0..=300).map(|k| path.sample(k as f64 / 300.0)).map(|q| (q[1] - 3.0).abs()).fold(f64::MAX, f64::min);
             assert!(near > 0.1, "{kind:?} should round the corner at (1, 3)");
         }
+    }
+
+    #[test]
+    fn accel_bounds_hold_for_pieces_and_segments() {
+        let path = JointPath::new(Interpolation::Smooth, pts()).unwrap();
+        let h = 1e-4;
+        for i in 0..3 {
+            let piece = path.piece(i);
+            let bound = piece.accel_bound().expect("a piece is one cubic");
+            for k in 1..100 {
+                let s = k as f64 / 100.0;
+                let (a, m, b) = (piece.sample(s - h), piece.sample(s), piece.sample(s + h));
+                for j in 0..2 {
+                    let second = (b[j] - 2.0 * m[j] + a[j]) / (h * h);
+                    assert!(second.abs() <= bound[j] * (1.0 + 1e-6) + 1e-6, "piece {i} at {s}: joint {j}");
+                }
+            }
+        }
+        let line = JointPath::new(Interpolation::Linear, pts()[..2].to_vec()).unwrap();
+        assert_eq!(line.accel_bound(), Some(vec![0.0, 0.0]));
+        // A path whose slope jumps at a via point, or one of many pieces, has none.
+        assert_eq!(JointPath::new(Interpolation::Linear, pts()).unwrap().accel_bound(), None);
+        assert_eq!(path.accel_bound(), None);
     }
 
     #[test]

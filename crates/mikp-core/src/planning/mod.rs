@@ -18,8 +18,8 @@ pub mod trajectory;
 pub use interpolate::{Interpolation, JointPath, chord_breaks};
 pub use metrics::{PathMetrics, path_metrics, path_metrics_supported};
 pub use plan::{
-    DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing, ZMP_ROOM, min_jerk,
-    plan,
+    DEFAULT_MAX_ACCELERATION, EXPORT_PERIOD, LIMIT_ROOM, Plan, PlanMetrics, PlanOptions, Segment, Step, Timing,
+    ZMP_ROOM, min_jerk, plan,
 };
 pub use shape::{JERK_STEP, KNOT_FAMILY, Knots, Smoothing};
 pub use trajectory::{Law, State};

@@ -38,7 +38,7 @@
 //! margin (at most 15 times by 1.3). `speed` then slows the whole motion uniformly (velocities
 //! times `speed`, accelerations times `speed^2`) and `duration` stretches it to a given time.
 
-use super::certify::SpeedBounds;
+use super::certify::{Allowance, SpeedBounds};
 use super::interpolate::{Interpolation, JointPath, chord_breaks};
 use super::shape::{KNOT_FAMILY, Knots, Smoothing, jerk_integral, state_in};
 use super::trajectory::{Law, State, StepFrame, Timer, Verdict};
@@ -65,8 +65,27 @@ pub const EXPORT_PERIOD: f64 = 0.001;
 /// margin's boundary leaves the ZMP no room, and the timed motion must all but stop there.
 pub const ZMP_ROOM: f64 = 0.003;
 
-/// The fraction of a step's way up to which via points are first asked for [`ZMP_ROOM`].
+/// The fraction of a step's way up to which via points are first asked for [`ZMP_ROOM`] and
+/// [`LIMIT_ROOM`].
 const ROOM_UNTIL: f64 = 0.9;
+
+/// Room \[rad or m\] the planner first asks the IK answers of via points (as for
+/// [`ZMP_ROOM`]) to keep from the joint limits, on every joint whose range is wider than four
+/// times that, falling back to the limits themselves where that fails: the natural spline
+/// through via points on a limit leaves it between them (it overshoots), and a piece of the
+/// spline that leaves the limits gives way to a linear segment with a stop at both ends.
+pub const LIMIT_ROOM: f64 = 0.01;
+
+/// The joint limits of `model` less [`LIMIT_ROOM`] on every joint whose range is wider than
+/// four times that.
+fn limits_with_room(model: &Model) -> (Vec<f64>, Vec<f64>) {
+    model
+        .lower()
+        .iter()
+        .zip(model.upper())
+        .map(|(&lo, &hi)| if hi - lo > 4.0 * LIMIT_ROOM { (lo + LIMIT_ROOM, hi - LIMIT_ROOM) } else { (lo, hi) })
+        .unzip()
+}
 
 /// One step of a plan: targets to reach with some links kept in place.
 #[derive(Debug, Clone)]
@@ -576,27 +595,47 @@ impl Checker<'_> {
     }
 
     /// Certifies `path` (see the module docs), with [`JointPath::speed_bound`] as the joint
-    /// speeds: the sample spacing is chosen so that the allowances fit in half of what the end
-    /// points leave (at most 8192 samples per piece).
+    /// speeds and, where the path has one, [`JointPath::accel_bound`] as the joint
+    /// accelerations (the second-order allowance of [`super::certify`]): the sample spacing is
+    /// chosen so that the allowances fit in half of what the end points leave (at most 8192
+    /// samples per piece).
     fn certify(&mut self, frame: &StepFrame, path: &JointPath) -> Check {
         let dq = path.speed_bound();
+        let ddq = path.accel_bound();
         let at_ends = self.check(frame, path, 1, 0.0, 0.0, 0.0);
         if !at_ends.ok {
             return Check { stable: false, ..at_ends }; // not certified
         }
+        let bounds = &self.bounds;
+        let second = |f: &dyn Fn(&[f64]) -> f64| ddq.as_deref().map_or(f64::INFINITY, f);
+        let none = Allowance { speed: 0.0, accel: 0.0 };
         let required = self.opts.stability().map_or(0.0, |s| s.0);
-        let vg = if frame.polygon.is_some() { self.bounds.com_speed(&dq) } else { 0.0 };
-        let vp = frame.line.as_ref().map_or(0.0, |(l, p, _, _)| self.bounds.point_speed(*l, p, &dq));
+        let ground = match frame.polygon {
+            Some(_) => Allowance { speed: bounds.com_speed(&dq), accel: second(&|a| bounds.com_accel(&dq, a)) },
+            None => none,
+        };
+        let point = |l: usize, p: &Point3<f64>| Allowance {
+            speed: bounds.point_speed(l, p, &dq),
+            accel: second(&|a| bounds.point_accel(l, p, &dq, a)),
+        };
+        let line = frame.line.as_ref().map_or(none, |(l, p, _, _)| point(*l, p));
+        let loops = frame
+            .loops
+            .iter()
+            .map(|(l, p, _)| point(*l, p))
+            .fold(none, |a, b| Allowance { speed: a.speed.max(b.speed), accel: a.accel.max(b.accel) });
         let room_g = if frame.polygon.is_some() { 0.5 * (at_ends.min_margin - required) } else { f64::INFINITY };
         let room_p =
             if frame.line.is_some() { 0.5 * (self.opts.max_deviation - at_ends.max_deviation) } else { f64::INFINITY };
-        let vl = frame.loops.iter().map(|(l, p, _)| self.bounds.point_speed(*l, p, &dq)).fold(0.0, f64::max);
         let room_l = 0.5 * (self.opts.support_tolerance - at_ends.max_drift);
-        let need = |v: f64, room: f64| if v == 0.0 { 1.0 } else { v / (2.0 * room.clamp(1e-7, 1e-3)) };
+        let need = |a: &Allowance, room: f64| {
+            if a.speed == 0.0 || a.accel == 0.0 { 1.0 } else { a.intervals(room.clamp(1e-7, 1e-3)) }
+        };
         // Up to 8192 samples per piece between via points (a linear segment is one piece).
         let most = 8192 * path.points().len().saturating_sub(1).max(1);
-        let n = (need(vg, room_g).max(need(vp, room_p)).max(need(vl, room_l)).ceil() as usize).clamp(4, most);
-        let check = self.check(frame, path, n, vg / (2.0 * n as f64), vp / (2.0 * n as f64), vl / (2.0 * n as f64));
+        let n =
+            (need(&ground, room_g).max(need(&line, room_p)).max(need(&loops, room_l)).ceil() as usize).clamp(4, most);
+        let check = self.check(frame, path, n, ground.at(n), line.at(n), loops.at(n));
         self.certify_clear(frame, path, check)
     }
 
@@ -658,6 +697,11 @@ pub fn plan(
     let (mut q, mut base) = (q0.to_vec(), *base_pose);
     let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
     let roomy = opts.with_room();
+    let roomy_limits = limits_with_room(model);
+    // The IK attempts of a via point, most room first: for the ZMP (with stability) and from the
+    // joint limits, from the joint limits alone, none.
+    let attempts: Vec<(&PlanOptions, bool)> =
+        roomy.iter().map(|r| (r, true)).chain([(opts, true), (opts, false)]).collect();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         let goal = solve_step(&problem, &q, opts)?;
@@ -697,13 +741,11 @@ pub fn plan(
         while vias.len() <= opts.max_via_points.saturating_add(1) {
             // The goal as seen from here: the IK answer warm-started at the current via point
             // (a redundant robot has many; the nearest keeps the last segment short), with room
-            // for the ZMP first.
-            let roomy_goal = match &roomy {
-                Some(r) => Some(r.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?),
-                None => None,
-            };
-            for (p, o) in roomy_goal.iter().zip(roomy.iter()).chain([(&problem, opts)]) {
-                let near = solve_step(p, &current, o)?;
+            // for the ZMP and from the joint limits first.
+            for &(o, room) in &attempts {
+                let p = o.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
+                let p = if room { p.with_bounds(&roomy_limits.0, &roomy_limits.1)? } else { p };
+                let near = solve_step(&p, &current, o)?;
                 let finish = if near.success { near.q } else { goal.q.clone() };
                 if checker.certify_segment(&frame, &current, &finish).ok {
                     vias.push(finish);
@@ -720,10 +762,11 @@ pub fn plan(
                 let targets: Vec<Target> =
                     step.targets.iter().map(|t| toward(model, t, &frame, &current, lambda)).collect();
                 // Supports at the step's start, the solve warm-started at the last via point,
-                // with room for the ZMP first, except on the last tenth of the way (the goal may
-                // have none: the way to it would never end).
-                for o in roomy.iter().filter(|_| lambda <= ROOM_UNTIL).chain([opts]) {
+                // with room for the ZMP and from the joint limits first, except on the last
+                // tenth of the way (the goal may have none: the way to it would never end).
+                for &(o, room) in attempts.iter().filter(|(_, room)| !room || lambda <= ROOM_UNTIL) {
                     let p = o.step_spec(targets.clone(), &step.supports, &q, &base).build(model)?;
+                    let p = if room { p.with_bounds(&roomy_limits.0, &roomy_limits.1)? } else { p };
                     let sol = solve_step(&p, &current, o)?;
                     if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
                         next = Some((lambda, sol.q));
