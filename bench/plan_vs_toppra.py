@@ -1,5 +1,5 @@
 """Timed plans against toppra (PyPI): the same geometric path and the same joint velocity and
-acceleration limits, parameterised by both.
+acceleration limits, parameterised by both, without and with the ZMP.
 
 For each plan (the NAO demos, a Talos reach, all with ``Stability``), mikp plans once with the
 ZMP kept in the timing and once without (``zmp=False``: joint limits only, the same via points
@@ -7,9 +7,15 @@ and path). The path mikp times is handed to toppra as a cubic spline through 400
 configurations (sampled evenly in time and parameterised by their cumulative joint-space
 distance), with the plan's limits, on a grid of 1000 points; where mikp's path stops (a
 piece of the spline replaced by its linear segment, see docs/planning.md) toppra times each
-section between stops from rest to rest. Reported: durations (mikp without
-the ZMP against toppra's, their ratio, and mikp with the ZMP beside them), mikp's whole
-planning time (IK of the via points, certification, timing) and toppra's parameterisation time.
+section between stops from rest to rest. toppra times that path a second time with the ZMP
+as well: the cart-table ZMP ``margin`` inside the hull of the supports' contact points, the
+CoM from mikp's forward kinematics with the root placed by the first support, its path
+derivatives by central differences (the oracle of the ZMP-constrained duration). Reported:
+durations (mikp without the ZMP against toppra's, mikp with the ZMP against toppra's with it,
+their ratios), and planning times: mikp's whole plan with and without the ZMP, the same plan
+with the minimum-jerk law (the via points and path without the reachability analysis), and
+toppra's parameterisation alone. Each repeat runs them all once, alternating; the best of the
+repeats is kept.
 
     python bench/plan_vs_toppra.py [--repeat 3]
 """
@@ -26,6 +32,7 @@ import numpy as np
 import toppra as ta  # type: ignore[import-untyped]
 import toppra.algorithm as algo  # type: ignore[import-untyped]
 import toppra.constraint as constraint  # type: ignore[import-untyped]
+from scipy.spatial import ConvexHull  # type: ignore[import-untyped]
 
 sys.path.insert(0, str(Path(__file__).parent))
 from benchenv import cpu_model, nproc, robots_dir, version  # noqa: E402
@@ -41,7 +48,7 @@ TALOS_FOOT = np.array([[x, y, 0.0] for x in (-0.1, 0.1) for y in (-0.05, 0.05)])
 def cases(robots: Path | None) -> list[tuple[str, mikp.Robot, np.ndarray, list[mikp.Step], float]]:
     nao = mikp.models.nao()
     out = []
-    for name in demos.DEMOS:
+    for name in ("raise-hand", "stand-to-sit", "reach"):
         d = demos.DEMOS[name](nao)
         out.append((f"NAO {name}", nao, d.q0, [mikp.Step(d.targets, d.supports)], d.margin))
     if robots is None:
@@ -56,10 +63,72 @@ def cases(robots: Path | None) -> list[tuple[str, mikp.Robot, np.ndarray, list[m
     return out
 
 
-def toppra_duration(plan: mikp.Plan) -> tuple[float, float]:
-    """toppra's duration of the plan's path under its limits, each section between two of the
-    plan's stops from rest to rest (a stop is a corner of the path), and its
-    parameterisation time."""
+G = 9.80665
+#: What toppra's ZMP constraint gives up of the margin [m] (see ZmpConstraint).
+ZMP_SLACK = 1e-6
+
+
+class Support:
+    """What the ZMP constraint needs of a plan's supports: the root's pose implied by the first
+    support (it stays where it is at ``q0``), the CoM from mikp's forward kinematics at that
+    pose, and the convex hull of every support's contact points at ``q0`` with its ground
+    height."""
+
+    def __init__(self, robot: mikp.Robot, q0: np.ndarray, supports: list[mikp.Support]) -> None:
+        self.robot = robot
+        self.anchor = supports[0].link
+        self.world = robot.link_pose(q0, self.anchor)
+        pts = []
+        for s in supports:
+            pose = robot.link_pose(q0, s.link)
+            local = s.contacts if s.contacts is not None else robot.contact_points(s.link)
+            pts.append(local @ pose[:3, :3].T + pose[:3, 3])
+        contacts = np.vstack(pts)
+        hull = ConvexHull(contacts[:, :2])
+        # Each edge as n . p <= d (outward unit normal n).
+        self.edges = hull.equations[:, :2], -hull.equations[:, 2]
+        self.ground = float(contacts[:, 2].mean())
+
+    def com(self, q: np.ndarray) -> np.ndarray:
+        base = self.world @ np.linalg.inv(self.robot.link_pose(q, self.anchor))
+        return self.robot.com(q, base_pose=base)
+
+
+class ZmpConstraint(constraint.LinearConstraint):  # type: ignore[misc]
+    """The cart-table ZMP (``c - h / g c_dd`` on the ground, ``c_dd = c' u + c'' x``) at least
+    ``margin`` inside the support hull, as toppra's canonical linear constraint, with ``c'``
+    and ``c''`` by central differences of the CoM along toppra's path."""
+
+    def __init__(self, support: Support, margin: float) -> None:
+        super().__init__()
+        self.support, self.margin = support, margin
+        normals, offsets = support.edges
+        self.identical = True
+        # 1 um less than the margin: mikp keeps it to about that (the IK's tolerance), and a rest
+        # on the boundary of toppra's constraint is numerically uncontrollable.
+        # The rows scaled by 1000 (the same set): toppra's solver found rows of millimetres
+        # numerically uncontrollable.
+        self.F, self.g = 1e3 * normals, 1e3 * (offsets - (margin - ZMP_SLACK))
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):  # type: ignore[no-untyped-def]
+        h = 1e-4
+        a, b, c = [], [], []
+        for s in gridpoints:
+            m = float(np.clip(s, path.path_interval[0] + h, path.path_interval[1] - h))
+            lo, mid, hi = (self.support.com(path(x)) for x in (m - h, m, m + h))
+            here = self.support.com(path(s))
+            d1, d2 = (hi - lo) / (2 * h), (hi - 2 * mid + lo) / h**2
+            k = (here[2] - self.support.ground) / G
+            a.append(-k * d1[:2])
+            b.append(-k * d2[:2])
+            c.append(here[:2])
+        return np.array(a), np.array(b), np.array(c), self.F, self.g, None, None
+
+
+def toppra_duration(plan: mikp.Plan, zmp: ZmpConstraint | None = None) -> tuple[float, float]:
+    """toppra's duration of the plan's path under its limits (with ``zmp``, the ZMP constraint
+    too), each section between two of the plan's stops from rest to rest (a stop is a corner
+    of the path), and its parameterisation time."""
     t, q, _, _, _ = plan.at_rate(plan.duration / 3999)
     vel = np.where(np.isfinite(plan.velocity_limits), plan.velocity_limits, 1e6)
     acc = plan.acceleration_limits
@@ -67,6 +136,8 @@ def toppra_duration(plan: mikp.Plan) -> tuple[float, float]:
         constraint.JointVelocityConstraint(np.column_stack([-vel, vel])),
         constraint.JointAccelerationConstraint(np.column_stack([-acc, acc])),
     ]
+    if zmp is not None:
+        limits.append(zmp)
     total, elapsed = 0.0, 0.0
     for a, b in zip(plan.stops[:-1], plan.stops[1:]):
         inside = (t >= a) & (t <= b)
@@ -96,25 +167,40 @@ def main() -> None:
     print(f"# {cpu_model()}, {nproc()} CPUs; mikp {version('mikp')}, toppra {version('toppra')}")
     head = (
         f"{'plan':<18} {'via':>4} {'stops':>5} {'mikp no ZMP [s]':>15} {'toppra [s]':>10} {'ratio':>6} "
-        f"{'mikp ZMP [s]':>12} {'old law [s]':>11} {'mikp plan [ms]':>14} {'toppra [ms]':>11}"
+        f"{'mikp ZMP [s]':>12} {'toppra ZMP [s]':>14} {'ratio':>6} {'old law [s]':>11} "
+        f"{'mikp plan [ms]':>14} {'no ZMP':>7} {'geometry':>8} {'toppra [ms]':>11} {'ZMP':>6}"
     )
     print(head)
     for name, robot, q0, steps, margin in cases(robots_dir(args.robots)):
         kw = {"constraints": [mikp.Stability(margin)]}
-        times, zmp_plan = [], None
+        zmp = ZmpConstraint(Support(robot, q0, steps[0].supports), margin)
+        # One run of each per repeat, alternating mikp and toppra; the best of each is kept.
+        clock: dict[str, list[float]] = {k: [] for k in ("zmp", "free", "geometry", "toppra", "toppra_zmp")}
         for _ in range(args.repeat):
             t0 = time.perf_counter()
             zmp_plan = robot.plan(q0, steps, **kw)  # type: ignore[arg-type]
-            times.append(time.perf_counter() - t0)
-        assert zmp_plan is not None
-        free = robot.plan(q0, steps, zmp=False, **kw)  # type: ignore[arg-type]
+            t1 = time.perf_counter()
+            free = robot.plan(q0, steps, zmp=False, **kw)  # type: ignore[arg-type]
+            t2 = time.perf_counter()
+            # The same via points and path with the minimum-jerk law (no reachability analysis,
+            # no ZMP): what the plan costs before its timing.
+            robot.plan(q0, steps, zmp=False, timing="min_jerk_segments", **kw)  # type: ignore[arg-type]
+            t3 = time.perf_counter()
+            clock["zmp"].append(t1 - t0)
+            clock["free"].append(t2 - t1)
+            clock["geometry"].append(t3 - t2)
+            duration, elapsed = toppra_duration(free)
+            clock["toppra"].append(elapsed)
+            duration_zmp, elapsed = toppra_duration(free, zmp)
+            clock["toppra_zmp"].append(elapsed)
         old = robot.plan(q0, steps, timing="min_jerk_segments", interpolation="linear", **kw)  # type: ignore[arg-type]
-        tp = [toppra_duration(free) for _ in range(args.repeat)]
-        duration = tp[0][0]
+        ms = {k: min(v) * 1e3 for k, v in clock.items()}
         print(
             f"{name:<18} {len(free.waypoints):>4} {len(free.stops):>5} {free.duration:>15.3f} {duration:>10.3f} "
-            f"{free.duration / duration:>6.3f} {zmp_plan.duration:>12.3f} {old.duration:>11.3f} "
-            f"{min(times) * 1e3:>14.0f} {min(t for _, t in tp) * 1e3:>11.0f}"
+            f"{free.duration / duration:>6.3f} {zmp_plan.duration:>12.3f} {duration_zmp:>14.3f} "
+            f"{zmp_plan.duration / duration_zmp:>6.3f} {old.duration:>11.3f} {ms['zmp']:>14.0f} {ms['free']:>7.0f} "
+            f"{ms['geometry']:>8.0f} {ms['toppra']:>11.0f} {ms['toppra_zmp']:>6.0f}",
+            flush=True,
         )
         assert free.success and zmp_plan.success, (free, zmp_plan)
 
