@@ -114,23 +114,64 @@ def test_optimal_timing_is_faster_than_min_jerk_segments(nao: mikp.Robot) -> Non
     assert fast.duration < 0.5 * slow.duration, (fast.duration, slow.duration)
 
 
-def test_talos_reach_with_pinocchio_com() -> None:
-    path = str(urdf_path("talos"))
-    robot = mikp.Robot.from_urdf(path)
-    pin_com = PinCom(robot, path)
-    soles = ("left_sole_link", "right_sole_link")
-    feet = [mikp.Support(f, contacts=FOOT) for f in soles]
-    q0 = robot.neutral()
-    hand = "gripper_left_base_link"
-    goal = robot.link_pose(q0, hand)[:3, 3] + np.array([0.3, 0.1, -0.1])
-    plan = robot.plan(q0, [mikp.Step([mikp.Target(hand, goal)], feet)], constraints=[mikp.Stability(0.01)], max_acceleration=8.0)
+class TalosReach:
+    """The Talos reach of the benchmarks (left gripper 30 cm forward, 10 cm left, 10 cm down,
+    both feet planted, ``Stability(0.01)``, 8 rad/s^2), with Pinocchio's CoM as the oracle."""
+
+    def __init__(self) -> None:
+        path = str(urdf_path("talos"))
+        self.robot = mikp.Robot.from_urdf(path)
+        self.pin_com = PinCom(self.robot, path)
+        self.soles = ("left_sole_link", "right_sole_link")
+        self.feet = [mikp.Support(f, contacts=FOOT) for f in self.soles]
+        self.q0 = self.robot.neutral()
+        hand = "gripper_left_base_link"
+        goal = self.robot.link_pose(self.q0, hand)[:3, 3] + np.array([0.3, 0.1, -0.1])
+        self.steps = [mikp.Step([mikp.Target(hand, goal)], self.feet)]
+        self.plan = self.replan()
+
+    def replan(self, **kw: object) -> mikp.Plan:
+        return self.robot.plan(self.q0, self.steps, constraints=[mikp.Stability(0.01)], max_acceleration=8.0, **kw)  # type: ignore[arg-type]
+
+    def points(self, q: np.ndarray, base: np.ndarray) -> np.ndarray:
+        return np.vstack([self.pin_com.contacts(q, base, f, FOOT) for f in self.soles])
+
+    def check(self, plan: mikp.Plan) -> None:
+        check_timed(self.robot, plan, self.feet, self.points, self.pin_com.com, 0.01)
+
+
+@pytest.fixture(scope="module")
+def talos() -> TalosReach:
+    return TalosReach()
+
+
+def test_talos_reach_with_pinocchio_com(talos: TalosReach) -> None:
+    plan = talos.plan
     assert plan.success and plan.stable, plan
     assert np.all(plan.acceleration_limits == 8.0)
+    # Every piece of the spline certified (the second foot's drift by the second-order bound,
+    # the joint limits by the via points' room from them): no stop but at both ends, so the
+    # continuity checks below run across every via point.
+    assert len(plan.stops) == 2 and len(plan.waypoints) > 3, (plan.stops, len(plan.waypoints))
+    talos.check(plan)
 
-    def points(q: np.ndarray, base: np.ndarray) -> np.ndarray:
-        return np.vstack([pin_com.contacts(q, base, f, FOOT) for f in soles])
 
-    check_timed(robot, plan, feet, points, pin_com.com, 0.01)
+def test_talos_speed_and_duration_stretch_the_motion(talos: TalosReach) -> None:
+    """``speed=0.5`` takes twice as long on the same path (half the velocities, a quarter of the
+    accelerations) and keeps every limit, the GCoM and ZMP margins and the feet at 1 kHz;
+    ``duration=`` is honoured."""
+    base = talos.plan
+    half = talos.replan(speed=0.5)
+    assert half.success and half.duration == pytest.approx(2 * base.duration, rel=1e-9)
+    for f in (0.3, 0.6):
+        q1, v1, a1, _ = base.sample(f * base.duration, derivatives=True)
+        q2, v2, a2, _ = half.sample(f * half.duration, derivatives=True)
+        np.testing.assert_allclose(q2, q1, atol=1e-12)
+        np.testing.assert_allclose(v2, v1 / 2, atol=1e-9)
+        np.testing.assert_allclose(a2, a1 / 4, atol=1e-7)
+    talos.check(half)
+    long = talos.replan(duration=1.5 * base.duration)
+    assert long.success and long.duration == pytest.approx(1.5 * base.duration, rel=1e-12)
 
 
 def test_duration_and_speed_stretch_the_motion(nao: mikp.Robot) -> None:
