@@ -69,8 +69,8 @@ pub const ZMP_ROOM: f64 = 0.003;
 /// [`LIMIT_ROOM`].
 const ROOM_UNTIL: f64 = 0.9;
 
-/// Room \[rad or m\] the planner first asks the IK answers of via points (as for
-/// [`ZMP_ROOM`]) to keep from the joint limits, on every joint whose range is wider than four
+/// Room \[rad or m\] the planner first asks the IK answers of via points of a plan with
+/// stability (as for [`ZMP_ROOM`]) to keep from the joint limits, on every joint whose range is wider than four
 /// times that, falling back to the limits themselves where that fails: the natural spline
 /// through via points on a limit leaves it between them (it overshoots), and a piece of the
 /// spline that leaves the limits gives way to a linear segment with a stop at both ends.
@@ -698,10 +698,11 @@ pub fn plan(
     let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
     let roomy = opts.with_room();
     let roomy_limits = limits_with_room(model);
-    // The IK attempts of a via point, most room first: for the ZMP (with stability) and from the
-    // joint limits, from the joint limits alone, none.
+    // The IK attempts of a via point, most room first: with stability, for the ZMP and from the
+    // joint limits, then from the joint limits alone; last (first and only without stability:
+    // the step's goal is then its solve) none.
     let attempts: Vec<(&PlanOptions, bool)> =
-        roomy.iter().map(|r| (r, true)).chain([(opts, true), (opts, false)]).collect();
+        roomy.iter().flat_map(|r| [(r, true), (opts, true)]).chain([(opts, false)]).collect();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         let goal = solve_step(&problem, &q, opts)?;
