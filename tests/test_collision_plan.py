@@ -51,3 +51,33 @@ def test_plan_goes_around_a_box_its_straight_motion_would_cross() -> None:
     assert to_box >= MARGIN_FRACTION * box_margin - GJK_TOL, to_box
     assert to_self >= MARGIN_FRACTION * self_margin - GJK_TOL, to_self
     assert min(to_box, to_self) >= bound - GJK_TOL, (to_box, to_self, bound)
+
+
+def test_humanoid_plan_takes_the_arm_around_the_torso() -> None:
+    """Talos (with its SRDF, 887 checked pairs) lowers its left hand from above its shoulder to
+    its hip along a straight line; the plain plan passes the wrist (arm_left_7_link) 5 cm into
+    the torso's hull halfway, though both ends are clear. With ``SelfCollision(1 cm)`` the plan
+    goes around (its via points solved with the constraint, its pieces certified), and coal's check of every checked pair at 1000
+    instants of the whole motion finds half the margin kept, never below the reported bound."""
+    robot, oracle = load("talos")
+    arm = [i for i, n in enumerate(robot.joint_names) if n.startswith("arm_left")]
+    qa, qb = robot.postures["half_sitting"].copy(), robot.postures["half_sitting"].copy()
+    qa[arm] = [-0.11151393, 2.86020852, 0.8068683, -0.63700925, -1.09476559, 0.98008882, -0.1815875]
+    qb[arm] = [-0.09215196, 0.17605825, -0.35325941, -0.65031365, -1.3591161, 0.11860039, 0.11716716]
+    step = [mikp.Step([mikp.Target("arm_left_7_link", robot.link_pose(qb, "arm_left_7_link"), mask="position")])]
+    margin = 0.01
+    plain = robot.plan(qa, step, max_deviation=0.05)
+    assert plain.success
+    qs, _ = plain.dense(201)
+    assert min(oracle.min_distance(q, robot.collision_pairs) for q in (qs[0], qs[-1])) >= margin
+    crossing = min(oracle.min_distance(q, [("torso_2_link", "arm_left_7_link")]) for q in qs)
+    assert crossing < -0.04, "the plain motion passes the wrist through the torso"
+
+    plan = robot.plan(qa, step, constraints=[mikp.SelfCollision(margin)], max_deviation=0.05)
+    assert plan.success
+    bound = plan.metrics["min_distance"]
+    assert isinstance(bound, float) and bound >= MARGIN_FRACTION * margin
+    dense, _ = plan.dense(1000)
+    clear = min(oracle.min_distance(q, robot.collision_pairs) for q in dense)
+    assert clear >= MARGIN_FRACTION * margin - GJK_TOL, clear
+    assert clear >= bound - GJK_TOL, (clear, bound)

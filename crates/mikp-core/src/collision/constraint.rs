@@ -97,6 +97,41 @@ impl CollisionConstraint {
         }
     }
 
+    /// Each row's parties: a self-collision row's two links, an obstacle row's link and `None`.
+    pub(crate) fn row_links(&self) -> Vec<(usize, Option<usize>)> {
+        match &self.checked {
+            Checked::SelfPairs => self.collision.pairs().iter().map(|&(a, b)| (a, Some(b))).collect(),
+            Checked::Obstacles { obstacles, links, .. } => {
+                links.iter().flat_map(|&l| std::iter::repeat_n((l, None), obstacles.len())).collect()
+            }
+        }
+    }
+
+    /// Measures at least the rows `rows` at the world link poses (an obstacle constraint
+    /// measures all of its rows) and writes each measured row's signed distance into `out`
+    /// (one value per row), as `cutoff` when it is farther; other rows are left as they are.
+    pub(crate) fn row_distances(
+        &self,
+        link_poses: &[nalgebra::Isometry3<f64>],
+        cutoff: f64,
+        rows: &[usize],
+        out: &mut [f64],
+    ) {
+        let found = match &self.checked {
+            Checked::SelfPairs => {
+                rows.iter().for_each(|&r| out[r] = cutoff);
+                self.collision.pair_distances(link_poses, rows.iter().copied(), cutoff)
+            }
+            Checked::Obstacles { .. } => {
+                out.fill(cutoff);
+                self.proximities(link_poses, cutoff)
+            }
+        };
+        for (r, p) in found {
+            out[r] = p.distance;
+        }
+    }
+
     /// The smallest signed distance over the checked pairs at the world link poses, as
     /// `cutoff` when every pair is farther.
     pub fn closest(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> f64 {

@@ -314,9 +314,21 @@ impl CollisionModel {
     /// distance at the world link poses `link_poses` is below `cutoff` (`f64::INFINITY` for
     /// all), with its proximity: for links of several shapes, the closest pair of shapes.
     pub fn self_distances(&self, link_poses: &[Pose], cutoff: f64) -> Vec<(usize, Proximity)> {
+        self.pair_distances(link_poses, 0..self.pairs.len(), cutoff)
+    }
+
+    /// [`CollisionModel::self_distances`] over the checked pairs `which` only (indices in
+    /// [`CollisionModel::pairs`]).
+    pub fn pair_distances(
+        &self,
+        link_poses: &[Pose],
+        which: impl IntoIterator<Item = usize>,
+        cutoff: f64,
+    ) -> Vec<(usize, Proximity)> {
         let placed = self.place(link_poses);
         let mut out = Vec::new();
-        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+        for k in which {
+            let (a, b) = self.pairs[k];
             let others =
                 self.link_bodies[b].clone().map(|j| (placed.poses[j], self.bodies[j].solid(), placed.boxes[j]));
             if let Some(p) = self.closest(&placed, a, others, Party::Link(b), cutoff) {

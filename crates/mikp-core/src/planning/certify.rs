@@ -25,6 +25,15 @@ pub struct SpeedBounds {
     /// Per link and joint: bound on the distance from the joint's axis to the link origin.
     reach: Vec<Vec<f64>>,
     prismatic: Vec<bool>,
+    /// Per configuration index: the sum of `|factor|` of the joints it drives (1 without
+    /// mimic joints), the rate at which a point's offset from its link origin turns.
+    spin: Vec<f64>,
+    /// Per joint (index in [`Model::joints`]): its configuration index, `|factor|`, whether it
+    /// is prismatic, and the bound on the distance from its axis to each link origin (1 for a
+    /// prismatic joint); `None` for a fixed joint.
+    joint_reach: Vec<Option<(usize, f64, bool, Vec<f64>)>>,
+    /// Per link: the joints from the root to it (indices in [`Model::joints`], sorted).
+    chains: Vec<Vec<usize>>,
 }
 
 impl SpeedBounds {
@@ -63,21 +72,39 @@ impl SpeedBounds {
         let mut prismatic = vec![false; dof];
         let total = model.total_mass();
         let mut com = vec![0.0; dof];
+        let mut spin = vec![0.0; dof];
+        let mut joint_reach = Vec::with_capacity(joints.len());
         for joint in joints {
-            let Some((col, factor)) = joint.column() else { continue };
+            let Some((col, factor)) = joint.column() else {
+                joint_reach.push(None);
+                continue;
+            };
             prismatic[col] |= joint.kind == JointKind::Prismatic;
+            spin[col] += factor.abs();
             // The axis passes through the child link's origin.
             let d = dist_from(joint.child);
+            let r: Vec<f64> = d.iter().map(|&d| if joint.kind == JointKind::Prismatic { 1.0 } else { d }).collect();
             for (l, link) in links.iter().enumerate() {
-                let r = if joint.kind == JointKind::Prismatic { 1.0 } else { d[l] };
-                reach[l][col] += factor.abs() * r;
+                reach[l][col] += factor.abs() * r[l];
                 if total > 0.0 {
                     let rc = if joint.kind == JointKind::Prismatic { 1.0 } else { d[l] + link.inertial.com.norm() };
                     com[col] += factor.abs() * link.inertial.mass / total * rc;
                 }
             }
+            joint_reach.push(Some((col, factor.abs(), joint.kind == JointKind::Prismatic, r)));
         }
-        SpeedBounds { com, reach, prismatic }
+        let chains = (0..n)
+            .map(|mut l| {
+                let mut chain = Vec::new();
+                while let Some(j) = links[l].parent_joint {
+                    chain.push(j);
+                    l = joints[j].parent;
+                }
+                chain.sort_unstable();
+                chain
+            })
+            .collect();
+        SpeedBounds { com, reach, prismatic, spin, joint_reach, chains }
     }
 
     /// Bound on the CoM's speed for the joint step `dq` (per unit of the segment parameter).
@@ -91,7 +118,68 @@ impl SpeedBounds {
             .iter()
             .zip(dq)
             .zip(&self.prismatic)
-            .map(|((r, d), &p)| (if p { *r } else { r + point.coords.norm() }) * d.abs())
+            .zip(&self.spin)
+            .map(|(((r, d), &p), w)| (if p { *r } else { r + w * point.coords.norm() }) * d.abs())
             .sum()
+    }
+
+    /// Bound on the speed of `point` (in `link`'s frame) seen from link `other`'s frame, for
+    /// the joint step `dq`: only the joints on the tree path between the two links move one
+    /// relative to the other, so this bounds how fast their distance changes, whatever the
+    /// root does. Seen from `other`, joint `j` on the path turns `link` about its axis, which
+    /// passes through `j`'s child link origin: `sum_{j on the path} |f_j| (r_j + |point|)
+    /// |dq_j|`, `r_j` the tree-path distance bound of [`SpeedBounds::new`] (`|f_j| |dq_j|` for
+    /// a prismatic joint).
+    pub fn relative_point_speed(&self, link: usize, point: &Point3<f64>, other: usize, dq: &[f64]) -> f64 {
+        let (a, b) = (&self.chains[link], &self.chains[other]);
+        let on_path =
+            a.iter().filter(|j| b.binary_search(j).is_err()).chain(b.iter().filter(|j| a.binary_search(j).is_err()));
+        on_path
+            .filter_map(|&j| self.joint_reach[j].as_ref())
+            .map(|(col, f, prismatic, r)| {
+                let arm = if *prismatic { r[link] } else { r[link] + point.coords.norm() };
+                f * arm * dq[*col].abs()
+            })
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::KinematicsData;
+    use crate::math::Pose;
+    use crate::solve::rng::Stream;
+
+    #[test]
+    fn relative_speed_bounds_the_motion_of_a_link_seen_from_another() {
+        // The NAO (mimic-coupled hips): random linear segments, a point on one link seen from
+        // another's frame never moves faster than the bound, nor than the world bound.
+        let model = crate::models::nao();
+        let bounds = SpeedBounds::new(&model);
+        let n = model.links().len();
+        let mut s = Stream::new(3, 0);
+        let mut data = KinematicsData::new(&model);
+        let seen = |data: &mut KinematicsData, q: &[f64], a: usize, b: usize, p: &Point3<f64>| {
+            data.update(&model, q, &Pose::identity()).unwrap();
+            data.link_poses[b].inverse_transform_point(&(data.link_poses[a] * p))
+        };
+        for _ in 0..200 {
+            let qa = s.configuration(model.lower(), model.upper());
+            let qb = s.configuration(model.lower(), model.upper());
+            let dq: Vec<f64> = qa.iter().zip(&qb).map(|(a, b)| b - a).collect();
+            let pick = s.configuration(&[0.0; 5], &[1.0; 5]);
+            let (a, b) = ((pick[0] * n as f64) as usize % n, (pick[1] * n as f64) as usize % n);
+            let p = Point3::new(pick[2] - 0.5, pick[3] - 0.5, pick[4] - 0.5) * 0.2;
+            let bound = bounds.relative_point_speed(a, &p, b, &dq);
+            assert!(bound <= bounds.point_speed(a, &p, &dq) + 1e-12);
+            let h = 1e-4;
+            for k in 0..20 {
+                let t = k as f64 / 20.0;
+                let at = |t: f64| qa.iter().zip(&dq).map(|(q, d)| q + t * d).collect::<Vec<_>>();
+                let v = (seen(&mut data, &at(t + h), a, b, &p) - seen(&mut data, &at(t), a, b, &p)).norm() / h;
+                assert!(v <= bound * (1.0 + 1e-3) + 1e-9, "links {a}, {b} at {t}: {v} > {bound}");
+            }
+        }
     }
 }

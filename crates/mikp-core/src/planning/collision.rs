@@ -3,20 +3,25 @@
 //!
 //! Along a joint path `q(s)`, `s` in `[0, 1]`, a point within `R` of a link's origin moves at
 //! most at `V_link = sum_j (r_j + R) |dq_j/ds|` ([`SpeedBounds::point_speed`], with
-//! [`JointPath::speed_bound`] as the joint speeds), so the distance of two links changes at
-//! most at `V_a + V_b <= V = 2 max V_link` and that of a link to an obstacle at most at `V`:
-//! every distance `D(s)` is `V`-Lipschitz in `s`.
+//! [`JointPath::speed_bound`] as the joint speeds), so the distance of a link to an obstacle
+//! changes at most at `L = V_link`. The distance of two links `a`, `b` depends only on the
+//! joints on the tree path between them (a motion of both together is rigid): it changes at
+//! most at `L = min(V_a|b, V_b|a)`, the speed of one seen from the other
+//! ([`SpeedBounds::relative_point_speed`]). Every row `r` (a checked pair) of a constraint has
+//! its own rate `L_r`: its distance `D_r(s)` is `L_r`-Lipschitz in `s`, and a row of rate 0
+//! (two links that do not move one relative to the other, as a hand's fingers while the arm
+//! moves) keeps its distance and is measured once.
 //!
-//! Each collision constraint `c` of margin `m_c` is certified to keep
-//! `D_c(s) >= f m_c` at every instant, `f` = [`MARGIN_FRACTION`] (the via points, solved with
+//! Each collision constraint `c` of margin `m_c` is certified to keep every row's
+//! `D_r(s) >= f m_c` at every instant, `f` = [`MARGIN_FRACTION`] (the via points, solved with
 //! the constraint, keep the whole margin; between them the path may cut into it by at most
-//! half). With the slack `g(s) = min_c (D_c(s) - f m_c)`, also `V`-Lipschitz, a slack
-//! `g > 0` measured at `s` stays above `g / 2` up to `s + g / (2 V)`: the next instant
-//! checked. Between two checked instants `s_i < s_{i+1}`, `D_c` is at least
-//! `max(d_i - V (s - s_i), d_{i+1} - V (s_{i+1} - s))`, whose smallest value
-//! `(d_i + d_{i+1} - V (s_{i+1} - s_i)) / 2` is the certified lower bound reported. The path
-//! is certified when every checked instant has a positive slack and the advance reaches
-//! `s = 1` within [`MAX_INSTANTS`].
+//! half). A slack `g_r = D_r(s) - f m_c > 0` measured at `s` stays above `g_r / 2` up to
+//! `s + g_r / (2 L_r)`; the next instant checked is the nearest of these over the rows.
+//! Between two checked instants `s_i < s_{i+1}`, `D_r` is at least
+//! `max(d_i - L_r (s - s_i), d_{i+1} - L_r (s_{i+1} - s))`, whose smallest value
+//! `(d_i + d_{i+1} - L_r (s_{i+1} - s_i)) / 2` is the certified lower bound reported (the
+//! smallest over the rows). The path is certified when every checked instant has positive
+//! slacks and the advance reaches `s = 1` within [`MAX_INSTANTS`].
 
 use super::certify::SpeedBounds;
 use super::interpolate::JointPath;
@@ -62,38 +67,65 @@ pub(crate) fn certify_clear(
 ) -> Clear {
     let dq = path.speed_bound();
     let cm = model.collision();
-    let v = 2.0
-        * cm.links_with_geometry()
-            .into_iter()
-            .map(|l| bounds.point_speed(l, &Point3::new(cm.link_radius(l), 0.0, 0.0), &dq))
-            .fold(0.0, f64::max);
+    // Per constraint: each row's floor `f m_c`, rate `L_r`, and the rows that move.
+    let rates: Vec<Vec<f64>> = collisions
+        .iter()
+        .map(|c| {
+            let radius = |l: usize| Point3::new(cm.link_radius(l), 0.0, 0.0);
+            let rate = |(a, b): (usize, Option<usize>)| match b {
+                Some(b) => bounds.relative_point_speed(a, &radius(a), b, &dq).min(bounds.relative_point_speed(
+                    b,
+                    &radius(b),
+                    a,
+                    &dq,
+                )),
+                None => bounds.point_speed(a, &radius(a), &dq),
+            };
+            c.row_links().into_iter().map(rate).collect()
+        })
+        .collect();
+    let moving: Vec<Vec<usize>> = rates.iter().map(|r| (0..r.len()).filter(|&i| r[i] > 0.0).collect()).collect();
     let floors: Vec<f64> = collisions.iter().map(|c| MARGIN_FRACTION * c.margin().max(0.0)).collect();
     let mut q = vec![0.0; model.dof()];
-    let mut measure = |s: f64, out: &mut Vec<f64>| {
+    let mut measure = |s: f64, rows: &[Vec<usize>], out: &mut [Vec<f64>]| {
         path.sample_into(s, &mut q);
         let base = base_at(&q, data);
         data.update_unchecked(model, &q, &base);
-        out.clear();
-        out.extend(collisions.iter().map(|c| c.closest(&data.link_poses, CUTOFF)));
+        for ((c, rows), out) in collisions.iter().zip(rows).zip(out.iter_mut()) {
+            c.row_distances(&data.link_poses, CUTOFF, rows, out);
+        }
     };
-    let slack = |d: &[f64]| d.iter().zip(&floors).map(|(d, f)| d - f).fold(f64::INFINITY, f64::min);
-    let (mut here, mut next) = (Vec::new(), Vec::new());
-    measure(0.0, &mut here);
-    let mut min_distance = here.iter().copied().fold(f64::INFINITY, f64::min);
+    let all: Vec<Vec<usize>> = rates.iter().map(|r| (0..r.len()).collect()).collect();
+    let mut here: Vec<Vec<f64>> = rates.iter().map(|r| vec![CUTOFF; r.len()]).collect();
+    measure(0.0, &all, &mut here);
+    let mut min_distance = here.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+    if here.iter().zip(&floors).any(|(d, f)| d.iter().any(|d| !(d - f > 0.0))) {
+        return Clear { ok: false, min_distance };
+    }
+    let mut next = here.clone();
     let mut s = 0.0;
     for _ in 0..MAX_INSTANTS {
-        let g = slack(&here);
-        if !(g > 0.0) {
-            return Clear { ok: false, min_distance };
+        // The farthest advance every moving row's slack allows.
+        let mut step = f64::INFINITY;
+        for (c, rows) in moving.iter().enumerate() {
+            for &r in rows {
+                step = step.min((here[c][r] - floors[c]) / (2.0 * rates[c][r]));
+            }
         }
-        if s >= 1.0 || v == 0.0 {
+        if s >= 1.0 || step == f64::INFINITY {
             return Clear { ok: true, min_distance };
         }
-        let s_next = (s + g / (2.0 * v)).min(1.0);
-        measure(s_next, &mut next);
-        let reach = v * (s_next - s);
-        let bound = here.iter().zip(&next).map(|(a, b)| 0.5 * (a + b - reach)).fold(f64::INFINITY, f64::min);
-        min_distance = min_distance.min(bound);
+        let s_next = (s + step).min(1.0);
+        measure(s_next, &moving, &mut next);
+        for (c, rows) in moving.iter().enumerate() {
+            for &r in rows {
+                let (a, b) = (here[c][r], next[c][r]);
+                min_distance = min_distance.min(0.5 * (a + b - rates[c][r] * (s_next - s)));
+                if !(b - floors[c] > 0.0) {
+                    return Clear { ok: false, min_distance };
+                }
+            }
+        }
         std::mem::swap(&mut here, &mut next);
         s = s_next;
     }
