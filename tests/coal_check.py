@@ -2,7 +2,8 @@
 
 Pinocchio loads the URDF's ``<collision>`` elements (``pin.buildGeomFromUrdf``); meshes are
 replaced by coal's convex hull of their vertices (``coal.Convex.convexHull``, qhull), the shape
-mikp uses, so the two agree up to the narrow phase's accuracy (GJK/EPA). Not with
+mikp uses, so the two agree up to the narrow phase's accuracy (GJK/EPA); ``hulls=False`` keeps
+the meshes' triangles (distances to the real, concave meshes; 0 for any overlap). Not with
 ``buildConvexRepresentation``: it keeps every mesh vertex, and on Talos's torso coal's
 support search then stops short (0.53 m where two hull vertices are 0.39 m apart).
 """
@@ -43,7 +44,7 @@ def coal_obstacle(kind: str, pose: np.ndarray, **p: float | Sequence[float]) -> 
 class CoalCollision:
     """Signed distances between a mikp robot's links (and obstacles), by coal."""
 
-    def __init__(self, robot: mikp.Robot, urdf: Path | str, package_dir: Path | str) -> None:
+    def __init__(self, robot: mikp.Robot, urdf: Path | str, package_dir: Path | str, hulls: bool = True) -> None:
         self.robot = robot
         self.facts = read_urdf_facts(urdf)
         self.model = pin.buildModelFromUrdf(str(urdf))
@@ -53,7 +54,7 @@ class CoalCollision:
         self._registered: tuple[tuple[str, str], ...] | None = None
         self.by_link: dict[str, list[int]] = {}
         for k, g in enumerate(self.geom.geometryObjects):
-            if isinstance(g.geometry, coal.BVHModelBase):
+            if hulls and isinstance(g.geometry, coal.BVHModelBase):
                 vertices = coal.StdVec_Vec3s()
                 for v in np.asarray(g.geometry.vertices()):
                     vertices.append(v)

@@ -268,3 +268,36 @@ def test_sole_contacts_come_from_the_meshes_fixed_to_the_sole_frames() -> None:
     assert hull[:, 0].max() == pytest.approx(points[:, 0].max(), abs=1e-9)
     assert hull[:, 1].min() == pytest.approx(points[:, 1].min(), abs=1e-9)
     assert hull[:, 1].max() == pytest.approx(points[:, 1].max(), abs=1e-9)
+
+
+def test_decomposed_meshes_lie_between_the_mesh_and_its_hull() -> None:
+    """The Panda's meshes split into convex parts (coarse, for speed): every separated pair's
+    distance is at most coal's distance between the real meshes (the parts hold the mesh
+    surface) and at least the hulls' distance (the parts lie in the hull)."""
+    robot, _ = load("panda")
+    urdf, _ = ROBOTS["panda"]
+    meshes = CoalCollision(robot, robots_dir() / urdf, robots_dir().parent.parent, hulls=False)
+    parts = robot.decomposed_collision(max_parts=4, resolution=16)
+    assert parts.collision_pairs == robot.collision_pairs  # the SRDF's pairs
+    rng = np.random.default_rng(6)
+    compared = 0
+    for _ in range(5):
+        q = random_q(robot, rng)
+        meshes.place(q)
+        hull = {(r.a, r.b): r.distance for r in robot.distances(q)}
+        for r in parts.distances(q):
+            mesh = meshes.link_distance(r.a, r.b)
+            if mesh > 1e-3:
+                assert hull[r.a, r.b] - SEPARATED_TOL <= r.distance <= mesh + SEPARATED_TOL, (r, hull[r.a, r.b], mesh)
+                compared += 1
+    assert compared > 50
+
+
+def test_decomposition_needs_a_urdf_file_and_a_sane_grid() -> None:
+    with pytest.raises(ValueError, match="URDF file"):
+        mikp.Robot.from_urdf_string("<robot name='r'><link name='a'/></robot>").decomposed_collision()
+    robot, _ = load("panda")
+    with pytest.raises(ValueError, match="resolution"):
+        robot.decomposed_collision(resolution=4)
+    with pytest.raises(ValueError, match="max_parts"):
+        robot.decomposed_collision(max_parts=0)

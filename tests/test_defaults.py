@@ -27,6 +27,7 @@ CALLABLES = [
     ("Posture", "__new__", ["Posture"]),
     ("SelfCollision", "__new__", ["SelfCollision"]),
     ("Collision", "__new__", ["Collision"]),
+    ("Robot", "decomposed_collision", ["decomposed_collision"]),
 ]
 
 

@@ -647,6 +647,24 @@ class Robot:
         Raises:
             ValueError: ``kind`` is neither ``"capsules"`` nor ``"spheres"``.
         """
+    def decomposed_collision(self, *, max_parts: int = 8, resolution: int = 64) -> Robot:
+        """The robot with every collision mesh split into convex parts (parry's VHACD), which
+        follow a concave mesh closer than its convex hull (the default shape).
+
+        Each STL or OBJ mesh is read again from beside the URDF, voxelised with
+        ``resolution`` voxels along its longest side and split into at most ``max_parts``
+        parts, each the exact convex hull of the mesh triangles it holds, grown until every
+        triangle lies in a part (a distance to the parts never exceeds the distance to the
+        mesh); a mesh that cannot be read or split (COLLADA, a missing file) keeps its hull,
+        which contains it. The checked
+        pairs are computed afresh (an SRDF's disabled pairs stay disabled). The distance error
+        against the real mesh and the cost of both shapes are measured in
+        ``docs/collision.md``.
+
+        Raises:
+            ValueError: a robot not loaded from a URDF file (:meth:`from_urdf`), a
+                ``max_parts`` of 0, a ``resolution`` outside 8..256.
+        """
     def chain(self, base_link: str, tip_link: str) -> Robot:
         """The serial sub-model of the joints from ``base_link`` down to ``tip_link``.
 

@@ -7,7 +7,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// `{"solve": {...}, "plan": {...}, "export": {...}, "Target": {...}, "Stability": {...},
-/// "JointChange": {...}, "Posture": {...}, "SelfCollision": {...}, "Collision": {...}}`,
+/// "JointChange": {...}, "Posture": {...}, "SelfCollision": {...}, "Collision": {...},
+/// "decomposed_collision": {...}}`,
 /// keyword -> default value.
 pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let s = SolveOptions::default();
@@ -61,6 +62,10 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     clearance.set_item("margin", c.margin)?;
     clearance.set_item("activation", c.activation)?;
     clearance.set_item("priority", c.priority)?;
+    let d = mikp_core::collision::Decomposition::default();
+    let decomposed = PyDict::new(py);
+    decomposed.set_item("max_parts", d.max_parts)?;
+    decomposed.set_item("resolution", d.resolution)?;
     let tracker = PyDict::new(py);
     tracker.set_item("dt", mikp_core::tracking::DEFAULT_DT)?;
     let frame = PyDict::new(py);
@@ -77,5 +82,6 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("Posture", objective)?;
     out.set_item("SelfCollision", clearance.copy()?)?;
     out.set_item("Collision", clearance)?;
+    out.set_item("decomposed_collision", decomposed)?;
     Ok(out)
 }

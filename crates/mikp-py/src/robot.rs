@@ -5,6 +5,7 @@ use crate::convert::{array_to_py, matrix_rows, matrix_to_py, pose, pose_to_py, v
 use crate::errors::{PyMikpError, guard, warn_model};
 use crate::signals::{Runs, enter};
 use crate::solve::{PySolution, SolveKeywords, solve_many, solve_one, spec_of};
+use mikp_core::collision::Decomposition;
 use mikp_core::planning::PlanOptions;
 use mikp_core::problem::SolveOptions;
 
@@ -174,6 +175,40 @@ impl PyRobot {
         guard(|| {
             let how = mikp_core::collision::Simplification::from_name(kind).map_err(PyMikpError::from)?;
             let model = (*self.model).clone().with_simplified_collision(how);
+            Ok(PyRobot { model: Arc::new(model), source: self.source.clone() })
+        })
+    }
+
+    /// The robot with every collision mesh split into convex parts (parry's VHACD), which
+    /// follow a concave mesh closer than its convex hull (the default shape).
+    ///
+    /// Each STL or OBJ mesh is read again from beside the URDF, voxelised with
+    /// ``resolution`` voxels along its longest side and split into at most ``max_parts``
+    /// parts, each the exact convex hull of the mesh triangles it holds, grown until every
+    /// triangle lies in a part (a distance to the parts never exceeds the distance to the
+    /// mesh); a mesh that cannot be read or split (COLLADA, a missing file) keeps its hull,
+    /// which contains it. The checked
+    /// pairs are computed afresh (an SRDF's disabled pairs stay disabled). The distance error
+    /// against the real mesh and the cost of both shapes are measured in
+    /// ``docs/collision.md``.
+    ///
+    /// Raises:
+    ///     ValueError: a robot not loaded from a URDF file (:meth:`from_urdf`), a
+    ///         ``max_parts`` of 0, a ``resolution`` outside 8..256.
+    #[pyo3(
+        signature = (*, max_parts = Decomposition::default().max_parts, resolution = Decomposition::default().resolution),
+        text_signature = "(self, *, max_parts=8, resolution=64)"
+    )]
+    fn decomposed_collision(&self, max_parts: u32, resolution: u32) -> PyResult<Self> {
+        guard(|| {
+            let urdf = self.source.as_ref().ok_or_else(|| {
+                PyMikpError::from(mikp_core::Error::bad_argument(
+                    "robot",
+                    "has no URDF file to read its meshes from (load it with Robot.from_urdf)",
+                ))
+            })?;
+            let how = Decomposition { max_parts, resolution, ..Decomposition::default() };
+            let model = (*self.model).clone().with_decomposed_meshes(urdf, &how).map_err(PyMikpError::from)?;
             Ok(PyRobot { model: Arc::new(model), source: self.source.clone() })
         })
     }

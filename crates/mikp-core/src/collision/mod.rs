@@ -4,7 +4,8 @@
 //!
 //! - [`CollisionModel`]: one convex shape per URDF `<collision>` element (boxes, spheres,
 //!   cylinders and capsules as they are, meshes as their convex hull, see
-//!   [`crate::model::mesh`]), grouped by link, and the link pairs checked ([`pairs`]). A model
+//!   [`crate::model::mesh`], or as the parts of their convex decomposition, see
+//!   [`decompose`]), grouped by link, and the link pairs checked ([`pairs`]). A model
 //!   builds it once, on first use ([`Model::collision`]).
 //! - [`Obstacle`]: a fixed shape in the world (box, sphere, capsule, cylinder, convex hull of
 //!   vertices, half-space).
@@ -17,12 +18,14 @@
 //!   ([`Model::with_simplified_collision`]).
 
 mod constraint;
+pub mod decompose;
 mod hull;
 mod obstacle;
 pub mod pairs;
 pub mod simplify;
 
 pub use constraint::CollisionConstraint;
+pub use decompose::Decomposition;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use simplify::Simplification;
 
@@ -60,11 +63,13 @@ pub(crate) fn convex_shape(shape: &Shape) -> Option<(SharedShape, Pose)> {
             let y_to_z = UnitQuaternion::from_axis_angle(&V::x_axis(), std::f64::consts::FRAC_PI_2);
             (SharedShape::cylinder(length / 2.0, *radius), Pose::from_parts(nalgebra::Translation3::identity(), y_to_z))
         }
-        Shape::Mesh { hull, .. } => {
-            let points: Vec<_> = hull.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect();
-            (SharedShape::convex_hull(&points)?, identity)
-        }
+        Shape::Mesh { hull, .. } => (SharedShape::convex_hull(&to_vectors(hull))?, identity),
     })
+}
+
+/// parry's vectors of nalgebra points.
+pub(crate) fn to_vectors(points: &[Point3<f64>]) -> Vec<parry3d_f64::math::Vector> {
+    points.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect()
 }
 
 /// One convex shape fixed to a link.
@@ -189,8 +194,12 @@ impl CollisionModel {
         for (i, link) in model.links().iter().enumerate() {
             let start = bodies.len();
             for g in &link.collisions {
-                if let Some((shape, fix)) = convex_shape(&g.shape) {
-                    bodies.push(Body::new(i, g.origin * fix, shape));
+                match &g.shape {
+                    Shape::Mesh { parts, .. } if !parts.is_empty() => {
+                        let hulls = parts.iter().filter_map(|part| SharedShape::convex_hull(&to_vectors(part)));
+                        bodies.extend(hulls.map(|shape| Body::new(i, g.origin, shape)));
+                    }
+                    shape => bodies.extend(convex_shape(shape).map(|(shape, fix)| Body::new(i, g.origin * fix, shape))),
                 }
             }
             link_bodies.push(start..bodies.len());

@@ -122,7 +122,12 @@ impl Obstacle {
                     )
                 })?;
                 (
-                    convex_shape(&Shape::Mesh { filename: String::new(), scale: Vector3::repeat(1.0), hull }),
+                    convex_shape(&Shape::Mesh {
+                        filename: String::new(),
+                        scale: Vector3::repeat(1.0),
+                        hull,
+                        parts: Vec::new(),
+                    }),
                     ObstacleShape::Convex { vertices },
                 )
             }

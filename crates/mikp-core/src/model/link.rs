@@ -60,8 +60,8 @@ pub enum Shape {
         length: f64,
     },
     /// A mesh file. Collision meshes are loaded by [`crate::Model::from_urdf_file`], which keeps
-    /// only the vertices of their convex hull (the collision checks use the hull); visual meshes
-    /// are never loaded.
+    /// only the vertices of their convex hull (the collision checks use the hull, or a convex
+    /// decomposition made on demand); visual meshes are never loaded.
     Mesh {
         /// The file name as written in the URDF.
         filename: String,
@@ -70,6 +70,11 @@ pub enum Shape {
         /// The vertices of the mesh's convex hull in the shape frame, scaled \[m\]; empty when the
         /// mesh was not loaded (a visual, a model read from text, a file not found).
         hull: Vec<Point3<f64>>,
+        /// The vertices of each convex part of the mesh's decomposition in the shape frame,
+        /// scaled \[m\] ([`crate::Model::with_decomposed_meshes`]); empty for the hull alone.
+        /// The collision checks use the parts when there are, the other uses (support
+        /// contacts, simplified shapes) the hull.
+        parts: Vec<Vec<Point3<f64>>>,
     },
 }
 

@@ -68,6 +68,44 @@ pub fn read_vertices(path: &Path) -> Result<Vec<Point3<f64>>> {
     }
 }
 
+/// A mesh's vertices and its triangles (indices into the vertices).
+pub type TriangleMesh = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
+/// The vertices and triangles (indices into the vertices) of an STL or OBJ mesh file \[file
+/// units\], for a convex decomposition; a COLLADA file or another format is
+/// [`Error::BadArgument`] (their collision shape stays the hull of [`read_vertices`]).
+pub fn read_triangles(path: &Path) -> Result<TriangleMesh> {
+    let io = |source: std::io::Error| Error::Io { path: path.to_path_buf(), source };
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match extension.as_str() {
+        "stl" => {
+            let mut file = std::fs::File::open(path).map_err(io)?;
+            let mesh = stl_io::read_stl(&mut file).map_err(io)?;
+            let points = mesh.vertices.iter().map(|v| Point3::new(v[0].into(), v[1].into(), v[2].into())).collect();
+            Ok((points, mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect()))
+        }
+        "obj" => {
+            let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+            let (models, _) = tobj::load_obj(path, &options).map_err(|e| {
+                Error::bad_argument(&path.display().to_string(), format!("is not a readable OBJ file: {e}"))
+            })?;
+            let (mut points, mut triangles) = (Vec::new(), Vec::new());
+            for m in &models {
+                let first = points.len() as u32;
+                points.extend(
+                    m.mesh.positions.chunks_exact(3).map(|p| Point3::new(p[0].into(), p[1].into(), p[2].into())),
+                );
+                triangles.extend(m.mesh.indices.chunks_exact(3).map(|t| [first + t[0], first + t[1], first + t[2]]));
+            }
+            Ok((points, triangles))
+        }
+        _ => Err(Error::bad_argument(
+            &path.display().to_string(),
+            "has no triangles mikp reads (STL and OBJ are read; a COLLADA mesh keeps its hull)",
+        )),
+    }
+}
+
 /// The vertex positions of COLLADA text: every `<float_array>` of a `<source>` that a
 /// `<vertices>` element names as its `POSITION`, times `<unit meter>`, turned to z up.
 fn collada_vertices(text: &str) -> std::result::Result<Vec<Point3<f64>>, String> {
@@ -162,7 +200,7 @@ impl Model {
     pub(crate) fn load_collision_meshes(&mut self, urdf: &Path) {
         for link in &mut self.links {
             for g in &mut link.collisions {
-                let Shape::Mesh { filename, scale, hull } = &mut g.shape else { continue };
+                let Shape::Mesh { filename, scale, hull, .. } = &mut g.shape else { continue };
                 let loaded = resolve_mesh_path(filename, urdf)
                     .ok_or_else(|| "was not found".to_string())
                     .and_then(|path| read_vertices(&path).map_err(|e| e.to_string()))

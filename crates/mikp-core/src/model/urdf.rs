@@ -153,7 +153,7 @@ fn geometry(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry) -> Geometry {
         urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: *radius, length: *length },
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let scale = Vector3::from(scale.map(|s| s.0).unwrap_or([1.0; 3]));
-            Shape::Mesh { filename: filename.clone(), scale, hull: Vec::new() }
+            Shape::Mesh { filename: filename.clone(), scale, hull: Vec::new(), parts: Vec::new() }
         }
     };
     Geometry { origin: pose_from_xyz_rpy(origin.xyz.0, origin.rpy.0), shape }

@@ -17,6 +17,19 @@
 use crate::model::{JointKind, Model};
 use nalgebra::Point3;
 
+/// What a movable joint contributes to the speed of the links it moves.
+#[derive(Debug, Clone)]
+struct JointReach {
+    /// Its configuration index.
+    col: usize,
+    /// `|factor|` (a mimic follower's multiplier, 1 otherwise).
+    factor: f64,
+    prismatic: bool,
+    /// Per link: the bound on the distance from its axis to the link origin (1 for a
+    /// prismatic joint).
+    reach: Vec<f64>,
+}
+
 /// Configuration-independent speed bounds of the CoM and of effector points.
 #[derive(Debug, Clone)]
 pub struct SpeedBounds {
@@ -28,10 +41,8 @@ pub struct SpeedBounds {
     /// Per configuration index: the sum of `|factor|` of the joints it drives (1 without
     /// mimic joints), the rate at which a point's offset from its link origin turns.
     spin: Vec<f64>,
-    /// Per joint (index in [`Model::joints`]): its configuration index, `|factor|`, whether it
-    /// is prismatic, and the bound on the distance from its axis to each link origin (1 for a
-    /// prismatic joint); `None` for a fixed joint.
-    joint_reach: Vec<Option<(usize, f64, bool, Vec<f64>)>>,
+    /// Per joint (index in [`Model::joints`]); `None` for a fixed joint.
+    joint_reach: Vec<Option<JointReach>>,
     /// Per link: the joints from the root to it (indices in [`Model::joints`], sorted).
     chains: Vec<Vec<usize>>,
 }
@@ -91,7 +102,12 @@ impl SpeedBounds {
                     com[col] += factor.abs() * link.inertial.mass / total * rc;
                 }
             }
-            joint_reach.push(Some((col, factor.abs(), joint.kind == JointKind::Prismatic, r)));
+            joint_reach.push(Some(JointReach {
+                col,
+                factor: factor.abs(),
+                prismatic: joint.kind == JointKind::Prismatic,
+                reach: r,
+            }));
         }
         let chains = (0..n)
             .map(|mut l| {
@@ -136,9 +152,9 @@ impl SpeedBounds {
             a.iter().filter(|j| b.binary_search(j).is_err()).chain(b.iter().filter(|j| a.binary_search(j).is_err()));
         on_path
             .filter_map(|&j| self.joint_reach[j].as_ref())
-            .map(|(col, f, prismatic, r)| {
-                let arm = if *prismatic { r[link] } else { r[link] + point.coords.norm() };
-                f * arm * dq[*col].abs()
+            .map(|j| {
+                let arm = if j.prismatic { j.reach[link] } else { j.reach[link] + point.coords.norm() };
+                j.factor * arm * dq[j.col].abs()
             })
             .sum()
     }
