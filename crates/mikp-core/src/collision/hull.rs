@@ -6,7 +6,8 @@
 //! On a convex polytope a vertex that no neighbour beats along `dir` is the farthest along
 //! `dir` (a linear function has no local maximum on a convex surface that is not global), so
 //! the search walks from a start vertex to a better neighbour until none is better. The start
-//! is the best of the six vertices extreme along the axes, so a walk is a few steps.
+//! is the best of the six vertices extreme along the axes, so a walk is a few steps; within
+//! one distance query ([`Warm`]) it is the vertex the previous walk ended on.
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
@@ -65,6 +66,12 @@ impl Hull {
                 (best, best_dot) = (s as usize, d);
             }
         }
+        self.walk(best, dir)
+    }
+
+    /// The index of a vertex farthest along `dir`, walking uphill from vertex `best`.
+    fn walk(&self, mut best: usize, dir: Vector) -> usize {
+        let mut best_dot = self.points[best].dot(dir);
         // Strictly uphill, so the walk ends (a NaN direction stops at the start).
         loop {
             let mut moved = false;
@@ -88,6 +95,32 @@ impl SupportMap for Hull {
     }
 }
 
+/// A hull's support function for one distance query: each walk starts at the vertex the
+/// previous one ended on (GJK's successive directions are close, so a walk is a step or two
+/// instead of six axis extremes and a walk from the best of them). Exact from any start.
+pub(crate) struct Warm<'h> {
+    hull: &'h Hull,
+    /// The last vertex found, `u32::MAX` before the first query.
+    last: std::cell::Cell<u32>,
+}
+
+impl<'h> Warm<'h> {
+    pub(crate) fn new(hull: &'h Hull) -> Self {
+        Warm { hull, last: std::cell::Cell::new(u32::MAX) }
+    }
+}
+
+impl SupportMap for Warm<'_> {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let i = match self.last.get() {
+            u32::MAX => self.hull.support_index(dir),
+            last => self.hull.walk(last as usize, dir),
+        };
+        self.last.set(i as u32);
+        self.hull.points[i]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,12 +139,16 @@ mod tests {
             .collect();
         let poly = ConvexPolyhedron::from_convex_hull(&points).unwrap();
         let hull = Hull::new(&poly);
+        let warm = Warm::new(&hull);
         for k in 0..2000 {
             let d = s.configuration(&[-1.0; 3], &[1.0; 3]);
             let dir = Vector::new(d[0], d[1], d[2]);
             let scan = poly.local_support_point(dir);
             let walk = hull.local_support_point(dir);
             assert!(walk.dot(dir) >= scan.dot(dir) - 1e-12, "direction {k}: {walk:?} vs {scan:?}");
+            // From wherever the previous direction ended (random directions: long walks).
+            let from_last = warm.local_support_point(dir);
+            assert!(from_last.dot(dir) >= scan.dot(dir) - 1e-12, "warm, direction {k}");
         }
     }
 }

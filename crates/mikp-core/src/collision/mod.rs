@@ -105,13 +105,12 @@ struct Solid<'s> {
     hull: Option<&'s hull::Hull>,
 }
 
-impl<'s> Solid<'s> {
-    /// The support function GJK asks: the hull's, or the primitive's own.
-    fn support(self) -> Option<&'s dyn parry3d_f64::shape::SupportMap> {
-        match self.hull {
-            Some(h) => Some(h),
-            None => self.shape.as_support_map(),
-        }
+/// The support function GJK asks of a solid: its hull's warm-started one, or the primitive's
+/// own.
+fn support<'w>(warm: &'w Option<hull::Warm<'w>>, solid: Solid<'w>) -> Option<&'w dyn parry3d_f64::shape::SupportMap> {
+    match warm {
+        Some(w) => Some(w),
+        None => solid.shape.as_support_map(),
     }
 }
 
@@ -126,7 +125,8 @@ fn contact(
     cutoff: f64,
 ) -> Option<parry3d_f64::query::Contact> {
     let balls = a.shape.as_ball().is_some() || b.shape.as_ball().is_some();
-    match (a.hull.is_some() || b.hull.is_some(), balls, a.support(), b.support()) {
+    let (warm_a, warm_b) = (a.hull.map(hull::Warm::new), b.hull.map(hull::Warm::new));
+    match (a.hull.is_some() || b.hull.is_some(), balls, support(&warm_a, a), support(&warm_b, b)) {
         (true, false, Some(s1), Some(s2)) => {
             let mut c =
                 parry3d_f64::query::details::contact_support_map_support_map(&pos1.inv_mul(pos2), s1, s2, cutoff)?;
