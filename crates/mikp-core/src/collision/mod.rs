@@ -4,7 +4,8 @@
 //!
 //! - [`CollisionModel`]: one convex shape per URDF `<collision>` element (boxes, spheres,
 //!   cylinders and capsules as they are, meshes as their convex hull, see
-//!   [`crate::model::mesh`]), grouped by link, and the link pairs checked ([`pairs`]). A model
+//!   [`crate::model::mesh`], or as the parts of their convex decomposition, see
+//!   [`decompose`]), grouped by link, and the link pairs checked ([`pairs`]). A model
 //!   builds it once, on first use ([`Model::collision`]).
 //! - [`Obstacle`]: a fixed shape in the world (box, sphere, capsule, cylinder, convex hull of
 //!   vertices, half-space).
@@ -17,12 +18,14 @@
 //!   ([`Model::with_simplified_collision`]).
 
 mod constraint;
+pub mod decompose;
 mod hull;
 mod obstacle;
 pub mod pairs;
 pub mod simplify;
 
 pub use constraint::CollisionConstraint;
+pub use decompose::Decomposition;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use simplify::Simplification;
 
@@ -60,11 +63,13 @@ pub(crate) fn convex_shape(shape: &Shape) -> Option<(SharedShape, Pose)> {
             let y_to_z = UnitQuaternion::from_axis_angle(&V::x_axis(), std::f64::consts::FRAC_PI_2);
             (SharedShape::cylinder(length / 2.0, *radius), Pose::from_parts(nalgebra::Translation3::identity(), y_to_z))
         }
-        Shape::Mesh { hull, .. } => {
-            let points: Vec<_> = hull.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect();
-            (SharedShape::convex_hull(&points)?, identity)
-        }
+        Shape::Mesh { hull, .. } => (SharedShape::convex_hull(&to_vectors(hull))?, identity),
     })
+}
+
+/// parry's vectors of nalgebra points.
+pub(crate) fn to_vectors(points: &[Point3<f64>]) -> Vec<parry3d_f64::math::Vector> {
+    points.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect()
 }
 
 /// One convex shape fixed to a link.
@@ -100,13 +105,12 @@ struct Solid<'s> {
     hull: Option<&'s hull::Hull>,
 }
 
-impl<'s> Solid<'s> {
-    /// The support function GJK asks: the hull's, or the primitive's own.
-    fn support(self) -> Option<&'s dyn parry3d_f64::shape::SupportMap> {
-        match self.hull {
-            Some(h) => Some(h),
-            None => self.shape.as_support_map(),
-        }
+/// The support function GJK asks of a solid: its hull's warm-started one, or the primitive's
+/// own.
+fn support<'w>(warm: &'w Option<hull::Warm<'w>>, solid: Solid<'w>) -> Option<&'w dyn parry3d_f64::shape::SupportMap> {
+    match warm {
+        Some(w) => Some(w),
+        None => solid.shape.as_support_map(),
     }
 }
 
@@ -121,7 +125,8 @@ fn contact(
     cutoff: f64,
 ) -> Option<parry3d_f64::query::Contact> {
     let balls = a.shape.as_ball().is_some() || b.shape.as_ball().is_some();
-    match (a.hull.is_some() || b.hull.is_some(), balls, a.support(), b.support()) {
+    let (warm_a, warm_b) = (a.hull.map(hull::Warm::new), b.hull.map(hull::Warm::new));
+    match (a.hull.is_some() || b.hull.is_some(), balls, support(&warm_a, a), support(&warm_b, b)) {
         (true, false, Some(s1), Some(s2)) => {
             let mut c =
                 parry3d_f64::query::details::contact_support_map_support_map(&pos1.inv_mul(pos2), s1, s2, cutoff)?;
@@ -189,8 +194,12 @@ impl CollisionModel {
         for (i, link) in model.links().iter().enumerate() {
             let start = bodies.len();
             for g in &link.collisions {
-                if let Some((shape, fix)) = convex_shape(&g.shape) {
-                    bodies.push(Body::new(i, g.origin * fix, shape));
+                match &g.shape {
+                    Shape::Mesh { parts, .. } if !parts.is_empty() => {
+                        let hulls = parts.iter().filter_map(|part| SharedShape::convex_hull(&to_vectors(part)));
+                        bodies.extend(hulls.map(|shape| Body::new(i, g.origin, shape)));
+                    }
+                    shape => bodies.extend(convex_shape(shape).map(|(shape, fix)| Body::new(i, g.origin * fix, shape))),
                 }
             }
             link_bodies.push(start..bodies.len());
@@ -314,9 +323,21 @@ impl CollisionModel {
     /// distance at the world link poses `link_poses` is below `cutoff` (`f64::INFINITY` for
     /// all), with its proximity: for links of several shapes, the closest pair of shapes.
     pub fn self_distances(&self, link_poses: &[Pose], cutoff: f64) -> Vec<(usize, Proximity)> {
+        self.pair_distances(link_poses, 0..self.pairs.len(), cutoff)
+    }
+
+    /// [`CollisionModel::self_distances`] over the checked pairs `which` only (indices in
+    /// [`CollisionModel::pairs`]).
+    pub fn pair_distances(
+        &self,
+        link_poses: &[Pose],
+        which: impl IntoIterator<Item = usize>,
+        cutoff: f64,
+    ) -> Vec<(usize, Proximity)> {
         let placed = self.place(link_poses);
         let mut out = Vec::new();
-        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+        for k in which {
+            let (a, b) = self.pairs[k];
             let others =
                 self.link_bodies[b].clone().map(|j| (placed.poses[j], self.bodies[j].solid(), placed.boxes[j]));
             if let Some(p) = self.closest(&placed, a, others, Party::Link(b), cutoff) {

@@ -33,6 +33,19 @@
 use crate::model::{JointKind, Model};
 use nalgebra::Point3;
 
+/// What a movable joint contributes to the speed of the links it moves.
+#[derive(Debug, Clone)]
+struct JointReach {
+    /// Its configuration index.
+    col: usize,
+    /// `|factor|` (a mimic follower's multiplier, 1 otherwise).
+    factor: f64,
+    prismatic: bool,
+    /// Per link: the bound on the distance from its axis to the link origin (1 for a
+    /// prismatic joint).
+    reach: Vec<f64>,
+}
+
 /// Configuration-independent speed bounds of the CoM and of effector points.
 #[derive(Debug, Clone)]
 pub struct SpeedBounds {
@@ -44,6 +57,10 @@ pub struct SpeedBounds {
     /// Per joint (configuration index): the sum of the mimic factors' magnitudes of the joints
     /// it drives (1 for a plain joint).
     factors: Vec<f64>,
+    /// Per joint (index in [`Model::joints`]); `None` for a fixed joint.
+    joint_reach: Vec<Option<JointReach>>,
+    /// Per link: the joints from the root to it (indices in [`Model::joints`], sorted).
+    chains: Vec<Vec<usize>>,
 }
 
 /// The allowance of a sampled check: a quantity that changes at most `speed` per unit of the
@@ -116,22 +133,43 @@ impl SpeedBounds {
         let mut factors = vec![0.0; dof];
         let total = model.total_mass();
         let mut com = vec![0.0; dof];
+        let mut joint_reach = Vec::with_capacity(joints.len());
         for joint in joints {
-            let Some((col, factor)) = joint.column() else { continue };
+            let Some((col, factor)) = joint.column() else {
+                joint_reach.push(None);
+                continue;
+            };
             prismatic[col] |= joint.kind == JointKind::Prismatic;
             factors[col] += factor.abs();
             // The axis passes through the child link's origin.
             let d = dist_from(joint.child);
+            let r: Vec<f64> = d.iter().map(|&d| if joint.kind == JointKind::Prismatic { 1.0 } else { d }).collect();
             for (l, link) in links.iter().enumerate() {
-                let r = if joint.kind == JointKind::Prismatic { 1.0 } else { d[l] };
-                reach[l][col] += factor.abs() * r;
+                reach[l][col] += factor.abs() * r[l];
                 if total > 0.0 {
                     let rc = if joint.kind == JointKind::Prismatic { 1.0 } else { d[l] + link.inertial.com.norm() };
                     com[col] += factor.abs() * link.inertial.mass / total * rc;
                 }
             }
+            joint_reach.push(Some(JointReach {
+                col,
+                factor: factor.abs(),
+                prismatic: joint.kind == JointKind::Prismatic,
+                reach: r,
+            }));
         }
-        SpeedBounds { com, reach, prismatic, factors }
+        let chains = (0..n)
+            .map(|mut l| {
+                let mut chain = Vec::new();
+                while let Some(j) = links[l].parent_joint {
+                    chain.push(j);
+                    l = joints[j].parent;
+                }
+                chain.sort_unstable();
+                chain
+            })
+            .collect();
+        SpeedBounds { com, reach, prismatic, factors, joint_reach, chains }
     }
 
     /// Bound on the CoM's speed for the joint step `dq` (per unit of the segment parameter).
@@ -169,5 +207,65 @@ impl SpeedBounds {
     pub fn point_accel(&self, link: usize, point: &Point3<f64>, dq: &[f64], ddq: &[f64]) -> f64 {
         let direct: f64 = self.point_reach(link, point).zip(ddq).map(|(r, a)| r * a.abs()).sum();
         direct + 2.0 * self.point_speed(link, point, dq) * self.factored(dq)
+    }
+
+    /// Bound on the speed of `point` (in `link`'s frame) seen from link `other`'s frame, for
+    /// the joint step `dq`: only the joints on the tree path between the two links move one
+    /// relative to the other, so this bounds how fast their distance changes, whatever the
+    /// root does. Seen from `other`, joint `j` on the path turns `link` about its axis, which
+    /// passes through `j`'s child link origin: `sum_{j on the path} |f_j| (r_j + |point|)
+    /// |dq_j|`, `r_j` the tree-path distance bound of [`SpeedBounds::new`] (`|f_j| |dq_j|` for
+    /// a prismatic joint).
+    pub fn relative_point_speed(&self, link: usize, point: &Point3<f64>, other: usize, dq: &[f64]) -> f64 {
+        let (a, b) = (&self.chains[link], &self.chains[other]);
+        let on_path =
+            a.iter().filter(|j| b.binary_search(j).is_err()).chain(b.iter().filter(|j| a.binary_search(j).is_err()));
+        on_path
+            .filter_map(|&j| self.joint_reach[j].as_ref())
+            .map(|j| {
+                let arm = if j.prismatic { j.reach[link] } else { j.reach[link] + point.coords.norm() };
+                j.factor * arm * dq[j.col].abs()
+            })
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::KinematicsData;
+    use crate::math::Pose;
+    use crate::solve::rng::Stream;
+
+    #[test]
+    fn relative_speed_bounds_the_motion_of_a_link_seen_from_another() {
+        // The NAO (mimic-coupled hips): random linear segments, a point on one link seen from
+        // another's frame never moves faster than the bound, nor than the world bound.
+        let model = crate::models::nao();
+        let bounds = SpeedBounds::new(&model);
+        let n = model.links().len();
+        let mut s = Stream::new(3, 0);
+        let mut data = KinematicsData::new(&model);
+        let seen = |data: &mut KinematicsData, q: &[f64], a: usize, b: usize, p: &Point3<f64>| {
+            data.update(&model, q, &Pose::identity()).unwrap();
+            data.link_poses[b].inverse_transform_point(&(data.link_poses[a] * p))
+        };
+        for _ in 0..200 {
+            let qa = s.configuration(model.lower(), model.upper());
+            let qb = s.configuration(model.lower(), model.upper());
+            let dq: Vec<f64> = qa.iter().zip(&qb).map(|(a, b)| b - a).collect();
+            let pick = s.configuration(&[0.0; 5], &[1.0; 5]);
+            let (a, b) = ((pick[0] * n as f64) as usize % n, (pick[1] * n as f64) as usize % n);
+            let p = Point3::new(pick[2] - 0.5, pick[3] - 0.5, pick[4] - 0.5) * 0.2;
+            let bound = bounds.relative_point_speed(a, &p, b, &dq);
+            assert!(bound <= bounds.point_speed(a, &p, &dq) + 1e-12);
+            let h = 1e-4;
+            for k in 0..20 {
+                let t = k as f64 / 20.0;
+                let at = |t: f64| qa.iter().zip(&dq).map(|(q, d)| q + t * d).collect::<Vec<_>>();
+                let v = (seen(&mut data, &at(t + h), a, b, &p) - seen(&mut data, &at(t), a, b, &p)).norm() / h;
+                assert!(v <= bound * (1.0 + 1e-3) + 1e-9, "links {a}, {b} at {t}: {v} > {bound}");
+            }
+        }
     }
 }
