@@ -589,6 +589,14 @@ class Robot:
     is a rigid (4, 4) transform placing the root link in the world (default: the identity);
     ``offset`` is a rigid (4, 4) transform in the link frame. Poses are (4, 4) homogeneous
     matrices in metres.
+
+    The kinematics queries (:meth:`link_pose`, :meth:`jacobian`, :meth:`com`,
+    :meth:`com_jacobian` and the ``*_batch`` calls) return new arrays that own their memory
+    (valid after the robot is gone; never a view of mikp's buffers), written once, in place.
+    In a loop, pass ``out=``: a float64, C-contiguous, writeable ndarray of the result's exact
+    shape, which is filled and returned instead, so the call allocates nothing. Any other
+    ``out`` raises before anything is computed: :class:`TypeError` for a non-array or another
+    dtype, :class:`ValueError` for another shape, a non-contiguous view or a read-only array.
     """
 
     @staticmethod
@@ -750,11 +758,23 @@ class Robot:
     ) -> bool:
         """Whether some pair of :meth:`distances` is closer than ``margin`` [m] at ``q``."""
     def link_pose(
-        self, q: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
+        self,
+        q: npt.ArrayLike,
+        link: str,
+        offset: npt.ArrayLike | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        *,
+        out: _FloatArray | None = None,
     ) -> _FloatArray:
         """World pose (4, 4) of ``link`` (times ``offset``, a pose in the link frame)."""
     def jacobian(
-        self, q: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
+        self,
+        q: npt.ArrayLike,
+        link: str,
+        offset: npt.ArrayLike | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        *,
+        out: _FloatArray | None = None,
     ) -> _FloatArray:
         """Geometric Jacobian (6, dof) of the point ``offset`` on ``link``: rows 0-2 linear,
         rows 3-5 angular velocity, world-aligned (seed Eq. 4.1-4.2)."""
@@ -769,23 +789,44 @@ class Robot:
         """Jacobian (6, dof) of the target point's pose relative to the support link's frame,
         world-aligned: ``J_target(p) - J_support(p)`` at the target point ``p`` (seed
         Eq. 4.3-4.5). Only joints on the tree path between the two links are non-zero."""
-    def com(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None, subtree: str | None = None) -> _FloatArray:
+    def com(
+        self,
+        q: npt.ArrayLike,
+        base_pose: npt.ArrayLike | None = None,
+        subtree: str | None = None,
+        *,
+        out: _FloatArray | None = None,
+    ) -> _FloatArray:
         """Centre of mass (3,) in the world of the whole robot (every link, root included), or
         of the links below and including ``subtree`` (seed Eq. 6.14-6.16).
 
         Raises:
             MikpError: the robot (or subtree) has no mass.
         """
-    def com_jacobian(self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
+    def com_jacobian(
+        self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None, *, out: _FloatArray | None = None
+    ) -> _FloatArray:
         """Jacobian (3, dof) of the whole-body centre of mass (zeros for a massless robot)."""
     def link_pose_batch(
-        self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
+        self,
+        qs: npt.ArrayLike,
+        link: str,
+        offset: npt.ArrayLike | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        *,
+        out: _FloatArray | None = None,
     ) -> _FloatArray:
         """:meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel
         (``MemoryError`` when n rows, or their results, do not fit in memory: a broadcast view
         that costs numpy nothing can stand for more)."""
     def jacobian_batch(
-        self, qs: npt.ArrayLike, link: str, offset: npt.ArrayLike | None = None, base_pose: npt.ArrayLike | None = None
+        self,
+        qs: npt.ArrayLike,
+        link: str,
+        offset: npt.ArrayLike | None = None,
+        base_pose: npt.ArrayLike | None = None,
+        *,
+        out: _FloatArray | None = None,
     ) -> _FloatArray:
         """:meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel
         (``MemoryError`` when n rows, or their results, do not fit in memory)."""
@@ -1150,7 +1191,9 @@ class Robot:
         Raises:
             ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses.
         """
-    def com_batch(self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None) -> _FloatArray:
+    def com_batch(
+        self, qs: npt.ArrayLike, base_pose: npt.ArrayLike | None = None, *, out: _FloatArray | None = None
+    ) -> _FloatArray:
         """:meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
         for a massless robot; ``MemoryError`` when n rows do not fit in memory)."""
 

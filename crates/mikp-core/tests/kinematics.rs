@@ -279,3 +279,65 @@ fn huge_masses_give_the_true_com_or_a_model_error_never_a_silent_wrong_one() {
         assert!(!report.stable);
     }
 }
+
+/// The batches, into a new vector and into the caller's buffer, give every configuration
+/// exactly what one `update` + `jacobian_into` / `com` gives; a buffer of the wrong length is a
+/// `DimensionMismatch`, not a panic.
+#[test]
+fn batches_into_buffers_equal_the_lone_calls() {
+    use mikp_core::kinematics::{
+        com_batch, com_batch_into, jacobian_batch, jacobian_batch_into, link_pose_batch, link_pose_batch_into,
+        row_major_mut,
+    };
+    let mut rng = Rng::new(7);
+    for model in models_under_test() {
+        let (dof, tip) = (model.dof(), model.links().len() - 1);
+        let base = rng.pose();
+        let offset = rng.pose();
+        let point = Point3::from(offset.translation.vector);
+        let qs: Vec<f64> = (0..37).flat_map(|_| rng.configuration(&model)).collect();
+        let poses = link_pose_batch(&model, &qs, &base, tip, &offset).unwrap();
+        let jacs = jacobian_batch(&model, &qs, &base, tip, &point).unwrap();
+        let coms = com_batch(&model, &qs, &base).unwrap();
+        let (mut p2, mut j2, mut c2) = (vec![0.0; poses.len()], vec![0.0; jacs.len()], vec![0.0; coms.len()]);
+        link_pose_batch_into(&model, &qs, &base, tip, &offset, &mut p2).unwrap();
+        jacobian_batch_into(&model, &qs, &base, tip, &point, &mut j2).unwrap();
+        com_batch_into(&model, &qs, &base, &mut c2).unwrap();
+        assert_eq!((&poses, &jacs, &coms), (&p2, &j2, &c2));
+        let mut data = KinematicsData::new(&model);
+        for (i, q) in qs.chunks(dof).enumerate() {
+            data.update(&model, q, &base).unwrap();
+            let pose = mikp_core::math::pose_to_row_major(&(data.link_poses[tip] * offset));
+            assert_eq!(&poses[16 * i..16 * (i + 1)], &pose[..]);
+            let mut jac = Matrix6xX::zeros(dof);
+            data.jacobian_into(&model, tip, &point, &mut jac);
+            let mut row_major = vec![f64::NAN; 6 * dof];
+            data.jacobian_into(&model, tip, &point, &mut row_major_mut(&mut row_major, nalgebra::U6, dof));
+            assert_eq!(row_major, jac.transpose().as_slice());
+            assert_eq!(&jacs[6 * dof * i..6 * dof * (i + 1)], &row_major[..]);
+            let c = data.com(&model).unwrap();
+            assert_eq!(&coms[3 * i..3 * (i + 1)], &[c.x, c.y, c.z]);
+        }
+        let err = com_batch_into(&model, &qs, &base, &mut vec![0.0; coms.len() - 1]).unwrap_err();
+        assert!(matches!(err, mikp_core::Error::DimensionMismatch { ref what, .. } if what == "out"), "{err}");
+    }
+}
+
+/// `Joint::placement` (what forward kinematics composes) is `origin * motion(value)`, and a
+/// revolute motion is the rotation by `value` about the axis, for every joint kind.
+#[test]
+fn joint_placement_is_origin_times_motion() {
+    let mut rng = Rng::new(3);
+    for model in models_under_test() {
+        for joint in model.joints() {
+            let value = rng.range(-3.0, 3.0);
+            let expected = joint.origin * joint.motion(value);
+            let got = joint.placement(value);
+            assert!((got.to_homogeneous() - expected.to_homogeneous()).abs().max() < 1e-14, "{}", joint.name);
+            if matches!(joint.kind, mikp_core::model::JointKind::Revolute | mikp_core::model::JointKind::Continuous) {
+                let rotation = Pose::rotation(joint.axis.into_inner() * value);
+                assert!((joint.motion(value).to_homogeneous() - rotation.to_homogeneous()).abs().max() < 1e-14);
+            }
+        }
+    }
+}

@@ -50,7 +50,9 @@ pub(crate) fn vector(obj: &Bound<'_, PyAny>, len: usize, what: &str) -> PyResult
         return Err(PyValueError::new_err(format!("{what} must have shape ({len},), got {:?}", arr.shape())));
     }
     let arr = arr.cast_into::<PyArray1<f64>>()?;
-    let v = arr.readonly().as_array().to_vec();
+    // A contiguous array is copied in one go, without registering a borrow (the GIL is held
+    // and nothing runs in between); a strided view element by element.
+    let v = arr.to_vec().or_else(|_| Ok::<_, PyErr>(arr.readonly().as_array().to_vec()))?;
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(PyValueError::new_err(format!("{what} must be finite, got {x}")));
     }
@@ -67,7 +69,13 @@ pub(crate) fn matrix_rows(obj: &Bound<'_, PyAny>, cols: usize, what: &str) -> Py
     let arr = arr.cast_into::<PyArray2<f64>>()?;
     // A view (broadcast, strided) may stand for far more values than its memory holds.
     let mut v = buffer::with_capacity(what, rows as u128 * cols as u128).map_err(PyMikpError::from)?;
-    v.extend(arr.readonly().as_array().iter().copied());
+    if arr.is_c_contiguous() {
+        // SAFETY: copied at once with the GIL held (as `to_vec` does), after the fallible
+        // reservation above.
+        v.extend_from_slice(unsafe { arr.as_slice() }.expect("C-contiguous"));
+    } else {
+        v.extend(arr.readonly().as_array().iter().copied());
+    }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(PyValueError::new_err(format!("{what} must be finite, got {x}")));
     }
@@ -92,7 +100,11 @@ pub(crate) fn pose(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Pose>
         return Err(PyValueError::new_err(format!("{what} must be a (4, 4) matrix, got shape {:?}", arr.shape())));
     }
     let arr = arr.cast_into::<PyArray2<f64>>()?;
-    let v: Vec<f64> = arr.readonly().as_array().iter().copied().collect();
+    let v: Vec<f64> = if arr.is_c_contiguous() {
+        arr.to_vec().expect("C-contiguous")
+    } else {
+        arr.readonly().as_array().iter().copied().collect()
+    };
     Ok(pose_from_row_major(&v, what).map_err(PyMikpError::from)?)
 }
 

@@ -168,7 +168,8 @@ fn attach_fields(py: Python<'_>, err: &PyErr, e: &Error) -> PyResult<()> {
 /// PyO3's `PanicException` (a `BaseException`) reach the caller.
 pub(crate) fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     // Nothing observes state a panic may have left half-updated: the core's models are
-    // immutable and every call builds its own buffers.
+    // immutable, and every call builds its own buffers or, for a robot's reused kinematics
+    // buffers, refills what it reads.
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
         let what = payload
             .downcast_ref::<&str>()

@@ -8,6 +8,7 @@ mod constraints;
 mod convert;
 mod defaults;
 mod errors;
+mod output;
 mod plan;
 mod robot;
 mod signals;

@@ -12,14 +12,18 @@ use mikp_core::problem::SolveOptions;
 fn opt() -> SolveOptions {
     SolveOptions::default()
 }
-use mikp_core::kinematics::{com_batch, jacobian_batch, link_pose_batch};
-use mikp_core::math::Pose;
+use crate::output::{fill, filled};
+use mikp_core::kinematics::{
+    com_batch, com_batch_into, jacobian_batch, jacobian_batch_into, link_pose_batch, link_pose_batch_into,
+    row_major_mut,
+};
+use mikp_core::math::{Pose, pose_to_row_major};
 use mikp_core::{KinematicsData, Model};
-use nalgebra::{Matrix3xX, Matrix6xX, Point3};
+use nalgebra::{Matrix6xX, Point3, U3, U6};
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, TryLockError};
 
 /// An immutable robot model: a kinematic tree of links and joints.
 ///
@@ -30,42 +34,65 @@ use std::sync::Arc;
 /// is a rigid (4, 4) transform placing the root link in the world (default: the identity);
 /// ``offset`` is a rigid (4, 4) transform in the link frame. Poses are (4, 4) homogeneous
 /// matrices in metres.
+///
+/// The kinematics queries (:meth:`link_pose`, :meth:`jacobian`, :meth:`com`,
+/// :meth:`com_jacobian` and the ``*_batch`` calls) return new arrays that own their memory
+/// (valid after the robot is gone; never a view of mikp's buffers), written once, in place.
+/// In a loop, pass ``out=``: a float64, C-contiguous, writeable ndarray of the result's exact
+/// shape, which is filled and returned instead, so the call allocates nothing. Any other
+/// ``out`` raises before anything is computed: :class:`TypeError` for a non-array or another
+/// dtype, :class:`ValueError` for another shape, a non-contiguous view or a read-only array.
 #[pyclass(frozen, module = "mikp._mikp", name = "Robot")]
 pub(crate) struct PyRobot {
     pub(crate) model: Arc<Model>,
     /// The URDF file the model came from (absolute), to resolve mesh file names against.
     source: Option<std::path::PathBuf>,
+    /// The kinematics buffers of the per-call queries, reused from call to call (see
+    /// [`PyRobot::kinematics`]).
+    scratch: Mutex<KinematicsData>,
 }
 
 type Res<T> = Result<T, PyMikpError>;
 
 impl PyRobot {
     pub(crate) fn new(model: Model) -> Self {
-        PyRobot { model: Arc::new(model), source: None }
+        PyRobot::with_source(model, None)
     }
 
-    fn data(&self, q: &Bound<'_, PyAny>, base_pose: Option<&Bound<'_, PyAny>>) -> PyResult<KinematicsData> {
-        let q = vector(q, self.model.dof(), "q")?;
-        let base = pose(base_pose, "base_pose")?;
-        let mut data = KinematicsData::new(&self.model);
-        data.update(&self.model, &q, &base).map_err(PyMikpError::from)?;
-        Ok(data)
+    fn with_source(model: Model, source: Option<std::path::PathBuf>) -> Self {
+        let scratch = Mutex::new(KinematicsData::new(&model));
+        PyRobot { model: Arc::new(model), source, scratch }
     }
 
-    /// Kinematics of the links from the root down to `links` only (for poses and Jacobians).
-    fn path_data(
+    /// Runs `f` on the kinematics at `q`: of the whole tree (`path = None`), or of the links
+    /// from the root down to each of `path` only (what their poses and Jacobians need; the other
+    /// link poses are then stale).
+    ///
+    /// The buffers are the robot's own, reused, so a query allocates none. A call that finds
+    /// them in use (another thread, or re-entrantly from a destructor run while one is open)
+    /// gets fresh ones, so it never waits. Every call refills what it reads, so buffers a panic
+    /// left half-written (a poisoned lock) are as good as new.
+    fn kinematics<T>(
         &self,
         q: &Bound<'_, PyAny>,
         base_pose: Option<&Bound<'_, PyAny>>,
-        links: &[usize],
-    ) -> PyResult<KinematicsData> {
+        path: Option<&[usize]>,
+        f: impl FnOnce(&mut KinematicsData) -> PyResult<T>,
+    ) -> PyResult<T> {
         let q = vector(q, self.model.dof(), "q")?;
         let base = pose(base_pose, "base_pose")?;
-        let mut data = KinematicsData::new(&self.model);
-        for &l in links {
-            data.update_path_unchecked(&self.model, &q, &base, l);
+        let run = |data: &mut KinematicsData| {
+            match path {
+                None => data.update(&self.model, &q, &base).map_err(PyMikpError::from)?,
+                Some(links) => links.iter().for_each(|&l| data.update_path_unchecked(&self.model, &q, &base, l)),
+            }
+            f(data)
+        };
+        match self.scratch.try_lock() {
+            Ok(mut data) => run(&mut data),
+            Err(TryLockError::Poisoned(data)) => run(&mut data.into_inner()),
+            Err(TryLockError::WouldBlock) => run(&mut KinematicsData::new(&self.model)),
         }
-        Ok(data)
     }
 
     fn link(&self, name: &str) -> Res<usize> {
@@ -145,7 +172,7 @@ impl PyRobot {
                 model = model.with_srdf(&srdf).map_err(PyMikpError::from)?;
             }
             warn_model(py, &model)?;
-            Ok(PyRobot { model: Arc::new(model), source: std::path::absolute(&path).ok() })
+            Ok(PyRobot::with_source(model, std::path::absolute(&path).ok()))
         })
     }
 
@@ -174,7 +201,7 @@ impl PyRobot {
         guard(|| {
             let how = mikp_core::collision::Simplification::from_name(kind).map_err(PyMikpError::from)?;
             let model = (*self.model).clone().with_simplified_collision(how);
-            Ok(PyRobot { model: Arc::new(model), source: self.source.clone() })
+            Ok(PyRobot::with_source(model, self.source.clone()))
         })
     }
 
@@ -385,13 +412,19 @@ impl PyRobot {
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<crate::collision::PyPairDistance>> {
         guard(|| {
-            let data = self.data(q, base_pose)?;
             let obstacles = crate::collision::obstacles_of(obstacles)?;
             let cm = self.model.collision();
-            let own = cm.self_distances(&data.link_poses, f64::INFINITY).into_iter().map(|(_, p)| p);
-            let world =
-                cm.obstacle_distances(&data.link_poses, &obstacles, &[], f64::INFINITY).into_iter().map(|(_, _, p)| p);
-            Ok(own.chain(world).map(|p| crate::collision::PyPairDistance::new(&self.model, &obstacles, &p)).collect())
+            self.kinematics(q, base_pose, None, |data| {
+                let own = cm.self_distances(&data.link_poses, f64::INFINITY).into_iter().map(|(_, p)| p);
+                let world = cm
+                    .obstacle_distances(&data.link_poses, &obstacles, &[], f64::INFINITY)
+                    .into_iter()
+                    .map(|(_, _, p)| p);
+                Ok(own
+                    .chain(world)
+                    .map(|p| crate::collision::PyPairDistance::new(&self.model, &obstacles, &p))
+                    .collect())
+            })
         })
     }
 
@@ -408,14 +441,15 @@ impl PyRobot {
             if !margin.is_finite() {
                 return Err(pyo3::exceptions::PyValueError::new_err(format!("margin must be finite, got {margin}")));
             }
-            let data = self.data(q, base_pose)?;
             let obstacles = crate::collision::obstacles_of(obstacles)?;
             let cm = self.model.collision();
-            Ok(cm.self_distances(&data.link_poses, margin).iter().any(|(_, p)| p.distance < margin)
-                || cm
-                    .obstacle_distances(&data.link_poses, &obstacles, &[], margin)
-                    .iter()
-                    .any(|(_, _, p)| p.distance < margin))
+            self.kinematics(q, base_pose, None, |data| {
+                Ok(cm.self_distances(&data.link_poses, margin).iter().any(|(_, p)| p.distance < margin)
+                    || cm
+                        .obstacle_distances(&data.link_poses, &obstacles, &[], margin)
+                        .iter()
+                        .any(|(_, _, p)| p.distance < margin))
+            })
         })
     }
 
@@ -428,9 +462,9 @@ impl PyRobot {
         base_pose: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
-            let data = self.data(q, base_pose)?;
+            let poses = self.kinematics(q, base_pose, None, |data| Ok(data.link_poses.clone()))?;
             let out = PyDict::new(py);
-            for (link, p) in self.model.links().iter().zip(&data.link_poses) {
+            for (link, p) in self.model.links().iter().zip(&poses) {
                 out.set_item(&link.name, pose_to_py(py, p))?;
             }
             Ok(out)
@@ -438,7 +472,7 @@ impl PyRobot {
     }
 
     /// World pose (4, 4) of ``link`` (times ``offset``, a pose in the link frame).
-    #[pyo3(signature = (q, link, offset=None, base_pose=None))]
+    #[pyo3(signature = (q, link, offset=None, base_pose=None, *, out=None))]
     fn link_pose<'py>(
         &self,
         py: Python<'py>,
@@ -446,18 +480,19 @@ impl PyRobot {
         link: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let l = self.link(link)?;
             let offset = pose(offset, "offset")?;
-            let data = self.path_data(q, base_pose, &[l])?;
-            Ok(pose_to_py(py, &(data.link_poses[l] * offset)))
+            let p = self.kinematics(q, base_pose, Some(&[l]), |data| Ok(data.link_poses[l] * offset))?;
+            filled(py, out, &[4, 4], &pose_to_row_major(&p))
         })
     }
 
     /// Geometric Jacobian (6, dof) of the point ``offset`` on ``link``: rows 0-2 linear,
     /// rows 3-5 angular velocity, world-aligned (seed Eq. 4.1-4.2).
-    #[pyo3(signature = (q, link, offset=None, base_pose=None))]
+    #[pyo3(signature = (q, link, offset=None, base_pose=None, *, out=None))]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
@@ -465,14 +500,18 @@ impl PyRobot {
         link: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let l = self.link(link)?;
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
-            let data = self.path_data(q, base_pose, &[l])?;
-            let mut j = Matrix6xX::zeros(self.model.dof());
-            data.jacobian_into(&self.model, l, &point, &mut j);
-            Ok(matrix_to_py(py, j.transpose().as_slice().to_vec(), 6, self.model.dof()))
+            let dof = self.model.dof();
+            self.kinematics(q, base_pose, Some(&[l]), |data| {
+                fill(py, out, &[6, dof], |dst| {
+                    data.jacobian_into(&self.model, l, &point, &mut row_major_mut(dst, U6, dof));
+                    Ok(())
+                })
+            })
         })
     }
 
@@ -492,10 +531,12 @@ impl PyRobot {
         guard(|| {
             let (s, t) = (self.link(support)?, self.link(target)?);
             let point = Point3::from(pose(target_offset, "target_offset")?.translation.vector);
-            let data = self.path_data(q, base_pose, &[s, t])?;
-            let mut j = Matrix6xX::zeros(self.model.dof());
-            data.relative_jacobian_into(&self.model, s, t, &point, &mut j);
-            Ok(matrix_to_py(py, j.transpose().as_slice().to_vec(), 6, self.model.dof()))
+            let dof = self.model.dof();
+            self.kinematics(q, base_pose, Some(&[s, t]), |data| {
+                let mut j = Matrix6xX::zeros(dof);
+                data.relative_jacobian_into(&self.model, s, t, &point, &mut j);
+                Ok(matrix_to_py(py, j.transpose().as_slice().to_vec(), 6, dof))
+            })
         })
     }
 
@@ -504,47 +545,52 @@ impl PyRobot {
     ///
     /// Raises:
     ///     MikpError: the robot (or subtree) has no mass.
-    #[pyo3(signature = (q, base_pose=None, subtree=None))]
+    #[pyo3(signature = (q, base_pose=None, subtree=None, *, out=None))]
     fn com<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         base_pose: Option<&Bound<'py, PyAny>>,
         subtree: Option<&str>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let link = subtree.map(|s| self.link(s)).transpose()?.unwrap_or(self.model.root());
-            let mut data = self.data(q, base_pose)?;
-            let c = data.subtree_com(&self.model, link).ok_or_else(|| {
+            let c = self.kinematics(q, base_pose, None, |data| Ok(data.subtree_com(&self.model, link)))?;
+            let c = c.ok_or_else(|| {
                 crate::errors::MikpError::new_err(format!(
                     "the subtree of link '{}' has no mass: its centre of mass is undefined",
                     self.model.links()[link].name
                 ))
             })?;
-            Ok(PyArray1::from_slice(py, c.coords.as_slice()))
+            filled(py, out, &[3], c.coords.as_slice())
         })
     }
 
     /// Jacobian (3, dof) of the whole-body centre of mass (zeros for a massless robot).
-    #[pyo3(signature = (q, base_pose=None))]
+    #[pyo3(signature = (q, base_pose=None, *, out=None))]
     fn com_jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         base_pose: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
-            let mut data = self.data(q, base_pose)?;
-            let mut j = Matrix3xX::zeros(self.model.dof());
-            data.com_jacobian_into(&self.model, &mut j);
-            Ok(matrix_to_py(py, j.transpose().as_slice().to_vec(), 3, self.model.dof()))
+            let dof = self.model.dof();
+            self.kinematics(q, base_pose, None, |data| {
+                fill(py, out, &[3, dof], |dst| {
+                    data.com_jacobian_into(&self.model, &mut row_major_mut(dst, U3, dof));
+                    Ok(())
+                })
+            })
         })
     }
 
     /// :meth:`link_pose` for each row of ``qs`` (n, dof): (n, 4, 4), computed in parallel
     /// (``MemoryError`` when n rows, or their results, do not fit in memory: a broadcast view
     /// that costs numpy nothing can stand for more).
-    #[pyo3(signature = (qs, link, offset=None, base_pose=None))]
+    #[pyo3(signature = (qs, link, offset=None, base_pose=None, *, out=None))]
     fn link_pose_batch<'py>(
         &self,
         py: Python<'py>,
@@ -552,20 +598,28 @@ impl PyRobot {
         link: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let l = self.link(link)?;
             let offset = pose(offset, "offset")?;
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = enter(py, Runs::Here, |_| link_pose_batch(model, &qs, &base, l, &offset))?;
-            Ok(array_to_py(py, out, &[rows, 4, 4]))
+            match out.filter(|o| !o.is_none()) {
+                Some(out) => fill(py, Some(out), &[rows, 4, 4], |dst| {
+                    enter(py, Runs::Here, |_| link_pose_batch_into(model, &qs, &base, l, &offset, dst))
+                }),
+                None => {
+                    let out = enter(py, Runs::Here, |_| link_pose_batch(model, &qs, &base, l, &offset))?;
+                    Ok(array_to_py(py, out, &[rows, 4, 4]))
+                }
+            }
         })
     }
 
     /// :meth:`jacobian` for each row of ``qs`` (n, dof): (n, 6, dof), computed in parallel
     /// (``MemoryError`` when n rows, or their results, do not fit in memory).
-    #[pyo3(signature = (qs, link, offset=None, base_pose=None))]
+    #[pyo3(signature = (qs, link, offset=None, base_pose=None, *, out=None))]
     fn jacobian_batch<'py>(
         &self,
         py: Python<'py>,
@@ -573,31 +627,48 @@ impl PyRobot {
         link: &str,
         offset: Option<&Bound<'py, PyAny>>,
         base_pose: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let l = self.link(link)?;
             let point = Point3::from(pose(offset, "offset")?.translation.vector);
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = enter(py, Runs::Here, |_| jacobian_batch(model, &qs, &base, l, &point))?;
-            Ok(array_to_py(py, out, &[rows, 6, self.model.dof()]))
+            let shape = [rows, 6, model.dof()];
+            match out.filter(|o| !o.is_none()) {
+                Some(out) => fill(py, Some(out), &shape, |dst| {
+                    enter(py, Runs::Here, |_| jacobian_batch_into(model, &qs, &base, l, &point, dst))
+                }),
+                None => {
+                    let out = enter(py, Runs::Here, |_| jacobian_batch(model, &qs, &base, l, &point))?;
+                    Ok(array_to_py(py, out, &shape))
+                }
+            }
         })
     }
 
     /// :meth:`com` for each row of ``qs`` (n, dof): (n, 3), computed in parallel (NaN rows
     /// for a massless robot; ``MemoryError`` when n rows do not fit in memory).
-    #[pyo3(signature = (qs, base_pose=None))]
+    #[pyo3(signature = (qs, base_pose=None, *, out=None))]
     fn com_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
         base_pose: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let (qs, rows, base) = self.batch_input(qs, base_pose)?;
             let model = &self.model;
-            let out = enter(py, Runs::Here, |_| com_batch(model, &qs, &base))?;
-            Ok(matrix_to_py(py, out, rows, 3))
+            match out.filter(|o| !o.is_none()) {
+                Some(out) => fill(py, Some(out), &[rows, 3], |dst| {
+                    enter(py, Runs::Here, |_| com_batch_into(model, &qs, &base, dst))
+                }),
+                None => {
+                    let out = enter(py, Runs::Here, |_| com_batch(model, &qs, &base))?;
+                    Ok(array_to_py(py, out, &[rows, 3]))
+                }
+            }
         })
     }
 

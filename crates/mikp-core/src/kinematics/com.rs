@@ -2,7 +2,7 @@
 
 use super::KinematicsData;
 use crate::model::{JointKind, Model};
-use nalgebra::{Matrix3xX, Point3, Vector3};
+use nalgebra::{Dyn, Matrix, Point3, StorageMut, U3, Vector3};
 
 impl KinematicsData {
     /// Fills the per-subtree masses and first moments (one backward pass), once per update.
@@ -46,8 +46,9 @@ impl KinematicsData {
     /// The Jacobian of the whole-body centre of mass (3 x dof, world) into `out`; zero for a
     /// massless robot. Column of joint j: `a_j x (M_j (c_j - o_j)) / M` for a revolute joint
     /// and `a_j M_j / M` for a prismatic one, with `M_j`, `c_j` the mass and CoM of the
-    /// subtree the joint moves (O(links) in all).
-    pub fn com_jacobian_into(&mut self, model: &Model, out: &mut Matrix3xX<f64>) {
+    /// subtree the joint moves (O(links) in all). `out` may be an owned matrix or a strided
+    /// view on the caller's memory.
+    pub fn com_jacobian_into<S: StorageMut<f64, U3, Dyn>>(&mut self, model: &Model, out: &mut Matrix<f64, U3, Dyn, S>) {
         assert_eq!(out.ncols(), model.dof(), "CoM jacobian buffer must have dof columns");
         out.fill(0.0);
         self.ensure_com(model);

@@ -2,7 +2,11 @@
 
 use super::KinematicsData;
 use crate::model::{JointKind, Model};
-use nalgebra::{Matrix6xX, Point3, Vector3};
+use nalgebra::{Dyn, Matrix, Point3, StorageMut, U6, Vector3};
+
+/// A 6 x dof Jacobian buffer of any layout: an owned [`nalgebra::Matrix6xX`], or a view on
+/// memory the caller owns (a row-major numpy array, a batch's output row).
+pub type Jacobian6<S> = Matrix<f64, U6, Dyn, S>;
 
 impl KinematicsData {
     /// The geometric Jacobian of the point `point` (in the frame of `link`) into `out`
@@ -10,8 +14,15 @@ impl KinematicsData {
     /// velocity per unit dq. Only the joints between the root and `link` give non-zero columns;
     /// a mimic joint adds its column, times its multiplier, to its leader's.
     ///
-    /// `out` must be 6 x dof; it is overwritten.
-    pub fn jacobian_into(&self, model: &Model, link: usize, point: &Point3<f64>, out: &mut Matrix6xX<f64>) {
+    /// `out` must be 6 x dof (any storage: an owned matrix or a strided view); it is
+    /// overwritten.
+    pub fn jacobian_into<S: StorageMut<f64, U6, Dyn>>(
+        &self,
+        model: &Model,
+        link: usize,
+        point: &Point3<f64>,
+        out: &mut Jacobian6<S>,
+    ) {
         assert_eq!(out.ncols(), model.dof(), "jacobian buffer must have dof columns");
         out.fill(0.0);
         let p = self.link_poses[link] * point;
@@ -28,13 +39,13 @@ impl KinematicsData {
     /// ancestor cancel exactly, so only the joints on the tree path between the two links have
     /// non-zero columns. The support point does not enter: a frame's motion is that of its
     /// link.
-    pub fn relative_jacobian_into(
+    pub fn relative_jacobian_into<S: StorageMut<f64, U6, Dyn>>(
         &self,
         model: &Model,
         support_link: usize,
         target_link: usize,
         target_point: &Point3<f64>,
-        out: &mut Matrix6xX<f64>,
+        out: &mut Jacobian6<S>,
     ) {
         assert_eq!(out.ncols(), model.dof(), "jacobian buffer must have dof columns");
         out.fill(0.0);
@@ -46,14 +57,14 @@ impl KinematicsData {
 
     /// Adds `scale` times the columns of the joints from `link` up to `stop` (exclusive; the
     /// root when `None`) for the world point `p`.
-    fn add_path_columns(
+    fn add_path_columns<S: StorageMut<f64, U6, Dyn>>(
         &self,
         model: &Model,
         link: usize,
         stop: Option<usize>,
         p: &Point3<f64>,
         scale: f64,
-        out: &mut Matrix6xX<f64>,
+        out: &mut Jacobian6<S>,
     ) {
         let joints = model.joints();
         let links = model.links();

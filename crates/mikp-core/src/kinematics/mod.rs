@@ -8,12 +8,24 @@ mod batch;
 mod com;
 mod jacobian;
 
-pub use batch::{com_batch, jacobian_batch, link_pose_batch};
+pub use batch::{
+    com_batch, com_batch_into, jacobian_batch, jacobian_batch_into, link_pose_batch, link_pose_batch_into,
+};
+pub use jacobian::Jacobian6;
 
 use crate::error::Result;
 use crate::math::Pose;
 use crate::model::Model;
-use nalgebra::Vector3;
+use nalgebra::{Dim, Dyn, MatrixViewMut, U1, Vector3};
+
+/// A row-major (C-order, numpy's default) `rows x cols` buffer seen as a nalgebra matrix, so
+/// that the `_into` calls ([`KinematicsData::jacobian_into`],
+/// [`KinematicsData::com_jacobian_into`]) write into it directly, with no copy or transpose.
+///
+/// Panics when `buf` holds fewer than `rows * cols` values.
+pub fn row_major_mut<R: Dim>(buf: &mut [f64], rows: R, cols: usize) -> MatrixViewMut<'_, f64, R, Dyn, Dyn, U1> {
+    MatrixViewMut::from_slice_with_strides_generic(buf, rows, Dyn(cols), Dyn(cols), U1)
+}
 
 /// Reusable buffers for one configuration of one model: the world pose of every link and the
 /// per-subtree mass sums used by the centre of mass.
@@ -71,7 +83,7 @@ impl KinematicsData {
         for &j in model.joint_order() {
             let joint = &joints[j];
             let parent = self.link_poses[joint.parent];
-            self.link_poses[joint.child] = parent * joint.origin * joint.motion(joint.value(q));
+            self.link_poses[joint.child] = parent * joint.placement(joint.value(q));
         }
         self.com_ready = false;
     }
@@ -104,7 +116,7 @@ impl KinematicsData {
         for &j in ids.iter() {
             let joint = &joints[j];
             let parent = self.link_poses[joint.parent];
-            self.link_poses[joint.child] = parent * joint.origin * joint.motion(joint.value(q));
+            self.link_poses[joint.child] = parent * joint.placement(joint.value(q));
         }
         self.com_ready = false;
     }

@@ -1,7 +1,7 @@
 //! Joints: how a child link moves relative to its parent.
 
 use crate::math::Pose;
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Unit, UnitQuaternion, Vector3};
 
 /// The kinds of joint mikp represents.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,9 +152,31 @@ impl Joint {
     #[inline]
     pub fn motion(&self, value: f64) -> Pose {
         match self.kind {
-            JointKind::Revolute | JointKind::Continuous => Pose::rotation(self.axis.into_inner() * value),
+            JointKind::Revolute | JointKind::Continuous => {
+                Pose::from_parts(nalgebra::Translation3::identity(), UnitQuaternion::from_axis_angle(&self.axis, value))
+            }
             JointKind::Prismatic => Pose::translation(self.axis.x * value, self.axis.y * value, self.axis.z * value),
             JointKind::Fixed => Pose::identity(),
+        }
+    }
+
+    /// The child frame in the parent frame for value `value`: `origin * motion(value)`
+    /// (seed Eq. 4.1's per-joint factor), without the products by identity parts (a revolute
+    /// joint keeps the origin's translation; a prismatic one its rotation; a fixed one is its
+    /// origin). Forward kinematics runs this once per joint.
+    #[inline]
+    pub fn placement(&self, value: f64) -> Pose {
+        let origin = &self.origin;
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => Pose::from_parts(
+                origin.translation,
+                origin.rotation * UnitQuaternion::from_axis_angle(&self.axis, value),
+            ),
+            JointKind::Prismatic => Pose::from_parts(
+                (origin.translation.vector + origin.rotation * (self.axis.into_inner() * value)).into(),
+                origin.rotation,
+            ),
+            JointKind::Fixed => *origin,
         }
     }
 }
