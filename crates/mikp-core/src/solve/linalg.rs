@@ -3,7 +3,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
-use faer::{Mat, MatRef, Par};
+use faer::{Mat, MatMut, MatRef, Par};
 
 /// Relative cut-off below which singular values count as zero in the pseudo-inverse.
 pub(crate) const RCOND: f64 = 1e-10;
@@ -63,50 +63,52 @@ const ROW_SPACE_MIN_DOF: usize = 64;
 /// (`O(m^2 n)`). Otherwise the `n x n` normal equations are factored (`min(m, n)^2` memory
 /// either way, never more than the Jacobian's `m n`).
 pub(crate) struct DampedSolver {
-    /// The factored system: `n x n` normal matrix or `m x m` row-space matrix.
-    system: Mat<f64>,
-    rhs: Mat<f64>,
+    /// The factored system, column-major: `n x n` normal matrix or `m x m` row-space matrix.
+    system: Vec<f64>,
+    rhs: Vec<f64>,
+    /// A copy of a Jacobian whose columns are not contiguous (see [`contiguous`]).
+    jacobian: Vec<f64>,
     /// `diag(J^T J)`, then `1 / D` in the row-space form.
     diag: Vec<f64>,
+    /// faer's factorisation scratch, for systems above [`SMALL_SYSTEM`].
     buffer: MemBuffer,
 }
 
+/// Systems up to this size are factored by [`cholesky_solve`], above it by faer. Profiled on
+/// the Panda's damped solves (8 x 8): faer's blocked, SIMD-dispatched Cholesky took about
+/// 1,400 instructions per solve, as much as forward kinematics and the Jacobian together, for
+/// a factorisation of about 100 multiply-adds; the plain loops are many times cheaper at
+/// these sizes, and faer's blocking pays only on large systems.
+const SMALL_SYSTEM: usize = 16;
+
 impl std::fmt::Debug for DampedSolver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("DampedSolver").field("size", &self.system.nrows()).finish()
+        f.debug_struct("DampedSolver").field("size", &self.rhs.len()).finish()
     }
 }
 
 impl DampedSolver {
     /// A solver whose buffers are sized at the first [`DampedSolver::solve`].
     pub(crate) fn new() -> Self {
-        let (system, rhs, buffer) = Self::buffers(0);
-        DampedSolver { system, rhs, diag: Vec::new(), buffer }
-    }
-
-    /// The system, right-hand side and factorisation scratch of a `k x k` system.
-    fn buffers(k: usize) -> (Mat<f64>, Mat<f64>, MemBuffer) {
-        let req = llt::factor::cholesky_in_place_scratch::<f64>(k, Par::Seq, Default::default());
-        (Mat::zeros(k, k), Mat::zeros(k, 1), MemBuffer::new(req))
+        DampedSolver {
+            system: Vec::new(),
+            rhs: Vec::new(),
+            jacobian: Vec::new(),
+            diag: Vec::new(),
+            buffer: MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+        }
     }
 
     /// Sizes the buffers for a `k x k` system.
     fn reserve(&mut self, k: usize) {
-        if self.system.nrows() != k {
-            (self.system, self.rhs, self.buffer) = Self::buffers(k);
+        if self.rhs.len() != k {
+            self.system.resize(k * k, 0.0);
+            self.rhs.resize(k, 0.0);
+            if k > SMALL_SYSTEM {
+                let req = llt::factor::cholesky_in_place_scratch::<f64>(k, Par::Seq, Default::default());
+                self.buffer = MemBuffer::new(req);
+            }
         }
-    }
-
-    /// Cholesky-solves `system x = rhs` in place (into `rhs`); false if the factorisation failed.
-    fn factor_and_solve(&mut self) -> bool {
-        let stack = MemStack::new(&mut self.buffer);
-        if llt::factor::cholesky_in_place(self.system.as_mut(), Default::default(), Par::Seq, stack, Default::default())
-            .is_err()
-        {
-            return false;
-        }
-        llt::solve::solve_in_place(self.system.as_ref(), self.rhs.as_mut(), Par::Seq, MemStack::new(&mut []));
-        true
     }
 
     /// Writes the damped step into `x`; returns false if the factorisation failed.
@@ -122,45 +124,39 @@ impl DampedSolver {
 
     /// The `n x n` normal equations.
     fn solve_normal(&mut self, j: MatRef<'_, f64>, e: &[f64], lambda: f64, x: &mut [f64]) -> bool {
-        let (rows, n) = j.shape();
+        let n = j.ncols();
         self.reserve(n);
+        let j = contiguous(j, &mut self.jacobian);
+        let col = |c: usize| j.col(c).try_as_col_major().expect("contiguous columns").as_slice();
         for c in 0..n {
             for r in c..n {
-                let mut s = 0.0;
-                for k in 0..rows {
-                    s += j[(k, r)] * j[(k, c)];
-                }
-                self.system[(r, c)] = s;
-                self.system[(c, r)] = s;
+                let s = dot(col(r), col(c));
+                self.system[r + c * n] = s;
+                self.system[c + r * n] = s;
             }
-            let mut g = 0.0;
-            for (k, &ek) in e.iter().enumerate() {
-                g += j[(k, c)] * ek;
-            }
-            self.rhs[(c, 0)] = g;
+            self.rhs[c] = dot(col(c), e);
         }
         // Marquardt scaling plus a small isotropic floor.
-        let trace = (0..n).map(|i| self.system[(i, i)]).sum::<f64>() / n.max(1) as f64;
+        let trace = (0..n).map(|i| self.system[i * (n + 1)]).sum::<f64>() / n.max(1) as f64;
         for i in 0..n {
-            let d = self.system[(i, i)];
-            self.system[(i, i)] = d + lambda * (d + 1e-3 * trace + 1e-12);
+            let d = self.system[i * (n + 1)];
+            self.system[i * (n + 1)] = d + lambda * (d + 1e-3 * trace + 1e-12);
         }
-        if !self.factor_and_solve() {
+        if !factor_and_solve(&mut self.system, &mut self.rhs, &mut self.buffer) {
             return false;
         }
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi = self.rhs[(i, 0)];
-        }
+        x.copy_from_slice(&self.rhs);
         true
     }
 
     /// The row-space form `x = D^-1 J^T (I + J D^-1 J^T)^-1 e` (Woodbury).
-    #[allow(clippy::needless_range_loop)] // symmetric fill by (row, column) indices
     fn solve_row_space(&mut self, j: MatRef<'_, f64>, e: &[f64], lambda: f64, x: &mut [f64]) -> bool {
         let (rows, n) = j.shape();
         self.reserve(rows);
+        let j = contiguous(j, &mut self.jacobian);
+        let col = |c: usize| j.col(c).try_as_col_major().expect("contiguous columns").as_slice();
         self.diag.clear();
-        self.diag.extend((0..n).map(|c| (0..rows).map(|k| j[(k, c)] * j[(k, c)]).sum::<f64>()));
+        self.diag.extend((0..n).map(|c| col(c).iter().map(|v| v * v).sum::<f64>()));
         let trace = self.diag.iter().sum::<f64>() / n.max(1) as f64;
         for d in &mut self.diag {
             *d = 1.0 / (lambda * (*d + 1e-3 * trace + 1e-12));
@@ -168,38 +164,144 @@ impl DampedSolver {
         // I + J D^-1 J^T, lower triangle accumulated column by column of J, then mirrored.
         for c in 0..rows {
             for r in c..rows {
-                self.system[(r, c)] = if r == c { 1.0 } else { 0.0 };
+                self.system[r + c * rows] = if r == c { 1.0 } else { 0.0 };
             }
         }
         for (c, &w) in self.diag.iter().enumerate() {
-            for r in 0..rows {
-                let a = j[(r, c)] * w;
+            let col = col(c);
+            for (r, &jr) in col.iter().enumerate() {
+                let a = jr * w;
                 if a != 0.0 {
-                    for s in 0..=r {
-                        self.system[(r, s)] += a * j[(s, c)];
+                    for (s, &js) in col[..=r].iter().enumerate() {
+                        self.system[r + s * rows] += a * js;
                     }
                 }
             }
         }
         for c in 0..rows {
             for r in c + 1..rows {
-                self.system[(c, r)] = self.system[(r, c)];
+                self.system[c + r * rows] = self.system[r + c * rows];
             }
-            self.rhs[(c, 0)] = e[c];
+            self.rhs[c] = e[c];
         }
-        if !self.factor_and_solve() {
+        if !factor_and_solve(&mut self.system, &mut self.rhs, &mut self.buffer) {
             return false;
         }
-        for (c, xi) in x.iter_mut().enumerate() {
-            *xi = self.diag[c] * (0..rows).map(|r| j[(r, c)] * self.rhs[(r, 0)]).sum::<f64>();
+        for (c, (xi, d)) in x.iter_mut().zip(&self.diag).enumerate() {
+            *xi = d * dot(col(c), &self.rhs);
         }
         true
     }
 }
 
+/// `j` itself when each column is contiguous (faer's own matrices), else a copy in `scratch`.
+fn contiguous<'a>(j: MatRef<'a, f64>, scratch: &'a mut Vec<f64>) -> MatRef<'a, f64> {
+    if j.row_stride() == 1 {
+        return j;
+    }
+    let (rows, n) = j.shape();
+    scratch.clear();
+    scratch.extend((0..n).flat_map(|c| (0..rows).map(move |r| j[(r, c)])));
+    MatRef::from_column_major_slice(scratch, rows, n)
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Cholesky-solves the symmetric `system x = rhs` (`k x k`, both triangles filled) in place
+/// into `rhs`: by [`cholesky_solve`] up to [`SMALL_SYSTEM`], by faer above. False if the
+/// matrix is not positive definite.
+fn factor_and_solve(system: &mut [f64], rhs: &mut [f64], buffer: &mut MemBuffer) -> bool {
+    let k = rhs.len();
+    if k <= SMALL_SYSTEM {
+        return cholesky_solve(system, rhs);
+    }
+    let mut a = MatMut::from_column_major_slice_mut(system, k, k);
+    if llt::factor::cholesky_in_place(
+        a.as_mut(),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(buffer),
+        Default::default(),
+    )
+    .is_err()
+    {
+        return false;
+    }
+    let b = MatMut::from_column_major_slice_mut(rhs, k, 1);
+    llt::solve::solve_in_place(a.as_ref(), b, Par::Seq, MemStack::new(&mut []));
+    true
+}
+
+/// Solves `A x = b` in place for a symmetric positive-definite `A` (`k x k`, row-major, which
+/// for a symmetric matrix is also column-major): its lower triangle is overwritten, row by
+/// row, by the Cholesky factor `L` (`A = L L^T`), and `b` becomes `x`. False when a pivot is
+/// not positive (or NaN), as faer's `llt` refuses the matrix. Every inner loop is a dot
+/// product of contiguous row prefixes.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
+    let k = b.len();
+    for r in 0..k {
+        let (above, row) = a.split_at_mut(r * k);
+        for c in 0..r {
+            let v = row[c] - dot(&row[..c], &above[c * k..c * k + c]);
+            row[c] = v / above[c * k + c];
+        }
+        let d = row[r] - dot(&row[..r], &row[..r]);
+        if !(d > 0.0) {
+            return false;
+        }
+        row[r] = d.sqrt();
+    }
+    // L y = b, then L^T x = y (column-oriented, so that it reads rows of L too).
+    for r in 0..k {
+        b[r] = (b[r] - dot(&a[r * k..r * k + r], &b[..r])) / a[r * k + r];
+    }
+    for r in (0..k).rev() {
+        b[r] /= a[r * k + r];
+        let (head, tail) = b.split_at_mut(r);
+        let x = tail[0];
+        for (bp, l) in head.iter_mut().zip(&a[r * k..r * k + r]) {
+            *bp -= l * x;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both Cholesky paths (the small systems' loops and faer above them) solve the system,
+    /// and refuse an indefinite or NaN matrix.
+    #[test]
+    fn both_cholesky_paths_solve_and_refuse_alike() {
+        let mut seed = 3u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in [1, 2, 7, SMALL_SYSTEM, SMALL_SYSTEM + 1, 3 * SMALL_SYSTEM] {
+            let req = llt::factor::cholesky_in_place_scratch::<f64>(k, Par::Seq, Default::default());
+            let mut buffer = MemBuffer::new(req);
+            let m = Mat::from_fn(k + 3, k, |_, _| next());
+            let a = m.transpose() * &m + Mat::<f64>::identity(k, k) * 1e-3;
+            let b: Vec<f64> = (0..k).map(|_| next()).collect();
+            let mut flat: Vec<f64> = (0..k * k).map(|i| a[(i % k, i / k)]).collect();
+            let mut x = b.clone();
+            assert!(factor_and_solve(&mut flat, &mut x, &mut buffer), "k {k}");
+            // The residual of the original system, against the scale of its terms.
+            for r in 0..k {
+                let ax: f64 = (0..k).map(|c| a[(r, c)] * x[c]).sum();
+                let scale: f64 = (0..k).map(|c| (a[(r, c)] * x[c]).abs()).sum::<f64>() + b[r].abs();
+                assert!((ax - b[r]).abs() <= 1e-12 * scale, "k {k}: row {r}: {ax} vs {}", b[r]);
+            }
+            let mut indefinite: Vec<f64> = (0..k * k).map(|i| if i % (k + 1) == 0 { -1.0 } else { 0.0 }).collect();
+            assert!(!factor_and_solve(&mut indefinite, &mut b.clone(), &mut buffer));
+            let mut nan = vec![f64::NAN; k * k];
+            assert!(!factor_and_solve(&mut nan, &mut b.clone(), &mut buffer));
+        }
+    }
 
     /// The row-space (Woodbury) step equals the normal-equations step.
     #[test]
