@@ -115,7 +115,7 @@ def main() -> None:
     if args._worker:
         return worker(args)
     print(f"date: {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}")
-    print(f"machine: {cpu_model()}, nproc {nproc()}; load average at start {os.getloadavg()}")
+    print(f"machine: {cpu_model()}, nproc {nproc()}; load average at start {tuple(round(x, 2) for x in os.getloadavg())}")
     busy0, total0 = cpu_jiffies()
     cpus = sorted(os.sched_getaffinity(0))
     runs: dict[int, list[dict[str, float]]] = {1: [], 2: []}
@@ -137,7 +137,7 @@ def main() -> None:
     busy1, total1 = cpu_jiffies()
     hz = os.sysconf("SC_CLK_TCK")
     others = max(0.0, (busy1 - busy0) / hz - own) / max(1e-9, (total1 - total0) / hz)
-    print(f"load average at end {os.getloadavg()}; other processes used {100 * others:.0f}% of the CPU time")
+    print(f"load average at end {tuple(round(x, 2) for x in os.getloadavg())}; other processes used {100 * others:.0f}% of the CPU time")
     print()
     print("| call | 1 thread [/s] | 2 threads [/s] | ratio (median of runs) | ratios per run |")
     print("|---|---:|---:|---:|---|")
