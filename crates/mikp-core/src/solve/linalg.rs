@@ -150,6 +150,7 @@ impl DampedSolver {
     }
 
     /// The row-space form `x = D^-1 J^T (I + J D^-1 J^T)^-1 e` (Woodbury).
+    #[allow(clippy::needless_range_loop)] // symmetric fill by (row, column) indices
     fn solve_row_space(&mut self, j: MatRef<'_, f64>, e: &[f64], lambda: f64, x: &mut [f64]) -> bool {
         let (rows, n) = j.shape();
         self.reserve(rows);
