@@ -34,6 +34,8 @@ def robot(recipe: tuple[Any, ...]) -> _mikp.Robot:
         return robot(args[0]).chain(args[1], args[2])
     if kind == "simplified":
         return robot(args[0]).simplified_collision(args[1])
+    if kind == "decomposed":
+        return robot(args[0]).decomposed_collision(max_parts=args[1], resolution=args[2])
     raise ValueError(f"unknown robot recipe {kind!r}")
 
 

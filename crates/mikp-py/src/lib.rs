@@ -9,6 +9,7 @@ mod convert;
 mod defaults;
 mod errors;
 mod origin;
+mod output;
 mod plan;
 mod robot;
 mod signals;

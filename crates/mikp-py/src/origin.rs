@@ -19,6 +19,8 @@ pub(crate) enum Origin {
     Chain(Arc<Origin>, String, String),
     /// `parent.simplified_collision(kind)`.
     Simplified(Arc<Origin>, String),
+    /// `parent.decomposed_collision(max_parts=, resolution=)`.
+    Decomposed(Arc<Origin>, u32, u32),
 }
 
 impl Origin {
@@ -33,6 +35,9 @@ impl Origin {
                 ("chain", parent.to_py(py)?, base.as_str(), tip.as_str()).into_pyobject(py)
             }
             Origin::Simplified(parent, kind) => ("simplified", parent.to_py(py)?, kind.as_str()).into_pyobject(py),
+            Origin::Decomposed(parent, parts, resolution) => {
+                ("decomposed", parent.to_py(py)?, *parts, *resolution).into_pyobject(py)
+            }
         }
     }
 }
