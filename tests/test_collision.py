@@ -3,6 +3,8 @@ collision constraints checked by coal over many random solves."""
 
 from __future__ import annotations
 
+import pickle
+
 import warnings
 
 import numpy as np
@@ -291,6 +293,10 @@ def test_decomposed_meshes_lie_between_the_mesh_and_its_hull() -> None:
                 assert hull[r.a, r.b] - SEPARATED_TOL <= r.distance <= mesh + SEPARATED_TOL, (r, hull[r.a, r.b], mesh)
                 compared += 1
     assert compared > 50
+    # a decomposed robot pickles as the calls that made it (Ray workers get the same parts)
+    again = pickle.loads(pickle.dumps(parts))
+    q = random_q(robot, rng)
+    assert [(r.a, r.b, r.distance) for r in again.distances(q)] == [(r.a, r.b, r.distance) for r in parts.distances(q)]
 
 
 def test_decomposition_needs_a_urdf_file_and_a_sane_grid() -> None:
