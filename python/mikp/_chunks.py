@@ -70,6 +70,23 @@ class Job:
         """The target lists of chunk ``c``."""
         raise NotImplementedError
 
+    def meta(self, robot: _mikp.Robot, fmt: str, **specific: Any) -> dict[str, Any]:
+        """The job's ``meta.json`` (see :class:`Store`): the format, the robot, the job's own
+        ``specific`` entries, then what every job shares (supports, constraints, start,
+        options, chunk size, problem count)."""
+        return {
+            "format": fmt,
+            "robot": describe(robot.__reduce__()[1]),
+            "dof": robot.dof,
+            **specific,
+            "supports": describe(self.supports),
+            "constraints": describe(self.constraints),
+            "q0": describe(None if self.q0 is None else np.asarray(self.q0, dtype=float)),
+            "options": describe(self.options),
+            "chunk": self.chunk,
+            "size": self.size,
+        }
+
     def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
         """Solves chunk ``c``: its answers as arrays, one row per problem (:data:`FIELDS`)."""
         sols = robot.solve_batch(self.problems(c), supports=self.supports, constraints=self.constraints, q0=self.q0, **self.options)

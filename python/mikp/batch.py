@@ -96,18 +96,7 @@ def solve(
     chunk = _chunks.count(chunk, "chunk")
     opts = _chunks.as_options(options)
     job = _ListJob(lists, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
-    meta = {
-        "format": _FORMAT,
-        "robot": _chunks.describe(robot.__reduce__()[1]),
-        "dof": robot.dof,
-        "problems": _chunks.describe(lists),
-        "supports": _chunks.describe(supports),
-        "constraints": _chunks.describe(constraints),
-        "q0": _chunks.describe(None if q0 is None else np.asarray(q0, dtype=float)),
-        "options": _chunks.describe(opts),
-        "chunk": chunk,
-        "size": job.size,
-    }
+    meta = job.meta(robot, _FORMAT, problems=_chunks.describe(lists))
     store = _chunks.Store(path, meta)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="batch", retries=retries)
     return _result(answers)

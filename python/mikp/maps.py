@@ -288,23 +288,16 @@ def reachability(
     opts = _chunks.as_options(options) | {"seed": seed}
     robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any chunk
     job = _MapJob(link, offset_pose, grid, rotations, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
-    meta = {
-        "format": _FORMAT,
-        "robot": _chunks.describe(robot.__reduce__()[1]),
-        "dof": robot.dof,
-        "link": link,
-        "offset": offset_pose.tolist(),
-        "lower": grid.lower.tolist(),
-        "voxel": grid.voxel,
-        "shape": list(grid.shape),
-        "orientations": rotations.reshape(-1, 9).tolist(),
-        "supports": _chunks.describe(supports),
-        "constraints": _chunks.describe(constraints),
-        "q0": _chunks.describe(None if q0 is None else np.asarray(q0, dtype=float)),
-        "options": _chunks.describe(opts),
-        "chunk": chunk,
-        "size": job.size,
-    }
+    meta = job.meta(
+        robot,
+        _FORMAT,
+        link=link,
+        offset=offset_pose.tolist(),
+        lower=grid.lower.tolist(),
+        voxel=grid.voxel,
+        shape=list(grid.shape),
+        orientations=rotations.reshape(-1, 9).tolist(),
+    )
     store = _chunks.Store(path, meta, only_success=True)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="reachability", retries=retries)
     return _map_of(meta, answers)

@@ -38,29 +38,19 @@ pub fn resolve_mesh_path(filename: &str, urdf: &Path) -> Option<PathBuf> {
     candidates.into_iter().find(|c| c.is_file())
 }
 
-/// The vertices of a mesh file (STL or OBJ, by extension) \[file units\].
+/// The vertices of a mesh file (STL, OBJ or COLLADA, by extension) \[file units\]: those of
+/// [`read_triangles`], or of a COLLADA file's positions.
 pub fn read_vertices(path: &Path) -> Result<Vec<Point3<f64>>> {
-    let io = |source: std::io::Error| Error::Io { path: path.to_path_buf(), source };
     let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match extension.as_str() {
-        "stl" => {
-            let mut file = std::fs::File::open(path).map_err(io)?;
-            let mesh = stl_io::read_stl(&mut file).map_err(io)?;
-            Ok(mesh.vertices.iter().map(|v| Point3::new(v[0].into(), v[1].into(), v[2].into())).collect())
+        "stl" | "obj" => read_triangles(path).map(|(points, _)| points),
+        "dae" => {
+            let text =
+                std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+            collada_vertices(&text).map_err(|why| {
+                Error::bad_argument(&path.display().to_string(), format!("is not a readable COLLADA file: {why}"))
+            })
         }
-        "obj" => {
-            let (models, _) = tobj::load_obj(path, &tobj::LoadOptions::default()).map_err(|e| {
-                Error::bad_argument(&path.display().to_string(), format!("is not a readable OBJ file: {e}"))
-            })?;
-            Ok(models
-                .iter()
-                .flat_map(|m| m.mesh.positions.chunks_exact(3))
-                .map(|p| Point3::new(p[0].into(), p[1].into(), p[2].into()))
-                .collect())
-        }
-        "dae" => collada_vertices(&std::fs::read_to_string(path).map_err(io)?).map_err(|why| {
-            Error::bad_argument(&path.display().to_string(), format!("is not a readable COLLADA file: {why}"))
-        }),
         _ => Err(Error::bad_argument(
             &path.display().to_string(),
             "has a mesh format mikp does not read for collisions (STL, OBJ and COLLADA are read)",
