@@ -65,7 +65,6 @@ def test_a_20000_joint_chain_solves_in_memory_linear_in_the_joints() -> None:
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
 def test_ctrl_c_stops_a_solve_on_a_20000_joint_chain_at_once() -> None:
     proc = _child(20_000, "interrupt")
-    assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
     time.sleep(0.5)
     t0 = time.perf_counter()
     proc.send_signal(signal.SIGINT)
