@@ -21,6 +21,7 @@ import pinocchio as pin  # type: ignore[import-untyped]
 
 import mikp
 from benchenv import cpu_model, nproc, robots_dir
+from collision_simplify import per_call
 
 ROBOTS = {
     "Panda": ("panda_description/urdf/panda.urdf", "panda_description/srdf/panda.srdf"),
@@ -70,13 +71,6 @@ class MeshDistances:
                     ),
                 )
         return float(best)
-
-
-def per_call(robot: mikp.Robot, qs: list[np.ndarray]) -> float:
-    start = time.perf_counter()
-    for q in qs:
-        robot.distances(q)
-    return (time.perf_counter() - start) / len(qs)
 
 
 def main() -> None:
