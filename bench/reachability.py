@@ -15,8 +15,11 @@ runs in a minute, with the same mix of reachable and unreachable poses); the loc
 backends solve it alternately ``--repeats`` times each (Ray started once, with every CPU of this
 machine, before the first run; each Ray run includes starting its actor, which a one-voxel Ray
 map run after each round measures). The cost of the
-0.025 m map is extrapolated from the local poses per second: poses / rate * CPUs = core-hours.
-Both backends' maps are compared bit for bit.
+0.025 m map is extrapolated from the local runs' CPU time (``time.process_time``: every thread
+of this process, so what other jobs on a shared machine take is not counted) per pose; the
+wall-clock rate is printed beside it. Both backends' maps are compared bit for bit, and a local
+map without the position prefilter (``prefilter=False``) is compared with the prefiltered one:
+how many poses the prefilter reports unreached that a full solve reaches.
 
 Usage::
 
@@ -69,24 +72,30 @@ def main() -> None:
 
     ray.init(num_cpus=nproc(), include_dashboard=False, log_to_driver=False, configure_logging=False)
     times: dict[str, list[float]] = {"local": [], "ray": [], "ray start": []}
+    cpu: list[float] = []
     one_voxel = box | dict(lower=np.zeros(3), upper=np.full(3, args.voxel))
     maps: dict[str, mikp.maps.ReachabilityMap] = {}
     for r in range(args.repeats):
         for backend in ("local", "ray") if r % 2 == 0 else ("ray", "local"):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             maps[backend] = mikp.maps.reachability(kinova, TIP, backend=backend, **box)  # type: ignore[arg-type]
             times[backend].append(time.perf_counter() - t0)
+            if backend == "local":
+                cpu.append(time.process_time() - c0)
         t0 = time.perf_counter()
         mikp.maps.reachability(kinova, TIP, backend="ray", **one_voxel)  # type: ignore[arg-type]
         times["ray start"].append(time.perf_counter() - t0)
     ray.shutdown()
+    t0, c0 = time.perf_counter(), time.process_time()
+    full = mikp.maps.reachability(kinova, TIP, prefilter=False, **box)  # type: ignore[arg-type]
+    full_wall, full_cpu = time.perf_counter() - t0, time.process_time() - c0
     a, b = maps["local"], maps["ray"]
     identical = np.array_equal(a.reached, b.reached) and all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a.solutions, b.solutions))
     poses = a.reached.size
     best = {k: min(v) for k, v in times.items()}
     rate = poses / best["local"]
     total = reuleaux_voxels * REULEAUX_ORIENTATIONS
-    core_hours = total / rate * nproc() / 3600
+    core_hours = total * min(cpu) / poses / 3600
     print(f"machine: {cpu_model()}, {nproc()} CPUs, {platform.python_version()}; {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC")
     print(f"mikp {version('mikp')}, ray {version('ray')}; max_iter {args.max_iter or 'default'}")
     print(f"workspace box {np.round(lower, 3).tolist()} .. {np.round(upper, 3).tolist()} m")
@@ -96,8 +105,14 @@ def main() -> None:
     print(f"  Ray / local time: {best['ray'] / best['local']:.3f} (overhead {best['ray'] / best['local'] - 1:+.1%}); maps identical: {identical}")
     steady = (best["ray"] - best["ray start"]) / best["local"]
     print(f"  a one-voxel Ray map (actor start + one chunk): best {best['ray start']:.2f} s; without it Ray / local = {steady:.3f}")
+    lost = int((full.reached & ~a.reached).sum())
+    print(f"  local CPU time: best {min(cpu):.2f} s of {[round(t, 2) for t in cpu]} ({min(cpu) / poses * 1e6:.0f} core-us per pose)")
+    print(
+        f"  without the prefilter: {full_wall:.2f} s, CPU {full_cpu:.2f} s ({full_cpu / min(cpu):.2f}x), {full.reached.mean():.1%} reached; "
+        f"poses it reaches that the prefilter skipped: {lost}; reached with the prefilter, not without: {int((a.reached & ~full.reached).sum())}"
+    )
     print(f"Reuleaux-equivalent map: {reuleaux_voxels:,} voxels of 0.025 m x {REULEAUX_ORIENTATIONS} = {total:,} poses")
-    print(f"  at {rate:,.0f} poses/s on {nproc()} CPUs: {total / rate / 3600:.2f} h here, {core_hours:.2f} core-hours")
+    print(f"  at {rate:,.0f} poses/s (wall) on {nproc()} CPUs: {total / rate / 3600:.2f} h here; by CPU time {core_hours:.2f} core-hours")
     print(f"  Reuleaux's ~280 core-hours (14 h on 20 threads) / mikp's: {280 / core_hours:.0f}x")
 
 

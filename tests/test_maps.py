@@ -121,6 +121,18 @@ def test_every_reached_nao_hand_pose_is_reached_standing_stable(nao: mikp.Robot,
         assert signed_distance(hull(np.vstack(soles)[:, :2]), com[:2]) >= 0.01 - 1e-6
 
 
+def test_the_position_prefilter_skips_only_voxels_out_of_reach(arm: mikp.maps.ReachabilityMap) -> None:
+    """Without the prefilter every orientation of every voxel is solved: each pose the
+    prefiltered map reached is reached with the same solution, and on this map no pose is lost
+    to the prefilter (a voxel whose position is out of reach has no pose reached)."""
+    full = arm_map(prefilter=False)
+    assert full.meta["prefilter"] is False and arm.meta["prefilter"] is True
+    assert np.array_equal(full.reached, arm.reached), f"{int((full.reached & ~arm.reached).sum())} poses lost to the prefilter"
+    same(arm, full)
+    unreached = arm.index == 0
+    assert unreached.any() and not unreached.all(), "the map has voxels in and out of reach"
+
+
 def test_query_a_point_and_a_pose(arm: mikp.maps.ReachabilityMap) -> None:
     row = len(arm.solutions.q) // 2
     g = goal(arm, row)

@@ -89,17 +89,26 @@ class Job:
 
     def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
         """Solves chunk ``c``: its answers as arrays, one row per problem (:data:`FIELDS`)."""
-        sols = robot.solve_batch(self.problems(c), supports=self.supports, constraints=self.constraints, q0=self.q0, **self.options)
-        margin = [np.nan if s.margin is None else s.margin for s in sols]
         span = self.span(c)
+        return self.answers(robot, np.arange(span.start, span.stop, dtype=np.int64), self.problems(c))
+
+    def answers(self, robot: _mikp.Robot, index: np.ndarray, problems: Sequence[Sequence[_mikp.Target]]) -> dict[str, np.ndarray]:
+        """The answers (:data:`FIELDS`) of the job's problems numbered ``index``, whose target
+        lists are ``problems``, solved as one :meth:`mikp.Robot.solve_batch`."""
+        sols = self.solve_batch(robot, problems)
+        margin = [np.nan if s.margin is None else s.margin for s in sols]
         return {
-            "index": np.arange(span.start, span.stop, dtype=np.int64),
+            "index": index,
             "success": np.array([s.success for s in sols], dtype=bool),
             "q": np.array([s.q for s in sols], dtype=float).reshape(len(sols), robot.dof),
             "base_pose": np.array([s.base_pose for s in sols], dtype=float).reshape(len(sols), 4, 4),
             "residual": np.array([s.residual for s in sols], dtype=float),
             "margin": np.array(margin, dtype=float),
         }
+
+    def solve_batch(self, robot: _mikp.Robot, problems: Sequence[Sequence[_mikp.Target]]) -> list[_mikp.Solution]:
+        """``problems`` solved with the job's supports, start, constraints and options."""
+        return robot.solve_batch(problems, supports=self.supports, constraints=self.constraints, q0=self.q0, **self.options)
 
 
 class Store:

@@ -95,19 +95,47 @@ class _MapJob(Job):
     """The map's poses as a job: pose ``p`` is voxel ``p // k`` (C order) at orientation
     ``p % k``."""
 
-    def __init__(self, link: str, offset: Any, grid: _Grid, rotations: np.ndarray, **kw: Any) -> None:
+    def __init__(self, link: str, offset: Any, grid: _Grid, rotations: np.ndarray, prefilter: bool, **kw: Any) -> None:
         super().__init__(size=grid.voxels * len(rotations), **kw)
-        self.link, self.offset, self.grid, self.rotations = link, offset, grid, rotations
+        self.link, self.offset, self.grid, self.rotations, self.prefilter = link, offset, grid, rotations, prefilter
 
     def problems(self, c: int) -> list[list[_mikp.Target]]:
         span = self.span(c)
-        p = np.arange(span.start, span.stop)
+        return self._poses(np.arange(span.start, span.stop))
+
+    def _poses(self, p: np.ndarray) -> list[list[_mikp.Target]]:
         centers = self.grid.centers_flat(p // len(self.rotations))
         goals = np.zeros((len(p), 4, 4))
         goals[:, :3, :3] = self.rotations[p % len(self.rotations)]
         goals[:, :3, 3] = centers
         goals[:, 3, 3] = 1.0
         return [[_mikp.Target(self.link, g, offset=self.offset)] for g in goals]
+
+    def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
+        """With ``prefilter``, each voxel's centre is first solved as a position target (one
+        solve per voxel, with the same supports, constraints and options): the orientations
+        of a voxel whose position is not reached are not tried (a full pose asks more than its
+        position, so they are reported unreached, their residual that of the position)."""
+        if not self.prefilter:
+            return super().solve(robot, c)
+        span = self.span(c)
+        p = np.arange(span.start, span.stop, dtype=np.int64)
+        voxels, of_pose = np.unique(p // len(self.rotations), return_inverse=True)
+        centers = self.grid.centers_flat(voxels)
+        positions = self.solve_batch(robot, [[_mikp.Target(self.link, x, offset=self.offset)] for x in centers])
+        tried = np.array([s.success for s in positions], dtype=bool)[of_pose]
+        out = {
+            "index": p,
+            "success": np.zeros(len(p), dtype=bool),
+            "q": np.full((len(p), robot.dof), np.nan),
+            "base_pose": np.full((len(p), 4, 4), np.nan),
+            "residual": np.array([s.residual for s in positions], dtype=float)[of_pose],
+            "margin": np.full(len(p), np.nan),
+        }
+        solved = self.answers(robot, p[tried], self._poses(p[tried]))
+        for name, values in solved.items():
+            out[name][tried] = values
+        return out
 
 
 class _Grid:
@@ -251,6 +279,7 @@ def reachability(
     progress: object = False,
     chunk: int = 2048,
     retries: int = 3,
+    prefilter: bool = True,
     **options: Any,
 ) -> ReachabilityMap:
     """The reachability map of ``link`` (or the point ``offset`` on it) over a voxel grid.
@@ -274,6 +303,12 @@ def reachability(
         progress: ``True`` for a progress bar, or a ``(poses solved, poses)`` callable.
         chunk: Poses per chunk (the unit of work, of writing and of retry).
         retries: How many times a chunk lost with its Ray worker is sent again.
+        prefilter: Solve each voxel's centre as a position target first, and try the
+            orientations only of the voxels whose position is reached (default). A pose
+            reached is reached either way; without the prefilter a pose of a voxel whose
+            position solve failed may still be reached, which the prefilter reports unreached
+            (none did on the benchmark's map, docs/benchmarks.md), at the cost of every
+            orientation of every voxel out of reach.
 
     Raises:
         ValueError: a bad grid, orientation set, chunk, backend, or a ``path`` holding another
@@ -287,7 +322,7 @@ def reachability(
     offset_pose = np.eye(4) if offset is None else _offset(offset)
     opts = _chunks.as_options(options) | {"seed": seed}
     robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any chunk
-    job = _MapJob(link, offset_pose, grid, rotations, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
+    job = _MapJob(link, offset_pose, grid, rotations, bool(prefilter), chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
     meta = job.meta(
         robot,
         _FORMAT,
@@ -297,6 +332,7 @@ def reachability(
         voxel=grid.voxel,
         shape=list(grid.shape),
         orientations=rotations.reshape(-1, 9).tolist(),
+        prefilter=job.prefilter,
     )
     store = _chunks.Store(path, meta, only_success=True)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="reachability", retries=retries)
