@@ -106,9 +106,11 @@ class Job:
             "margin": np.array(margin, dtype=float),
         }
 
-    def solve_batch(self, robot: _mikp.Robot, problems: Sequence[Sequence[_mikp.Target]]) -> list[_mikp.Solution]:
-        """``problems`` solved with the job's supports, start, constraints and options."""
-        return robot.solve_batch(problems, supports=self.supports, constraints=self.constraints, q0=self.q0, **self.options)
+    def solve_batch(self, robot: _mikp.Robot, problems: Sequence[Sequence[_mikp.Target]], **override: Any) -> list[_mikp.Solution]:
+        """``problems`` solved with the job's supports, start, constraints and options (those
+        in ``override`` replaced)."""
+        options = self.options | override
+        return robot.solve_batch(problems, supports=self.supports, constraints=self.constraints, q0=self.q0, **options)
 
 
 class Store:

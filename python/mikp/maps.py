@@ -38,9 +38,15 @@ import numpy.typing as npt
 from mikp import _chunks, _mikp
 from mikp._chunks import ChunkError, Job
 
-__all__ = ["ChunkError", "ReachabilityMap", "Solutions", "load", "orientation_set", "reachability"]
+__all__ = ["PREFILTER_RESTARTS", "ChunkError", "ReachabilityMap", "Solutions", "load", "orientation_set", "reachability"]
 
 _FORMAT = "mikp.maps.reachability/1"
+
+#: The fewest random restarts of the prefilter's position solves (one per voxel, so they are
+#: cheap beside its orientations): on the Kinova's workspace box (bench/reachability.py), the
+#: default solve of a position alone missed 14 of the 198 voxels where a pose was reached; with
+#: 4 restarts it missed none.
+PREFILTER_RESTARTS = 8
 
 
 def orientation_set(directions: int, rolls: int = 1) -> np.ndarray:
@@ -113,16 +119,18 @@ class _MapJob(Job):
 
     def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
         """With ``prefilter``, each voxel's centre is first solved as a position target (one
-        solve per voxel, with the same supports, constraints and options): the orientations
-        of a voxel whose position is not reached are not tried (a full pose asks more than its
-        position, so they are reported unreached, their residual that of the position)."""
+        solve per voxel, with the same supports, constraints and options, and at least
+        :data:`PREFILTER_RESTARTS` restarts): the orientations of a voxel whose position is
+        not reached are not tried (a full pose asks more than its position, so they are
+        reported unreached, their residual that of the position)."""
         if not self.prefilter:
             return super().solve(robot, c)
         span = self.span(c)
         p = np.arange(span.start, span.stop, dtype=np.int64)
         voxels, of_pose = np.unique(p // len(self.rotations), return_inverse=True)
         centers = self.grid.centers_flat(voxels)
-        positions = self.solve_batch(robot, [[_mikp.Target(self.link, x, offset=self.offset)] for x in centers])
+        restarts = max(int(self.options.get("restarts", 0)), PREFILTER_RESTARTS)
+        positions = self.solve_batch(robot, [[_mikp.Target(self.link, x, offset=self.offset)] for x in centers], restarts=restarts)
         tried = np.array([s.success for s in positions], dtype=bool)[of_pose]
         out = {
             "index": p,
@@ -303,12 +311,12 @@ def reachability(
         progress: ``True`` for a progress bar, or a ``(poses solved, poses)`` callable.
         chunk: Poses per chunk (the unit of work, of writing and of retry).
         retries: How many times a chunk lost with its Ray worker is sent again.
-        prefilter: Solve each voxel's centre as a position target first, and try the
-            orientations only of the voxels whose position is reached (default). A pose
-            reached is reached either way; without the prefilter a pose of a voxel whose
-            position solve failed may still be reached, which the prefilter reports unreached
-            (none did on the benchmark's map, docs/benchmarks.md), at the cost of every
-            orientation of every voxel out of reach.
+        prefilter: Solve each voxel's centre as a position target first (with at least
+            :data:`PREFILTER_RESTARTS` restarts), and try the orientations only of the voxels
+            whose position is reached (default). A pose reached is reached either way;
+            without the prefilter a pose of a voxel whose position solve failed may still be
+            reached, which the prefilter reports unreached (none was on the benchmark's map,
+            docs/benchmarks.md), at the cost of every orientation of every voxel out of reach.
 
     Raises:
         ValueError: a bad grid, orientation set, chunk, backend, or a ``path`` holding another
