@@ -111,6 +111,15 @@ def main() -> None:
         f"  without the prefilter: {full_wall:.2f} s, CPU {full_cpu:.2f} s ({full_cpu / min(cpu):.2f}x), {full.reached.mean():.1%} reached; "
         f"poses it reaches that the prefilter skipped: {lost}; reached with the prefilter, not without: {int((a.reached & ~full.reached).sum())}"
     )
+    points = rng.uniform(lower, upper, (10000, 3))
+    goals = np.tile(np.eye(4), (len(points), 1, 1))
+    goals[:, :3, :3] = mikp.maps.orientation_set(len(points))
+    goals[:, :3, 3] = points
+    for what, queries in (("point", points), ("pose", goals)):
+        t0 = time.perf_counter()
+        for x in queries:
+            a.query(x)
+        print(f"  query a {what}: {(time.perf_counter() - t0) / len(queries) * 1e6:.1f} us per call (mean of {len(queries)})")
     print(f"Reuleaux-equivalent map: {reuleaux_voxels:,} voxels of 0.025 m x {REULEAUX_ORIENTATIONS} = {total:,} poses")
     print(f"  at {rate:,.0f} poses/s (wall) on {nproc()} CPUs: {total / rate / 3600:.2f} h here; by CPU time {core_hours:.2f} core-hours")
     print(f"  Reuleaux's ~280 core-hours (14 h on 20 threads) / mikp's: {280 / core_hours:.0f}x")
