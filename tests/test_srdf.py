@@ -41,6 +41,29 @@ def test_group_states_are_postures_equal_to_pinocchios(urdf: str, srdf: str, sta
         assert q[k] == pytest.approx(expected, abs=1e-12), name
     assert np.all((robot.lower <= q) & (q <= robot.upper))
 
+
+def test_the_srdf_postures_are_algorithm_2s_library() -> None:
+    """A goal met at Talos's ``half_sitting``: from the neutral posture, ``posture_library``
+    (Algorithm 2) starts from the SRDF's posture and has nothing left to do; without the SRDF
+    there is no such posture to start from and the same solve has to iterate."""
+    root = robots_dir()
+    urdf, srdf = root / CASES[0][0], root / CASES[0][1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mikp.ModelWarning)  # the free-flyer root_joint it names
+        robot = mikp.Robot.from_urdf(urdf, srdf=srdf)
+    plain = mikp.Robot.from_urdf(urdf)
+    assert "half_sitting" not in plain.postures
+    half = robot.postures["half_sitting"]
+    assert np.linalg.norm(half - robot.neutral()) > 0.5, "half_sitting is far from the neutral posture"
+    links = ("arm_left_7_link", "arm_right_7_link", "left_sole_link", "right_sole_link", "head_2_link")
+    targets = [mikp.Target(link, robot.link_pose(half, link)) for link in links]
+    library = robot.solve(targets, q0=robot.neutral(), method="posture_library")
+    assert library.success and library.iterations == 0
+    np.testing.assert_array_equal(library.q, half)
+    without = plain.solve(targets, q0=plain.neutral(), method="posture_library")
+    assert without.iterations > 0
+
+
 def test_disabled_pairs_are_recorded_for_links_the_model_has() -> None:
     root = robots_dir()
     urdf, srdf = root / CASES[1][0], root / CASES[1][1]
