@@ -371,6 +371,33 @@ def test_link_frames_are_each_links_axes(nao: mikp.Robot) -> None:
     assert not [t for t in mikp.viz.figure(nao, q).data if "axes" in str(t.name)]
 
 
+def hue_pixels(image: np.ndarray, colour: str, tol: float = 0.02) -> np.ndarray:
+    """Mask of the saturated pixels of ``colour``'s hue right of the legend (shading changes
+    brightness, not hue)."""
+    hsv = np.asarray(mcolors.rgb_to_hsv(image), dtype=float)
+    d = np.abs(hsv[..., 0] - mcolors.rgb_to_hsv(mcolors.to_rgb(colour))[0])
+    mask: np.ndarray = (np.minimum(d, 1.0 - d) < tol) & (hsv[..., 1] > 0.5) & (hsv[..., 2] > 0.3)
+    mask[:, :200] = False
+    return mask
+
+
+def test_chromium_draws_the_link_frames(chromium: str, tmp_path: Path, nao: mikp.Robot) -> None:
+    """``link_frames=True``: each axis colour appears on the page, over the robot, and nowhere
+    without the option (the same scene otherwise). The NAO's axes are 4% of its height long, a
+    few pixels each, so the counts are small."""
+    q = nao.postures["stand"]
+    framed = screenshot(chromium, mikp.viz.export_html(nao, q, tmp_path / "frames.html", link_frames=True))
+    plain = screenshot(chromium, mikp.viz.export_html(nao, q, tmp_path / "plain.html"))
+    body = robot_pixels(plain)
+    rows, cols = np.nonzero(body)
+    for axis, colour in zip("xyz", mikp.viz.viewer.AXIS_COLORS):
+        drawn, before = hue_pixels(framed, colour), hue_pixels(plain, colour)
+        assert drawn.sum() > 60 and before.sum() < 10, (axis, drawn.sum(), before.sum())  # ~100-150 each here
+        r, c = np.nonzero(drawn)
+        assert rows.min() - 30 <= r.min() and r.max() <= rows.max() + 30, f"the {axis} axes are not on the robot"
+        assert cols.min() - 30 <= c.min() and c.max() <= cols.max() + 30, f"the {axis} axes are not on the robot"
+
+
 def test_view_without_a_browser_warns_with_the_page(nao: mikp.Robot, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     import webbrowser
 
