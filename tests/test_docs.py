@@ -81,3 +81,11 @@ def test_the_readme_and_the_guide_name_the_examples() -> None:
         text = doc.read_text()
         for example in sorted((ROOT / "examples").glob("*.py")):
             assert f"examples/{example.name}" in text, f"{doc.name} does not name examples/{example.name}"
+
+
+def test_the_benches_and_their_docs_name_one_robots_variable() -> None:
+    # the Python benches, the Rust benches and docs/benchmarks.md find example-robot-data's
+    # robots folder under the same environment variable (issue 17: two names were in use)
+    files = [*ROOT.glob("bench/*.py"), *ROOT.glob("crates/*/benches/**/*.rs"), *DOCS]
+    named = {name for f in files for name in re.findall(r"EXAMPLE_ROBOT_DATA\w*", f.read_text())}
+    assert named == {"EXAMPLE_ROBOT_DATA_ROBOTS"}, named
