@@ -140,6 +140,50 @@ def test_metrics_without_supports_on_an_arm() -> None:
     assert m["max_deviation"] <= 0.002 and deviation(arm, plan, "panda_link8", start, goal) <= 0.002 + 1e-9
     assert m["accuracy"] > 0 and m["min_sigma"] > 0 and m["feasible"] is True
     assert m["min_margin"] is None
+    # The plan's accuracy aggregates its via points: Eq. 7.11 at each after the start, plus the
+    # deviation from the line (the path metrics of its waypoints, linear pieces of the same knots).
+    sigma = 1e-3
+    per_knot = [sigma * np.linalg.norm(arm.jacobian(q, "panda_link8")[:3]) for q in plan.waypoints[1:]]
+    assert m["accuracy"] == pytest.approx(sum(per_knot) + m["max_deviation"], rel=1e-9)
+
+
+def _pin_position_jacobian(fk: PinFK, q: np.ndarray, link: str, h: float = 1e-6) -> np.ndarray:
+    """The position Jacobian of ``link`` by central differences of Pinocchio FK."""
+    cols = []
+    for j in range(len(q)):
+        dq = np.zeros(len(q))
+        dq[j] = h
+        cols.append((fk.pose(q + dq, link)[:3, 3] - fk.pose(q - dq, link)[:3, 3]) / (2 * h))
+    return np.array(cols).T
+
+
+def test_path_accuracy_is_the_error_propagated_at_each_via_point_plus_the_deviation() -> None:
+    """Seed Eq. 7.10-7.11 and Figures 7-8 to 7-10: the accuracy of a path aggregates, over the
+    via points after the start, the position error ``sigma * sqrt(sum_j |J_j|^2)`` that the
+    joint precision propagates to there, and adds the largest distance of the path from the
+    straight start-end segment. Checked against Pinocchio FK: the Jacobian by finite
+    differences, the deviation on a dense numpy sampling of the linear joint path."""
+    path = urdf_path("panda")
+    arm = mikp.Robot.from_urdf(path).chain("panda_link0", "panda_link8")
+    fk = PinFK(arm, path, others_at_zero=True)
+    rng = np.random.default_rng(7)
+    q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.5])
+    waypoints = np.array([q0 + k * np.array([0.1, 0.15, -0.1, 0.2, 0.1, -0.1, 0.2]) + rng.uniform(-0.05, 0.05, 7) * (k > 0) for k in range(5)])
+    sigma = 2e-3
+    m = arm.path_metrics(waypoints, "panda_link8", interpolation="linear", samples=4000, joint_precision=sigma)
+    propagated = sum(sigma * np.linalg.norm(_pin_position_jacobian(fk, q, "panda_link8")) for q in waypoints[1:])
+    assert m["propagated"] == pytest.approx(propagated, rel=1e-6)
+    dense = np.concatenate([a + np.linspace(0.0, 1.0, 1001)[:, None] * (b - a) for a, b in zip(waypoints[:-1], waypoints[1:])])
+    points = np.array([fk.pose(q, "panda_link8")[:3, 3] for q in dense])
+    a, b = points[0], points[-1]
+    t = np.clip((points - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+    dev = float(np.max(np.linalg.norm(points - (a + t[:, None] * (b - a)), axis=1)))
+    assert dev > 1e-3  # the path leaves the line: both terms count
+    assert m["max_deviation"] == pytest.approx(dev, abs=1e-6)
+    assert m["accuracy"] == pytest.approx(propagated + dev, abs=1e-6)
+    # The via points, not the sampling, set the propagated part.
+    again = arm.path_metrics(waypoints, "panda_link8", interpolation="linear", samples=400, joint_precision=sigma)
+    assert again["propagated"] == pytest.approx(m["propagated"], rel=1e-12)
 
 
 def test_plan_argument_errors(nao: mikp.Robot) -> None:

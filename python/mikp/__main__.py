@@ -435,7 +435,7 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--tol", type=float, default=core["tol"], help=f"tolerance [m, rad] (default {core['tol']})")
     solve.add_argument("--max-iter", type=int, default=core["max_iter"], metavar="N",
                        help=f"iterations per start (default {core['max_iter']})")
-    solve.add_argument("--restarts", type=int, default=core["restarts"], help="random restarts after the first start")
+    solve.add_argument("--restarts", type=int, default=core["restarts"], help="more starts after the first: the library posture, the interval search, then random (default: the core's budget)")
     solve.add_argument("--timeout", type=float, metavar="S", help="time budget of the whole solve [s] (default none)")
     solve.add_argument("--format", choices=["json", "table"], default="json",
                        help="json (default): one object on stdout, strictly valid JSON: a non-finite number "

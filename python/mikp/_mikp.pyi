@@ -468,7 +468,10 @@ class Plan:
     @property
     def metrics(self) -> dict[str, float | bool | None]:
         """``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-        ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
+        ``min_sigma``, ``max_deviation``, ``accuracy`` (the aggregated deviation of the
+        target point from its straight line, as the seed's Figures 7-8 to 7-10 plot it: the
+        position errors ``joint_precision`` propagates to at every via point after the start,
+        Eq. 7.10-7.11, summed, plus ``max_deviation``), ``feasible``, and of the
         timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
         speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
         the integral of the squared Cartesian jerk of the jerk point (``jerk_link``, by
@@ -986,7 +989,9 @@ class Robot:
                 point; a link name for its origin (or the first target's point when it is on
                 that link).
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
-                Options of the IK solves, as in :meth:`solve`.
+                Options of the IK solves, as in :meth:`solve`, except ``restarts``: 0 by
+                default, because each solve is warm-started at the last via point to keep the
+                segment short and many are expected to fail before a shorter step is taken.
             timeout: Time budget [s] of each IK solve (default none).
             progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
                 a callable called with ``(steps done, steps)`` after each step; an exception
@@ -1018,8 +1023,12 @@ class Robot:
     ) -> dict[str, float | bool]:
         """Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
         ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
-        ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
-        from ``samples`` intervals (``None``: 400).
+        ``E`` (7.7), ``feasible``, ``min_sigma``, ``max_deviation`` (the largest distance of the
+        point from its start-end segment), ``propagated`` (the position errors
+        ``joint_precision`` propagates to, Eq. 7.10-7.11 ``sigma * sqrt(sum_j |J_j|^2)``, summed
+        over the waypoints after the first) and ``accuracy`` (``propagated + max_deviation``:
+        the aggregated deviation of the actual path from the planned one, seed Figures 7-8 to
+        7-10), from ``samples`` intervals (``None``: 400).
 
         With ``support`` (a :class:`Support` or a link name), the metrics are those of the
         motion the robot really makes standing on it: the root moves so that the support keeps
@@ -1051,7 +1060,7 @@ class Robot:
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
-        restarts: int = 0,
+        restarts: int = 32,
         seed: int = 0,
         timeout: float | None = None,
         select: _Select = "first",
@@ -1072,10 +1081,16 @@ class Robot:
                 ``"hierarchical"`` when targets have several priority levels. See :data:`METHODS`.
             tol: Success tolerance on every equation: position [m] and rotation [rad].
             max_iter: Iterations per start (>= 0).
-            restarts: Extra random starts within the limits, run in parallel (>= 0); with
-                supports they perturb ``q0`` by 10-40% of each joint's range. When every
-                start fails, the answer is the one that best keeps the supports and constraints,
-                then the smallest residual.
+            restarts: Extra starts after ``q0``, run in parallel while none has succeeded
+                (>= 0; default 32): the seed's own start strategies first (restart 1:
+                Algorithm 2's library posture of least residual; restart 2: Algorithms 8 and
+                10's interval search from ``q0``, on models of at most 64 joints), then random
+                starts within the limits; with supports they perturb ``q0`` by 10-40% of each
+                joint's range. 0 is the single start from ``q0``. When every start fails, the
+                answer is the one that best keeps the supports and constraints, then the
+                smallest residual. The default budget reaches at least 99.9% of targets
+                reachable within the limits (docs/reliability.md); being a count, not a time,
+                it gives the same answer for a seed on any machine and thread count.
             seed: Seed of the random starts (start i draws from its own stream).
             timeout: Wall-clock budget [s] for the whole solve.
             select: Among successes: ``"first"`` (lowest start index, reproducible),
@@ -1118,7 +1133,7 @@ class Robot:
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
-        restarts: int = 0,
+        restarts: int = 32,
         seed: int = 0,
         timeout: float | None = None,
         select: _Select = "first",
@@ -1166,7 +1181,9 @@ class Robot:
             base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
             method: The solve options of every frame, as in :meth:`solve`, except
                 ``max_iter``: 40 by default, which bounds the latency of the frames whose
-                target is out of reach (a reachable one converges in a few iterations).
+                target is out of reach (a reachable one converges in a few iterations), and
+                ``restarts``: 0 by default (a frame starts at the previous answer, and the next
+                frame resumes one out of reach).
 
         Raises:
             ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
@@ -1203,8 +1220,8 @@ class Robot:
             supports: Links that stay at their world poses at ``q`` (the root then moves).
             constraints: Terms kept after the step, as in :meth:`solve`.
             base_pose: The root's (4, 4) world pose at ``q`` (default identity).
-            method: The solve options, as in :meth:`solve` (``max_iter`` 40 by default, as
-                for a :class:`Tracker` frame).
+            method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
+                by default, as for a :class:`Tracker` frame).
 
         Returns:
             ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``

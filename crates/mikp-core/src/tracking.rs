@@ -32,9 +32,11 @@ pub const DEFAULT_DT: f64 = 0.01;
 pub const FRAME_MAX_ITERATIONS: usize = 40;
 
 /// The default solve options of a tracker frame and a [`velocity_step`]: [`SolveOptions`]'s
-/// defaults with at most [`FRAME_MAX_ITERATIONS`] iterations.
+/// defaults with at most [`FRAME_MAX_ITERATIONS`] iterations and no restarts (a frame starts at
+/// the previous answer, and one out of reach is resumed by the next frame: restarts would cost
+/// every such frame the whole budget).
 pub fn frame_options() -> SolveOptions {
-    SolveOptions { max_iterations: FRAME_MAX_ITERATIONS, ..SolveOptions::default() }
+    SolveOptions { max_iterations: FRAME_MAX_ITERATIONS, restarts: 0, ..SolveOptions::default() }
 }
 
 /// Joint speed \[rad/s or m/s\] assumed for a joint whose URDF gives no velocity limit (or 0,

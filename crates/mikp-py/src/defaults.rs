@@ -39,6 +39,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     // Through (the plain spline) is None in Python.
     plan.set_item("smoothing", (p.smoothing != mikp_core::planning::Smoothing::Through).then(|| p.smoothing.name()))?;
     plan.set_item("jerk_link", p.jerk_link.clone())?;
+    plan.set_item("restarts", p.solve.restarts)?;
     let export = PyDict::new(py);
     export.set_item("dt", mikp_core::planning::EXPORT_PERIOD)?;
     let t = Target::pose("", mikp_core::math::Pose::identity());
@@ -69,7 +70,9 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let tracker = PyDict::new(py);
     tracker.set_item("dt", mikp_core::tracking::DEFAULT_DT)?;
     let frame = PyDict::new(py);
-    frame.set_item("max_iter", mikp_core::tracking::FRAME_MAX_ITERATIONS)?;
+    let f = mikp_core::tracking::frame_options();
+    frame.set_item("max_iter", f.max_iterations)?;
+    frame.set_item("restarts", f.restarts)?;
     let out = PyDict::new(py);
     out.set_item("solve", solve)?;
     out.set_item("plan", plan)?;

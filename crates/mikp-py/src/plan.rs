@@ -123,7 +123,10 @@ impl PyPlan {
     }
 
     /// ``D``, ``L``, ``E`` (seed Eq. 7.1, 7.2-7.6, 7.7), ``min_margin``, ``min_zmp_margin``,
-    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (Eq. 7.10-7.11), ``feasible``, and of the
+    /// ``min_sigma``, ``max_deviation``, ``accuracy`` (the aggregated deviation of the
+    /// target point from its straight line, as the seed's Figures 7-8 to 7-10 plot it: the
+    /// position errors ``joint_precision`` propagates to at every via point after the start,
+    /// Eq. 7.10-7.11, summed, plus ``max_deviation``), ``feasible``, and of the
     /// timed motion ``max_velocity_ratio`` and ``max_acceleration_ratio`` (the largest joint
     /// speed and acceleration as fractions of their limits, at the dense checks) and ``jerk``:
     /// the integral of the squared Cartesian jerk of the jerk point (``jerk_link``, by

@@ -729,10 +729,16 @@ impl PyRobot {
     ///         ``"hierarchical"`` when targets have several priority levels. See :data:`METHODS`.
     ///     tol: Success tolerance on every equation: position [m] and rotation [rad].
     ///     max_iter: Iterations per start (>= 0).
-    ///     restarts: Extra random starts within the limits, run in parallel (>= 0); with
-    ///         supports they perturb ``q0`` by 10-40% of each joint's range. When every
-    ///         start fails, the answer is the one that best keeps the supports and constraints,
-    ///         then the smallest residual.
+    ///     restarts: Extra starts after ``q0``, run in parallel while none has succeeded
+    ///         (>= 0; default 32): the seed's own start strategies first (restart 1:
+    ///         Algorithm 2's library posture of least residual; restart 2: Algorithms 8 and
+    ///         10's interval search from ``q0``, on models of at most 64 joints), then random
+    ///         starts within the limits; with supports they perturb ``q0`` by 10-40% of each
+    ///         joint's range. 0 is the single start from ``q0``. When every start fails, the
+    ///         answer is the one that best keeps the supports and constraints, then the
+    ///         smallest residual. The default budget reaches at least 99.9% of targets
+    ///         reachable within the limits (docs/reliability.md); being a count, not a time,
+    ///         it gives the same answer for a seed on any machine and thread count.
     ///     seed: Seed of the random starts (start i draws from its own stream).
     ///     timeout: Wall-clock budget [s] for the whole solve.
     ///     select: Among successes: ``"first"`` (lowest start index, reproducible),
@@ -764,7 +770,7 @@ impl PyRobot {
     /// honestly. ``restarts`` beyond what the time allows are bounded by ``timeout`` (a huge
     /// count without a timeout runs until a start succeeds).
     #[pyo3(
-        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=32, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
     #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
@@ -813,7 +819,7 @@ impl PyRobot {
     /// count grows (about every 20 ms, and once at the end); an exception it raises stops the
     /// batch and propagates.
     #[pyo3(
-        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, progress=None)"
+        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=32, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, progress=None)"
     )]
     #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
@@ -869,7 +875,9 @@ impl PyRobot {
     ///     base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
     ///     method: The solve options of every frame, as in :meth:`solve`, except
     ///         ``max_iter``: 40 by default, which bounds the latency of the frames whose
-    ///         target is out of reach (a reachable one converges in a few iterations).
+    ///         target is out of reach (a reachable one converges in a few iterations), and
+    ///         ``restarts``: 0 by default (a frame starts at the previous answer, and the next
+    ///         frame resumes one out of reach).
     ///
     /// Raises:
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
@@ -877,7 +885,7 @@ impl PyRobot {
     #[pyo3(
         text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=40, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (*, supports=None, constraints=None, dt=mikp_core::tracking::DEFAULT_DT, q0=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (*, supports=None, constraints=None, dt=mikp_core::tracking::DEFAULT_DT, q0=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(mikp_core::tracking::frame_options().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn tracker(
         &self,
@@ -926,8 +934,8 @@ impl PyRobot {
     ///     supports: Links that stay at their world poses at ``q`` (the root then moves).
     ///     constraints: Terms kept after the step, as in :meth:`solve`.
     ///     base_pose: The root's (4, 4) world pose at ``q`` (default identity).
-    ///     method: The solve options, as in :meth:`solve` (``max_iter`` 40 by default, as
-    ///         for a :class:`Tracker` frame).
+    ///     method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
+    ///         by default, as for a :class:`Tracker` frame).
     ///
     /// Returns:
     ///     ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``
@@ -940,7 +948,7 @@ impl PyRobot {
     #[pyo3(
         text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=40, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q, targets, dt, *, supports=None, constraints=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q, targets, dt, *, supports=None, constraints=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(mikp_core::tracking::frame_options().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn velocity_step<'py>(
         &self,
@@ -1126,7 +1134,9 @@ impl PyRobot {
     ///         point; a link name for its origin (or the first target's point when it is on
     ///         that link).
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
-    ///         Options of the IK solves, as in :meth:`solve`.
+    ///         Options of the IK solves, as in :meth:`solve`, except ``restarts``: 0 by
+    ///         default, because each solve is warm-started at the last via point to keep the
+    ///         segment short and many are expected to fail before a shorter step is taken.
     ///     timeout: Time budget [s] of each IK solve (default none).
     ///     progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
     ///         a callable called with ``(steps done, steps)`` after each step; an exception
@@ -1146,7 +1156,7 @@ impl PyRobot {
     #[pyo3(
         text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(PlanOptions::default().solve.restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -1213,8 +1223,12 @@ impl PyRobot {
 
     /// Seed 7.1 metrics of the joint path through ``waypoints`` (k, dof) for the point
     /// ``offset`` on ``link`` (root fixed at ``base_pose``): ``D`` (Eq. 7.1), ``L`` (7.2-7.6),
-    /// ``E`` (7.7), ``feasible``, ``min_sigma``, ``accuracy`` (7.10-7.11), ``max_deviation``,
-    /// from ``samples`` intervals (``None``: 400).
+    /// ``E`` (7.7), ``feasible``, ``min_sigma``, ``max_deviation`` (the largest distance of the
+    /// point from its start-end segment), ``propagated`` (the position errors
+    /// ``joint_precision`` propagates to, Eq. 7.10-7.11 ``sigma * sqrt(sum_j |J_j|^2)``, summed
+    /// over the waypoints after the first) and ``accuracy`` (``propagated + max_deviation``:
+    /// the aggregated deviation of the actual path from the planned one, seed Figures 7-8 to
+    /// 7-10), from ``samples`` intervals (``None``: 400).
     ///
     /// With ``support`` (a :class:`Support` or a link name), the metrics are those of the
     /// motion the robot really makes standing on it: the root moves so that the support keeps
@@ -1278,6 +1292,7 @@ impl PyRobot {
             d.set_item("feasible", m.feasible)?;
             d.set_item("min_sigma", m.min_sigma)?;
             d.set_item("accuracy", m.accuracy)?;
+            d.set_item("propagated", m.propagated)?;
             d.set_item("max_deviation", m.max_deviation)?;
             Ok(d)
         })

@@ -8,8 +8,14 @@
 //!   that is apart from it, or to the effector for the last joint on the effector's path);
 //! - feasibility: every sample within the joint limits;
 //! - singularity: the smallest singular value of the effector's position Jacobian along the path;
-//! - accuracy `m` (Eq. 7.10-7.11): the effector position error that a joint precision `sigma`
-//!   propagates to, `sigma * sqrt(sum_j |J_j|^2)`, at its worst along the path;
+//! - accuracy (Eq. 7.10-7.11, Figures 7-8 to 7-10): the aggregated deviation of the actual path
+//!   from the planned one. Two deviations add up: every via point the robot is sent to (each
+//!   knot after the start) carries the error `m = sigma * sqrt(sum_j |J_j|^2)` that a joint
+//!   precision `sigma` propagates to there (Eq. 7.10-7.11; "these errors are aggregated during
+//!   the motion": summed over the via points, [`PathMetrics::propagated`]), and between via
+//!   points the interpolation leaves the straight line ([`PathMetrics::max_deviation`]). More
+//!   via points shrink the second and grow the first, so the sum has a smallest value at some
+//!   number of via points, the seed's "optimal number of via points, in terms of accuracy";
 //! - deviation: the largest distance of the effector from the straight segment between its start
 //!   and end positions.
 
@@ -34,8 +40,12 @@ pub struct PathMetrics {
     /// Smallest singular value of the effector position Jacobian along the path [m/rad]; NaN
     /// when the Jacobian overflowed somewhere (a point or base pose too large for f64).
     pub min_sigma: f64,
-    /// Worst effector position error propagated from the joint precision \[m\].
+    /// The aggregated deviation of the actual path from the planned one (see the module docs):
+    /// `propagated + max_deviation` \[m\].
     pub accuracy: f64,
+    /// The position errors the joint precision propagates to (Eq. 7.11), summed over the via
+    /// points after the start (the knots of the path) \[m\].
+    pub propagated: f64,
     /// Largest distance of the effector from the start-end segment \[m\].
     pub max_deviation: f64,
 }
@@ -145,7 +155,7 @@ pub(crate) fn path_metrics_anchored(
     let mut q = vec![0.0; model.dof()];
     let mut prev_q = path.sample(0.0);
     let (mut length, mut joint_motion) = (0.0f64, 0.0f64);
-    let (mut feasible, mut min_sigma, mut accuracy) = (true, f64::INFINITY, 0.0f64);
+    let (mut feasible, mut min_sigma) = (true, f64::INFINITY);
     let mut positions: Vec<Point3<f64>> = crate::buffer::with_capacity("samples", samples as u128 + 1)?;
     for k in 0..=samples {
         path.sample_into(k as f64 / samples as f64, &mut q);
@@ -175,7 +185,18 @@ pub(crate) fn path_metrics_anchored(
             jv.clone().singular_values().iter().copied().fold(f64::INFINITY, f64::min)
         };
         min_sigma = if smallest.is_nan() || min_sigma.is_nan() { f64::NAN } else { min_sigma.min(smallest) };
-        accuracy = accuracy.max(sigma * jv.norm());
+    }
+    // Eq. 7.10-7.11 at every via point the robot is sent to: sigma times the Frobenius norm of
+    // the position Jacobian there.
+    let mut propagated = 0.0f64;
+    for knot in &path.points()[1..] {
+        let base = base_at(knot, &mut data);
+        data.update(model, knot, &base)?;
+        match anchor {
+            Some(a) => data.relative_jacobian_into(model, a, link, point, &mut jac),
+            None => data.jacobian_into(model, link, point, &mut jac),
+        }
+        propagated += sigma * jac.fixed_rows::<3>(0).norm();
     }
     let (a, b) = (positions[0], positions[samples]);
     let ab = b - a;
@@ -183,13 +204,15 @@ pub(crate) fn path_metrics_anchored(
         let t = if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
         (p - (a + ab * t)).norm()
     };
+    let max_deviation = positions.iter().map(deviation).fold(0.0, f64::max);
     Ok(PathMetrics {
         distance: ab.norm(),
         length,
         joint_motion,
         feasible,
         min_sigma,
-        accuracy,
-        max_deviation: positions.iter().map(deviation).fold(0.0, f64::max),
+        accuracy: propagated + max_deviation,
+        propagated,
+        max_deviation,
     })
 }

@@ -142,7 +142,11 @@ pub struct PlanOptions {
     /// The constraints of every step's solves (default none). A
     /// [`ConstraintSpec::Stability`] is also kept, and certified, at every instant of the motion.
     pub constraints: Vec<ConstraintSpec>,
-    /// Options of the IK solves.
+    /// Options of the IK solves (default [`SolveOptions`]'s with no restarts: each via point's
+    /// solve is warm-started at the last one so that the segment stays short, and many of them
+    /// are expected to fail, with room from the limits first, before the plan takes a shorter
+    /// step; a restart's answer would be far away, and every failing attempt would pay the
+    /// whole restart budget).
     pub solve: SolveOptions,
     /// Largest number of via points per step (default 64).
     pub max_via_points: usize,
@@ -186,7 +190,7 @@ impl Default for PlanOptions {
             max_deviation: 0.005,
             joint_precision: 0.001,
             constraints: Vec::new(),
-            solve: SolveOptions::default(),
+            solve: SolveOptions { restarts: 0, ..SolveOptions::default() },
             max_via_points: 64,
             min_segment_time: 0.05,
             support_tolerance: 1e-4,
@@ -320,7 +324,9 @@ pub struct PlanMetrics {
     pub min_sigma: f64,
     /// Largest deviation of the target point from its straight line \[m\].
     pub max_deviation: f64,
-    /// Worst propagated position error from the joint precision \[m\] (Eq. 7.10-7.11).
+    /// The aggregated deviation of the target point's path from its straight line \[m\]: the
+    /// errors the joint precision propagates to at every via point after the start (Eq.
+    /// 7.10-7.11), summed, plus `max_deviation` (see [`super::metrics`]).
     pub accuracy: f64,
     /// Whether every sample is within the joint limits.
     pub feasible: bool,
@@ -901,7 +907,7 @@ pub fn plan(
                 out.metrics.length += m.length;
                 out.metrics.joint_motion += m.joint_motion;
                 out.metrics.min_sigma = out.metrics.min_sigma.min(m.min_sigma);
-                out.metrics.accuracy = out.metrics.accuracy.max(m.accuracy);
+                out.metrics.accuracy += m.propagated;
                 out.metrics.feasible &= m.feasible;
             }
             let qe = part.sample(1.0);
@@ -918,6 +924,7 @@ pub fn plan(
     if out.metrics.min_sigma.is_infinite() {
         out.metrics.min_sigma = 0.0;
     }
+    out.metrics.accuracy += out.metrics.max_deviation;
     out.stable &= out.success;
     // Success means every step reached, every checked sample within the joint limits, and the
     // margin held at every instant when stability was asked for; with the optimal timing, the

@@ -8,6 +8,6 @@ mod options;
 mod spec;
 mod terms;
 
-pub use options::{Interrupt, Method, Select, SolveOptions, VariableRule};
+pub use options::{DEFAULT_RESTARTS, Interrupt, Method, Select, SolveOptions, VariableRule};
 pub use spec::{Clearance, ConstraintSpec, Objective, Spec, Stability, StabilityModel};
 pub use terms::{Mask, Support, Target};

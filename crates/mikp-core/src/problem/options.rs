@@ -48,6 +48,12 @@ impl FromStr for Select {
     }
 }
 
+/// The default number of restarts: the budget with which a solve with default options reaches
+/// at least 99.9% of the targets reachable within the limits (measured on 10,000 random Panda
+/// poses and NAO arm positions, docs/reliability.md), counted in starts rather than seconds so
+/// that the answer for a seed is the same on any machine and thread count.
+pub const DEFAULT_RESTARTS: usize = 32;
+
 /// Options of a solve. Build with `SolveOptions::default()` and the `with_*` setters or the
 /// public fields.
 #[derive(Debug, Clone)]
@@ -62,7 +68,11 @@ pub struct SolveOptions {
     /// The seed's stop on a small correction: a start ends when the RMS of the joint step falls
     /// below this (default 1e-10 rad or m).
     pub step_tolerance: f64,
-    /// Extra random starts after `q0` (default 0).
+    /// Extra starts after `q0` (default [`DEFAULT_RESTARTS`]): Algorithm 2's library posture,
+    /// Algorithms 8 and 10's searched start, then random starts within the limits (with
+    /// supports, perturbations of `q0`). With [`Select::First`] they run only while no start
+    /// has succeeded, so a target reached from `q0` costs one start and an unreachable one all
+    /// of them; 0 is the single start from `q0`.
     pub restarts: usize,
     /// Seed of the random starts; start `i` draws from its own stream (default 0).
     pub seed: u64,
@@ -180,7 +190,7 @@ impl Default for SolveOptions {
             tolerance: 1e-6,
             max_iterations: 200,
             step_tolerance: 1e-10,
-            restarts: 0,
+            restarts: DEFAULT_RESTARTS,
             seed: 0,
             timeout: None,
             select: Select::First,

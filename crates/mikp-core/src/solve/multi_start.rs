@@ -1,6 +1,8 @@
-//! Multi-start: `restarts` more starts after `q0`, random within the limits (start `i` has its
-//! own stream of `seed`), run in parallel with rayon until a success, all starts, or the
-//! timeout, whichever comes first.
+//! Multi-start: `restarts` more starts after `q0` (the seed's own start strategies first,
+//! Algorithm 2's library posture and Algorithms 8/10's searched start, then random ones within
+//! the limits, start `i` from its own stream of `seed`: see [`start_point`]), run in parallel
+//! with rayon until a success, all starts, or the timeout, whichever comes first. The answer is
+//! the lowest-index success, so it is the same on any thread count.
 
 use super::descent::{Attempt, Cancel, Ctx, Effort, StepRule, descend};
 use super::methods;
@@ -65,31 +67,61 @@ fn verdict(problem: &Problem<'_>, q: &[f64], tolerance: f64, ws: &mut Workspace)
     Verdict { success, residual, broken, errors, base, report: problem.stability_report_of(&mut ws.data) }
 }
 
+/// Restarts given to the seed's own start strategies before the random ones (see
+/// [`start_point`]).
+const STRATEGY_STARTS: usize = 2;
+
+/// The most joints for which restart 2 is Algorithms 8 and 10's searched start: the search
+/// makes about 180 passes over the model per joint (Algorithm 8's 64 interval steps of two
+/// least-squares corrections each, Algorithm 10's 50 samples), so `dof` of them cost about as
+/// much as `dof` starts of 200 iterations; beyond this size a random start is worth more.
+const SEARCHED_START_MAX_DOF: usize = 64;
+
+/// Start `index` of a multi-start. Start 0 is `q0`. Unless the method already begins with
+/// them ([`Method::searches_its_start`]), restart 1 is Algorithm 2's start (the library posture
+/// of least residual) and restart 2 is Algorithms 8 and 10's (interval search then range
+/// refinement from `q0`, on models of at most [`SEARCHED_START_MAX_DOF`] joints). Every other
+/// restart, and a strategy start that would just repeat `q0`, is random from its own stream of
+/// `opts.seed`: within the limits (redrawn while in collision, up to [`CLEAR_DRAWS`] draws), or
+/// with supports a perturbation of `q0`.
+fn start_point(ctx: &Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Vec<f64> {
+    let (problem, opts) = (ctx.problem, ctx.opts);
+    if index == 0 {
+        return q0.to_vec();
+    }
+    if index <= STRATEGY_STARTS && !method.searches_its_start() {
+        let strategy = match index {
+            1 => Some(methods::init::posture_library(ctx, q0, ws)),
+            _ if q0.len() <= SEARCHED_START_MAX_DOF => Some(methods::init::interval_then_refine(ctx, q0, ws)),
+            _ => None,
+        };
+        if let Some(q) = strategy.filter(|q| q.as_slice() != q0) {
+            return q;
+        }
+    }
+    let mut stream = Stream::new(opts.seed, index as u64);
+    // With supports, a configuration drawn over the whole range puts the legs anywhere and
+    // rarely helps: restarts perturb q0 instead, by up to 10%, 20%, 30% or 40% of each joint's
+    // range in turn (clipped).
+    if problem.is_anchored() {
+        let fraction = 0.1 * (1 + (index - 1) % 4) as f64;
+        return stream.perturbation(q0, problem.lower(), problem.upper(), fraction);
+    }
+    // A random start in collision begins by climbing out of it: draw again (from the start's
+    // own stream, so still reproducible) until a start keeps the collision margins.
+    let mut q = stream.configuration(problem.lower(), problem.upper());
+    for _ in 1..CLEAR_DRAWS {
+        if problem.collision_free(&q, ws) {
+            break;
+        }
+        q = stream.configuration(problem.lower(), problem.upper());
+    }
+    q
+}
+
 fn run_start(ctx: Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Checked {
     let (problem, opts, cancel) = (ctx.problem, ctx.opts, ctx.cancel);
-    let start = match index {
-        0 => q0.to_vec(),
-        // With supports, a configuration drawn over the whole range puts the legs anywhere and
-        // rarely helps: restarts perturb q0 instead, by up to 10%, 20%, 30% or 40% of each
-        // joint's range in turn (clipped).
-        i if problem.is_anchored() => {
-            let fraction = 0.1 * (1 + (i - 1) % 4) as f64;
-            Stream::new(opts.seed, index as u64).perturbation(q0, problem.lower(), problem.upper(), fraction)
-        }
-        // A random start in collision begins by climbing out of it: draw again (from the
-        // start's own stream, so still reproducible) until a start keeps the collision margins.
-        _ => {
-            let mut stream = Stream::new(opts.seed, index as u64);
-            let mut q = stream.configuration(problem.lower(), problem.upper());
-            for _ in 1..CLEAR_DRAWS {
-                if problem.collision_free(&q, ws) {
-                    break;
-                }
-                q = stream.configuration(problem.lower(), problem.upper());
-            }
-            q
-        }
-    };
+    let start = start_point(&ctx, q0, method, index, ws);
     let mut attempt = methods::run(method, &ctx, &start, ws);
     let mut check = verdict(problem, &attempt.q, opts.tolerance, ws);
     let mut repair_iterations = 0;

@@ -177,6 +177,20 @@ impl Method {
     pub fn all() -> impl Iterator<Item = Method> {
         REGISTRY.iter().map(|e| e.method)
     }
+
+    /// Whether every start of the method begins with the seed's start search (Algorithm 2's
+    /// library posture, Algorithms 8 and 10's interval search), so that a multi-start's
+    /// strategy restarts would only repeat it.
+    pub(crate) fn searches_its_start(self) -> bool {
+        matches!(
+            self,
+            Method::PostureLibrary
+                | Method::IntervalInit
+                | Method::IntervalInitSeed
+                | Method::MikpStar
+                | Method::MikpStarSeed
+        )
+    }
 }
 
 fn entry(method: Method) -> &'static Entry {
