@@ -132,7 +132,10 @@ def test_memory_stays_bounded_over_100k_solves(nao: mikp.Robot) -> None:
         if i % 1000 == 0:  # error paths allocate too
             with pytest.raises(ValueError):
                 nao.solve(targets[0], q0=bad_q0)
-        sol = nao.solve(targets[i % 100], q0=q0, max_iter=20)
+        # One start each (the default restarts would run 33 for the 29 in 100 that fail in 20
+        # iterations, and multiply the test's time by seven); the restarts' memory is the
+        # parallel tests' and the batch tests' concern.
+        sol = nao.solve(targets[i % 100], q0=q0, max_iter=20, restarts=0)
         assert sol.q.shape == (nao.dof,)
 
     for i in range(5000):

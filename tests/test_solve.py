@@ -197,10 +197,14 @@ def test_full_pose_and_masked_targets(panda: tuple[mikp.Robot, PinFK]) -> None:
 def test_max_iter_zero_and_timeout_zero_are_failures_not_errors(panda: tuple[mikp.Robot, PinFK]) -> None:
     arm, _ = panda
     goal = arm.link_pose(np.array([0.2, -0.3, 0.1, -1.8, 0.2, 1.6, 0.4]), "panda_link8")
-    for kwargs in ({"max_iter": 0}, {"timeout": 0.0}):
+    # A single start (restarts=0) returns its start; a spent budget runs no restart.
+    for kwargs in ({"max_iter": 0, "restarts": 0}, {"timeout": 0.0}):
         sol = arm.solve([mikp.Target("panda_link8", goal)], **kwargs)  # type: ignore[arg-type]
         assert not sol.success and sol.iterations == 0
         np.testing.assert_array_equal(sol.q, arm.neutral())
+    # With the default restarts every start is returned as it began: the answer is one of them.
+    sol = arm.solve([mikp.Target("panda_link8", goal)], max_iter=0)
+    assert not sol.success and sol.iterations == 0 and sol.starts_run == mikp._mikp.defaults()["solve"]["restarts"] + 1
 
 
 @pytest.mark.parametrize(

@@ -268,7 +268,7 @@ def _at_least_visible_span(ax: Axes) -> None:
 
 
 #: The metrics :func:`plan_metrics` draws: (key of :meth:`mikp.Robot.path_metrics`, label).
-METRICS = (("L", "end-effector path length L [m]"), ("E", "aggregated joint distance E"), ("accuracy", "accuracy m [m]"))
+METRICS = (("L", "end-effector path length L [m]"), ("E", "aggregated joint distance E"), ("accuracy", "accuracy: aggregated deviation [m]"))
 
 
 def plan_metrics(

@@ -94,7 +94,7 @@ pub fn path_metrics(
     samples: usize,
     sigma: f64,
 ) -> Result<PathMetrics> {
-    path_metrics_anchored(model, path, link, point, samples, sigma, None, &|_, _| *base)
+    path_metrics_anchored(model, path, &path.points()[1..], link, point, samples, sigma, None, &|_, _| *base)
 }
 
 /// [`path_metrics`] of the motion the robot really makes when `support` stays put: the root
@@ -121,17 +121,20 @@ pub fn path_metrics_supported(
         offset: support.offset,
         world: data.link_poses[anchor_link] * support.offset,
     };
-    path_metrics_anchored(model, path, link, point, samples, sigma, Some(anchor_link), &|q, d| {
+    path_metrics_anchored(model, path, &path.points()[1..], link, point, samples, sigma, Some(anchor_link), &|q, d| {
         anchor.base_at(model, q, d)
     })
 }
 
 /// [`path_metrics`] with the base pose a function of the configuration (a base implied by the
-/// support `anchor`, relative to which the Jacobian is then taken).
+/// support `anchor`, relative to which the Jacobian is then taken) and the via points after the
+/// start given as `via` (the path's own points for a path through waypoints; a piece of a plan
+/// passes its end, its other points being control points).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn path_metrics_anchored(
     model: &Model,
     path: &JointPath,
+    via: &[Vec<f64>],
     link: usize,
     point: &Point3<f64>,
     samples: usize,
@@ -189,7 +192,7 @@ pub(crate) fn path_metrics_anchored(
     // Eq. 7.10-7.11 at every via point the robot is sent to: sigma times the Frobenius norm of
     // the position Jacobian there.
     let mut propagated = 0.0f64;
-    for knot in &path.points()[1..] {
+    for knot in via {
         let base = base_at(knot, &mut data);
         data.update(model, knot, &base)?;
         match anchor {

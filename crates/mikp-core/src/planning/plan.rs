@@ -893,10 +893,12 @@ pub fn plan(
                 let d = clear.min_distance.unwrap_or(f64::INFINITY);
                 out.metrics.min_distance = Some(out.metrics.min_distance.map_or(d, |m: f64| m.min(d)));
             }
+            let qe = part.sample(1.0);
             if let Some((link, point, _, _)) = frame.line {
                 let m = super::metrics::path_metrics_anchored(
                     model,
                     &part,
+                    std::slice::from_ref(&qe),
                     link,
                     &point,
                     64,
@@ -910,7 +912,6 @@ pub fn plan(
                 out.metrics.accuracy += m.propagated;
                 out.metrics.feasible &= m.feasible;
             }
-            let qe = part.sample(1.0);
             out.base_poses.push(frame.base_at(model, &qe, &mut checker.data));
             out.waypoints.push(qe);
             let t = if i + 1 == count { seg.duration } else { seg.time_of(seg.path.breaks()[i + 1]) };
