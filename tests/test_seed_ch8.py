@@ -67,3 +67,89 @@ def test_raise_hand_with_stability_converges_within_the_seeds_budget(nao: mikp.R
         assert np.abs(nao_pin.pose(sol.q, sole, sol.base_pose) - nao_pin.pose(demo.q0, sole)).max() < 1e-6
     feet = np.vstack([nao.contact_points(s) @ nao_pin.pose(demo.q0, s)[:3, :3].T + nao_pin.pose(demo.q0, s)[:3, 3] for s in ("l_sole", "r_sole")])
     assert signed_distance(hull(feet[:, :2]), nao_pin.com(sol.q, sol.base_pose)[:2]) >= 0.01 - 1e-6
+
+
+RIGHT_ARM = {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand"}
+#: Algorithms 4 and 6 as written pick their joint without looking at the residual and stall.
+LITERAL_STALLING = {"single_variable_diagonal", "single_variable_column_sum"}
+
+
+def _moved(robot: mikp.Robot, q0: np.ndarray, q: np.ndarray, tol: float = 1e-9) -> set[str]:
+    return {n for n, a, b in zip(robot.joint_names, q0, q) if abs(a - b) > tol}
+
+
+def _feet_hull(nao: mikp.Robot, nao_pin: PinFK, q0: np.ndarray, extra: np.ndarray | None = None) -> np.ndarray:
+    """The support polygon, independently: the soles' contact points placed by Pinocchio at
+    ``q0`` (and ``extra`` world points), their hull in the ground plane."""
+    feet = [nao.contact_points(s) @ nao_pin.pose(q0, s)[:3, :3].T + nao_pin.pose(q0, s)[:3, 3] for s in ("l_sole", "r_sole")]
+    if extra is not None:
+        feet.append(extra)
+    return hull(np.vstack(feet)[:, :2])
+
+
+@pytest.mark.parametrize("stability", [False, True])
+@pytest.mark.parametrize("method", [m for m in mikp.METHODS if m not in LITERAL_STALLING])
+def test_raise_hand_moves_the_right_arm_alone(nao: mikp.Robot, nao_pin: PinFK, method: str, stability: bool) -> None:
+    """Seed 8.1 with the default minimal motion: every method but the literal Algorithms 4 and
+    6 converges within the seed's 25 iterations, with and without ``Stability(0.01)`` ("this
+    transition does not affect the robot stability"), and moves right-arm joints only (every
+    other joint within 1e-9 rad of the start); the hand and the soles by Pinocchio, the margin
+    by Pinocchio's CoM in an independent hull."""
+    demo = demos.seed_raise_hand(nao)
+    constraints = [mikp.Stability(0.01)] if stability else []
+    sol = nao.solve(demo.targets, supports=demo.supports, q0=demo.q0, method=method, max_iter=ITERATIONS, constraints=constraints)  # type: ignore[arg-type]
+    assert sol.success and sol.iterations <= ITERATIONS, sol
+    assert _moved(nao, demo.q0, sol.q) <= RIGHT_ARM, _moved(nao, demo.q0, sol.q)
+    hand = nao_pin.pose(sol.q, "r_gripper", sol.base_pose)
+    assert np.linalg.norm(hand[:3, 3] - demo.targets[0].goal[:3, 3]) <= 1e-6
+    for sole in ("l_sole", "r_sole"):
+        assert np.abs(nao_pin.pose(sol.q, sole, sol.base_pose) - nao_pin.pose(demo.q0, sole)).max() < 1e-6
+    if stability:
+        margin = signed_distance(_feet_hull(nao, nao_pin, demo.q0), nao_pin.com(sol.q, sol.base_pose)[:2])
+        assert margin >= 0.01 - 1e-6
+
+
+def test_minimal_motion_off_moves_the_legs_as_the_seed_iteration_does(nao: mikp.Robot) -> None:
+    """The opt-out: ``minimal_motion=False`` runs the full-Jacobian step on every joint, whose
+    minimum-norm correction also moves the legs (what the default keeps still)."""
+    demo = demos.seed_raise_hand(nao)
+    sol = nao.solve(demo.targets, supports=demo.supports, q0=demo.q0, method="basic", max_iter=ITERATIONS, minimal_motion=False)
+    assert sol.success
+    assert _moved(nao, demo.q0, sol.q) - RIGHT_ARM, "the whole-body step moved the arm alone"
+
+
+def _implied_base(nao_pin: PinFK, q0: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The root's pose at ``q`` that keeps the left sole where it is at ``q0`` (by Pinocchio)."""
+    return nao_pin.pose(q0, "l_sole") @ np.linalg.inv(nao_pin.pose(q, "l_sole"))
+
+
+LEGS = [("LHipRoll", "RHipRoll", -1.0), ("LHipPitch", "RHipPitch", 1.0), ("LKneePitch", "RKneePitch", 1.0),
+        ("LAnklePitch", "RAnklePitch", 1.0), ("LAnkleRoll", "RAnkleRoll", -1.0)]
+
+
+def test_stand_to_sit_on_the_seat_is_stable_symmetric_and_moves_the_legs_alone(nao: mikp.Robot, nao_pin: PinFK) -> None:
+    """Seed 8.2: the left hip to its seated place with the buttocks a contact reached at the
+    goal, ``Stability(0.01)``: the answer's legs mirror (roll joints with opposite signs)
+    within 0.02 rad, the head and arms do not move, and the GCoM is inside the hull of the
+    feet and the seat (Pinocchio's CoM, an independent hull) at every iterate of the
+    process (the seed's Figure 8-22)."""
+    demo = demos.seed_stand_to_sit(nao)
+    sol = nao.solve(demo.targets, supports=demo.supports, q0=demo.q0, max_iter=ITERATIONS, constraints=[mikp.Stability(0.01)], iterates=True)
+    assert sol.success and sol.iterations <= ITERATIONS, sol
+    hip = nao_pin.pose(sol.q, "LHip", sol.base_pose)
+    assert np.linalg.norm(hip[:3, 3] - demo.targets[0].goal[:3, 3]) <= 1e-6
+    assert np.abs(nao_pin.pose(sol.q, "r_sole", sol.base_pose) - nao_pin.pose(demo.q0, "r_sole")).max() < 1e-6
+    q = dict(zip(nao.joint_names, sol.q))
+    for left, right, sign in LEGS:
+        assert abs(q[left] - sign * q[right]) <= 0.02, (left, q[left], right, q[right])
+    legs = {n for n in nao.joint_names if n[1:].startswith(("Hip", "Knee", "Ankle"))}
+    assert _moved(nao, demo.q0, sol.q) <= legs, _moved(nao, demo.q0, sol.q)
+    # The seat: the target's contact points at its goal, in the hip's orientation at q0.
+    seat, contacts = demo.targets[0], demo.targets[0].contacts
+    assert contacts is not None
+    region = _feet_hull(nao, nao_pin, demo.q0, seat.goal[:3, 3] + contacts @ nao_pin.pose(demo.q0, "LHip")[:3, :3].T)
+    iterates = list(sol.iterates) + [sol.q]
+    assert len(iterates) == sol.iterations + 1
+    for k, qk in enumerate(iterates):
+        com = nao_pin.com(qk, _implied_base(nao_pin, demo.q0, qk))
+        assert signed_distance(region, com[:2]) >= 0.01 - 1e-6, (k, signed_distance(region, com[:2]))

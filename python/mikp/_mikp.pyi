@@ -71,10 +71,17 @@ class Target:
         weight: Scale of the target's rows in the least squares (> 0).
         priority: Priority level, 0 the highest (used by ``method="prioritized"``,
             ``"hierarchical"`` and ``"auto"``).
+        contact: A contact reached at the goal (the seed's section 8.2: the buttocks on the
+            seat at the sitting posture): ``True`` (the link's own contact points, as for a
+            :class:`Support`) or (k, 3) contact points in the link frame. The link, placed at
+            its goal (in its ``q0`` orientation when the goal leaves the rotation free), is
+            then one more support of the :class:`Stability` region, the final posture's: the
+            GCoM is kept inside the region of the supports and these contacts together at
+            every iterate. It holds nothing itself: the link moves to its goal.
 
     Raises:
         ValueError: a goal of another shape, a non-rigid or non-finite pose, a weight <= 0,
-            a negative priority, a mask that constrains nothing.
+            a negative priority, a mask that constrains nothing, empty or non-finite contacts.
     """
 
     def __new__(
@@ -86,6 +93,7 @@ class Target:
         mask: _MaskSpec | None = None,
         weight: float = 1.0,
         priority: int = 0,
+        contact: bool | npt.ArrayLike = False,
     ) -> Target: ...
     @property
     def link(self) -> str: ...
@@ -100,6 +108,12 @@ class Target:
     def weight(self) -> float: ...
     @property
     def priority(self) -> int: ...
+    @property
+    def contact(self) -> bool:
+        """Whether the target is a contact reached at its goal."""
+    @property
+    def contacts(self) -> _FloatArray | None:
+        """The contact points of a goal contact in the link frame, (k, 3), or ``None``."""
     def __reduce__(self) -> tuple[Callable[[tuple[object, ...]], Target], tuple[tuple[object, ...]]]:
         """Pickling, exactly: ``(mikp._pickle.target, (state,))``, the goal and offset as
         translation and unit quaternion (a (4, 4) matrix would not give back the same bits)."""
@@ -398,6 +412,9 @@ class Solution:
     @property
     def history(self) -> _FloatArray:
         """(iterations, 2): residual before and RMS step of each iteration."""
+    @property
+    def iterates(self) -> _FloatArray:
+        """With ``iterates=True``: the configuration before each iteration of :attr:`history`, (iterations, dof)."""
     @property
     def method(self) -> str:
         """The method that produced the answer (``auto`` resolved)."""
@@ -925,6 +942,8 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
+        minimal_motion: bool = True,
+        iterates: bool = False,
     ) -> Plan:
         """Plans a motion through ``steps`` (seed chapter 7).
 
@@ -985,7 +1004,7 @@ class Robot:
                 ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target
                 point; a link name for its origin (or the first target's point when it is on
                 that link).
-            method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
+            method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures, minimal_motion, iterates:
                 Options of the IK solves, as in :meth:`solve`.
             timeout: Time budget [s] of each IK solve (default none).
             progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
@@ -1059,6 +1078,8 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
+        minimal_motion: bool = True,
+        iterates: bool = False,
     ) -> Solution:
         """Solves the Multiple IKP: every target reaches its goal while every support stays put.
 
@@ -1085,6 +1106,16 @@ class Robot:
             max_step: Largest joint change per step [rad or m] (non-damped methods);
                 ``math.inf`` for the seed's unbounded steps.
             postures: Extra named start postures for ``"posture_library"``, ``"mikp_star"`` and ``"mikp_star_seed"``.
+            minimal_motion: Move only the chains the problem needs (default): first the
+                joints from the root to the targets (a hand's arm), then, if that fails, also
+                those between the first support and the targets and the other supports (the
+                legs), and only then every joint (for a constraint: stability may need the
+                arms). Joints outside the chain that answered stay exactly at ``q0``. Every
+                method runs inside it, the literal ``*_seed`` variants too (their steps are
+                the seed's); ``False`` runs the method on every joint at once, as the seed's
+                whole-body iteration does. ``iterations`` counts the stage that answered.
+            iterates: Record the configuration before every iteration in
+                :attr:`Solution.iterates` (off by default: ``dof`` values per iteration).
             constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
                 Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
                 ``"auto"`` uses the strict hierarchy (stability, then targets, then
@@ -1126,6 +1157,8 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
+        minimal_motion: bool = True,
+        iterates: bool = False,
         progress: bool | Callable[[int, int], object] | None = None,
     ) -> list[Solution]:
         """:meth:`solve` for each target list, in parallel (same supports, start and options).

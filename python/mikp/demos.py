@@ -93,15 +93,20 @@ SEATED = {"LHipPitch": -1.2, "RHipPitch": -1.2, "LKneePitch": 1.2, "RKneePitch":
 def seed_stand_to_sit(robot: mikp.Robot) -> Demo:
     """Seed 8.2 as the seed ran it: from all joints zero (standing), both feet planted, one
     target on the left hip (``LHip``) at its place in the seated posture :data:`SEATED` (the
-    feet where they stand). Without stability the torso stays upright and the GCoM falls behind
-    the feet."""
+    feet where they stand), and "an additional support on the buttocks at the sitting
+    posture": the target is a contact reached at its goal (``Target(contact=...)``), the seat
+    under both hip joints (the left hip's origin and the right hip's, in the left hip's frame
+    at ``q0``), so the stability region is the hull of the feet and the seat. Without
+    stability the torso stays upright and the GCoM falls behind the feet."""
     q0 = robot.neutral()  # all joints zero, the elbow rolls at the nearest limit (zero is outside)
     seated = _joints(robot, q0, **SEATED)
     # The root where the left sole keeps its pose of q0 (the feet do not move).
     base = robot.link_pose(q0, "l_sole") @ np.linalg.inv(robot.link_pose(seated, "l_sole"))
     goal = (base @ robot.link_pose(seated, "LHip"))[:3, 3]
-    title = "seed 8.2: from zero posture, left hip to its seated place, feet planted"
-    return Demo("seed-stand-to-sit", title, q0, [mikp.Target("LHip", goal)], [mikp.Support("l_sole"), mikp.Support("r_sole")])
+    right_hip = (np.linalg.inv(robot.link_pose(q0, "LHip")) @ robot.link_pose(q0, "RHip"))[:3, 3]
+    seat = mikp.Target("LHip", goal, contact=np.array([np.zeros(3), right_hip]))
+    title = "seed 8.2: from zero posture, left hip to its seated place on a seat, feet planted"
+    return Demo("seed-stand-to-sit", title, q0, [seat], [mikp.Support("l_sole"), mikp.Support("r_sole")])
 
 
 #: The demos by CLI name.

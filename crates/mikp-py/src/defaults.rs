@@ -23,6 +23,8 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     solve.set_item("top_k", s.top_k)?;
     solve.set_item("line_search", s.line_search)?;
     solve.set_item("max_step", s.max_step)?;
+    solve.set_item("minimal_motion", s.minimal_motion)?;
+    solve.set_item("iterates", s.iterates)?;
     let p = PlanOptions::default();
     let plan = PyDict::new(py);
     plan.set_item("interpolation", p.interpolation.name())?;

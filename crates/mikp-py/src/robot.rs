@@ -742,6 +742,16 @@ impl PyRobot {
     ///     max_step: Largest joint change per step [rad or m] (non-damped methods);
     ///         ``math.inf`` for the seed's unbounded steps.
     ///     postures: Extra named start postures for ``"posture_library"``, ``"mikp_star"`` and ``"mikp_star_seed"``.
+    ///     minimal_motion: Move only the chains the problem needs (default): first the
+    ///         joints from the root to the targets (a hand's arm), then, if that fails, also
+    ///         those between the first support and the targets and the other supports (the
+    ///         legs), and only then every joint (for a constraint: stability may need the
+    ///         arms). Joints outside the chain that answered stay exactly at ``q0``. Every
+    ///         method runs inside it, the literal ``*_seed`` variants too (their steps are
+    ///         the seed's); ``False`` runs the method on every joint at once, as the seed's
+    ///         whole-body iteration does. ``iterations`` counts the stage that answered.
+    ///     iterates: Record the configuration before every iteration in
+    ///         :attr:`Solution.iterates` (off by default: ``dof`` values per iteration).
     ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
     ///         Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
     ///         ``"auto"`` uses the strict hierarchy (stability, then targets, then
@@ -764,9 +774,9 @@ impl PyRobot {
     /// honestly. ``restarts`` beyond what the time allows are bounded by ``timeout`` (a huge
     /// count without a timeout runs until a start succeeds).
     #[pyo3(
-        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False)"
     )]
-    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
@@ -787,6 +797,8 @@ impl PyRobot {
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
+        minimal_motion: bool,
+        iterates: bool,
     ) -> PyResult<PySolution> {
         let options = SolveKeywords {
             method,
@@ -800,6 +812,8 @@ impl PyRobot {
             line_search,
             max_step,
             postures,
+            minimal_motion,
+            iterates,
         }
         .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
@@ -813,9 +827,9 @@ impl PyRobot {
     /// count grows (about every 20 ms, and once at the end); an exception it raises stops the
     /// batch and propagates.
     #[pyo3(
-        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, progress=None)"
+        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False, progress=None)"
     )]
-    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, progress=None))]
+    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -836,6 +850,8 @@ impl PyRobot {
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
+        minimal_motion: bool,
+        iterates: bool,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PySolution>> {
         let options = SolveKeywords {
@@ -850,6 +866,8 @@ impl PyRobot {
             line_search,
             max_step,
             postures,
+            minimal_motion,
+            iterates,
         }
         .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
@@ -910,6 +928,8 @@ impl PyRobot {
             line_search,
             max_step,
             postures,
+            minimal_motion: opt().minimal_motion,
+            iterates: opt().iterates,
         }
         .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
@@ -975,6 +995,8 @@ impl PyRobot {
             line_search,
             max_step,
             postures,
+            minimal_motion: opt().minimal_motion,
+            iterates: opt().iterates,
         }
         .options(&self.model)?;
         let targets = crate::solve::targets_of(targets)?;
@@ -1125,7 +1147,7 @@ impl PyRobot {
     ///         ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target
     ///         point; a link name for its origin (or the first target's point when it is on
     ///         that link).
-    ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures:
+    ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures, minimal_motion, iterates:
     ///         Options of the IK solves, as in :meth:`solve`.
     ///     timeout: Time budget [s] of each IK solve (default none).
     ///     progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
@@ -1144,9 +1166,9 @@ impl PyRobot {
     ///     UnknownLinkError: an unknown ``jerk_link``.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
-        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -1179,6 +1201,8 @@ impl PyRobot {
         line_search: bool,
         max_step: f64,
         postures: Option<&Bound<'_, PyAny>>,
+        minimal_motion: bool,
+        iterates: bool,
     ) -> PyResult<crate::plan::PyPlan> {
         let solve = SolveKeywords {
             method,
@@ -1192,6 +1216,8 @@ impl PyRobot {
             line_search,
             max_step,
             postures,
+            minimal_motion,
+            iterates,
         }
         .options(&self.model)?;
         let keywords = crate::plan::PlanKeywords {

@@ -29,10 +29,17 @@ use std::time::Duration;
 ///     weight: Scale of the target's rows in the least squares (> 0).
 ///     priority: Priority level, 0 the highest (used by ``method="prioritized"``,
 ///         ``"hierarchical"`` and ``"auto"``).
+///     contact: A contact reached at the goal (the seed's section 8.2: the buttocks on the
+///         seat at the sitting posture): ``True`` (the link's own contact points, as for a
+///         :class:`Support`) or (k, 3) contact points in the link frame. The link, placed at
+///         its goal (in its ``q0`` orientation when the goal leaves the rotation free), is
+///         then one more support of the :class:`Stability` region, the final posture's: the
+///         GCoM is kept inside the region of the supports and these contacts together at
+///         every iterate. It holds nothing itself: the link moves to its goal.
 ///
 /// Raises:
 ///     ValueError: a goal of another shape, a non-rigid or non-finite pose, a weight <= 0,
-///         a negative priority, a mask that constrains nothing.
+///         a negative priority, a mask that constrains nothing, empty or non-finite contacts.
 #[pyclass(frozen, module = "mikp._mikp", name = "Target")]
 #[derive(Clone)]
 pub(crate) struct PyTarget {
@@ -65,8 +72,9 @@ fn parse_mask(obj: Option<&Bound<'_, PyAny>>, default: Mask) -> PyResult<Mask> {
 #[pymethods]
 impl PyTarget {
     #[new]
-    #[pyo3(text_signature = "(link, goal, *, offset=None, mask=None, weight=1.0, priority=0)")]
-    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=Target::DEFAULT_WEIGHT, priority=IntArg::Value(Target::DEFAULT_PRIORITY.into())))]
+    #[pyo3(text_signature = "(link, goal, *, offset=None, mask=None, weight=1.0, priority=0, contact=False)")]
+    #[pyo3(signature = (link, goal, *, offset=None, mask=None, weight=Target::DEFAULT_WEIGHT, priority=IntArg::Value(Target::DEFAULT_PRIORITY.into()), contact=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         link: String,
         goal: &Bound<'_, PyAny>,
@@ -74,6 +82,7 @@ impl PyTarget {
         mask: Option<&Bound<'_, PyAny>>,
         weight: f64,
         priority: IntArg,
+        contact: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (goal_pose, default_mask) = match shape_of(goal, "goal")?.as_slice() {
             [3] => {
@@ -92,6 +101,15 @@ impl PyTarget {
         inner.mask = parse_mask(mask, default_mask)?;
         inner.weight = weight;
         inner.priority = u32::try_from(priority.within("priority", 0, u32::MAX.into(), false)?).expect("in range");
+        if let Some(c) = contact.filter(|c| !c.is_none()) {
+            match c.cast::<pyo3::types::PyBool>() {
+                Ok(flag) => inner.contact = flag.is_true(),
+                Err(_) => {
+                    inner.contact = true;
+                    inner.contacts = crate::constraints::contacts_of(Some(c))?;
+                }
+            }
+        }
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyTarget { inner })
     }
@@ -100,7 +118,8 @@ impl PyTarget {
     /// translation and unit quaternion (a (4, 4) matrix would not give back the same bits).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyTuple>,))> {
         let t = &self.inner;
-        let state = (t.link.as_str(), pose_state(&t.pose), pose_state(&t.offset), t.mask.0, t.weight, t.priority);
+        let contacts = t.contacts.as_ref().map(|c| c.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
+        let state = (t.link.as_str(), pose_state(&t.pose), pose_state(&t.offset), t.mask.0, t.weight, t.priority, t.contact, contacts);
         Ok((py.import("mikp._pickle")?.getattr("target")?, (state.into_pyobject(py)?,)))
     }
 
@@ -113,9 +132,12 @@ impl PyTarget {
         mask: [bool; 6],
         weight: f64,
         priority: u32,
+        contact: bool,
+        contacts: Option<Vec<[f64; 3]>>,
     ) -> PyResult<Self> {
         let (pose, offset) = (pose_from_state(pose)?, pose_from_state(offset)?);
-        let inner = Target { link, pose, offset, mask: Mask(mask), weight, priority };
+        let contacts = contacts.map(|c| c.into_iter().map(nalgebra::Point3::from).collect());
+        let inner = Target { link, pose, offset, mask: Mask(mask), weight, priority, contact, contacts };
         inner.validate().map_err(PyMikpError::from)?;
         Ok(PyTarget { inner })
     }
@@ -151,6 +173,18 @@ impl PyTarget {
         self.inner.priority
     }
 
+    /// Whether the target is a contact reached at its goal.
+    #[getter]
+    fn contact(&self) -> bool {
+        self.inner.contact
+    }
+
+    /// The contact points of a goal contact in the link frame, (k, 3), or ``None``.
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
+        self.inner.contacts.as_ref().map(|c| points_to_py(py, c))
+    }
+
     fn __repr__(&self) -> String {
         let t = self.inner.pose.translation.vector;
         let kind = if self.inner.mask == Mask::POSITION {
@@ -165,6 +199,12 @@ impl PyTarget {
             self.inner.link, t.x, t.y, t.z, self.inner.weight, self.inner.priority
         )
     }
+}
+
+/// Contact points as a (k, 3) array.
+fn points_to_py<'py>(py: Python<'py>, points: &[Point3<f64>]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    matrix_to_py(py, flat, points.len(), 3)
 }
 
 /// A link that stays where it is at ``q0`` (a foot on the floor, a hand on a table).
@@ -215,10 +255,7 @@ impl PySupport {
 
     #[getter]
     fn contacts<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.inner.contacts.as_ref().map(|c| {
-            let flat: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-            matrix_to_py(py, flat, c.len(), 3)
-        })
+        self.inner.contacts.as_ref().map(|c| points_to_py(py, c))
     }
 
     #[getter]
@@ -364,6 +401,13 @@ impl PySolution {
         matrix_to_py(py, flat, self.inner.history.len(), 2)
     }
 
+    /// With ``iterates=True``: the configuration before each iteration of :attr:`history`, (iterations, dof).
+    #[getter]
+    fn iterates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.iterates.iter().flatten().copied().collect();
+        matrix_to_py(py, flat, self.inner.iterates.len(), self.inner.q.len())
+    }
+
     /// The method that produced the answer (``auto`` resolved).
     #[getter]
     fn method(&self) -> &'static str {
@@ -445,6 +489,8 @@ pub(crate) struct SolveKeywords<'a, 'py> {
     pub(crate) line_search: bool,
     pub(crate) max_step: f64,
     pub(crate) postures: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) minimal_motion: bool,
+    pub(crate) iterates: bool,
 }
 
 /// A `timeout=` in seconds as the core's [`Duration`]: negative or NaN is refused, a budget
@@ -474,6 +520,8 @@ impl SolveKeywords<'_, '_> {
             top_k: self.top_k.count("top_k")?,
             line_search: self.line_search,
             max_step: self.max_step,
+            minimal_motion: self.minimal_motion,
+            iterates: self.iterates,
             ..SolveOptions::default()
         };
         if let Some(v) = self.postures.filter(|p| !p.is_none()) {

@@ -83,6 +83,19 @@ pub struct SolveOptions {
     pub postures: Vec<(String, Vec<f64>)>,
     /// Record the residual and step norm of every iteration (default true).
     pub history: bool,
+    /// Record the configuration before every iteration in
+    /// [`Solution::iterates`](crate::solve::Solution::iterates) (default false: on a model of
+    /// many joints it is `dof` values per iteration), e.g. to check a constraint along the
+    /// process (the seed's Figure 8-22).
+    pub iterates: bool,
+    /// Minimal motion (default true): the solve first moves only the joints on the chains from
+    /// the root to the targets, then, if that fails, also those between the anchoring support
+    /// and the targets and the other supports, and only then every joint
+    /// (`solve::chains`), so that chains the problem does not need (the legs and the
+    /// other arm of a one-hand reach, the head) do not move. It wraps any method: the literal
+    /// seed variants keep their steps. False runs the method on every joint at once, as the
+    /// seed's whole-body iteration does.
+    pub minimal_motion: bool,
     /// The caller's stop request, polled while solving: the solve then ends with
     /// [`Status::Interrupted`](crate::solve::Status::Interrupted) (default none).
     pub interrupt: Option<Interrupt>,
@@ -189,6 +202,8 @@ impl Default for SolveOptions {
             max_step: 0.5,
             postures: Vec::new(),
             history: true,
+            iterates: false,
+            minimal_motion: true,
             interrupt: None,
         }
     }

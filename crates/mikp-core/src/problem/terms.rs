@@ -38,6 +38,16 @@ pub struct Target {
     pub weight: f64,
     /// Priority level, 0 the highest (seed Algorithm 3). Supports always come first.
     pub priority: u32,
+    /// A contact reached at the goal (seed section 8.2, "an additional support on the
+    /// buttocks at the sitting posture"): the target's link, placed where its goal puts it,
+    /// is one more support of the stability region, the final posture's (default false). It
+    /// holds nothing during the solve (it is not a support equation: the link moves to its
+    /// goal); the GCoM is kept inside the region of the supports and these contacts together.
+    /// With a goal that leaves the rotation free, the link keeps its orientation of `q0`.
+    pub contact: bool,
+    /// The contact points of [`Target::contact`] in the link frame; `None` takes the model's
+    /// own or the link's collision primitives, as a [`Support`] does.
+    pub contacts: Option<Vec<Point3<f64>>>,
 }
 
 impl Target {
@@ -55,7 +65,28 @@ impl Target {
             mask: Mask::FULL,
             weight: Self::DEFAULT_WEIGHT,
             priority: Self::DEFAULT_PRIORITY,
+            contact: false,
+            contacts: None,
         }
+    }
+
+    /// The target as a contact reached at its goal, with these contact points (`None`: the
+    /// link's own; see [`Target::contact`]).
+    ///
+    /// ```
+    /// use mikp_core::problem::{Spec, Stability, Support, Target, ConstraintSpec};
+    /// let nao = mikp_core::models::nao();
+    /// let hip = Target::position("LHip", nalgebra::Vector3::new(-0.04, 0.05, -0.05)).as_contact(Some(vec![nalgebra::Point3::origin()]));
+    /// let spec = Spec::new(vec![hip]).supports(vec![Support::new("l_sole"), Support::new("r_sole")]).constraint(ConstraintSpec::Stability(Stability::new(0.01)));
+    /// let problem = spec.build(&nao).unwrap();
+    /// // The region reaches back to the hip's goal, behind the feet.
+    /// assert!(problem.stability().unwrap().polygon.signed_distance(&nalgebra::Point2::new(-0.035, 0.0)) > 0.0);
+    /// ```
+    #[must_use]
+    pub fn as_contact(mut self, contacts: Option<Vec<Point3<f64>>>) -> Self {
+        self.contact = true;
+        self.contacts = contacts;
+        self
     }
 
     /// The position `xyz` for the origin of `link`.

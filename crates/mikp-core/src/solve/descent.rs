@@ -81,6 +81,8 @@ pub(crate) struct Attempt {
     pub(crate) status: Status,
     pub(crate) iterations: usize,
     pub(crate) history: Vec<IterationRecord>,
+    /// The configuration before each iteration (with [`SolveOptions::iterates`]).
+    pub(crate) iterates: Vec<Vec<f64>>,
 }
 
 /// How a rule's candidates are accepted.
@@ -187,10 +189,10 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
     // Out of time (or interrupted) before the first pass: the start is returned as it is, and
     // the fresh check that follows is the solve's one pass over the model.
     if let Some(status) = ctx.cancel.check() {
-        return Attempt { q, status, iterations: 0, history: Vec::new() };
+        return Attempt { q, status, iterations: 0, history: Vec::new(), iterates: Vec::new() };
     }
     problem.evaluate(&q, ws, false, true);
-    let mut history = Vec::new();
+    let (mut history, mut iterates) = (Vec::new(), Vec::new());
     let mut dq = vec![0.0; n];
     let mut cand = vec![0.0; n];
     let lexicographic = rule.lexicographic();
@@ -299,6 +301,9 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
         if opts.history {
             history.push(IterationRecord { residual: ws.current.residual(), step });
         }
+        if opts.iterates {
+            iterates.push(q.clone());
+        }
         std::mem::swap(&mut q, &mut cand);
         std::mem::swap(&mut ws.current, &mut ws.candidate);
         tiny_step = step < opts.step_tolerance;
@@ -310,5 +315,5 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
             since_best += 1;
         }
     };
-    Attempt { q, status, iterations, history }
+    Attempt { q, status, iterations, history, iterates }
 }

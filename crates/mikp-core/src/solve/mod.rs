@@ -21,10 +21,12 @@
 //! - `workspace`: the reusable buffers of one thread ([`Workspace`]).
 //! - `active_set`: the linearised active set of the inequality constraints.
 //! - `descent`: the iteration every method shares; `methods`: the registry of methods.
+//! - `chains`: chain selection, the joints each stage of a minimal-motion solve may move.
 //! - `multi_start`: restarts in parallel, selection, the fresh check ([`solve`], [`solve_batch`]).
 
 mod active_set;
 mod assembly;
+pub(crate) mod chains;
 mod descent;
 mod linalg;
 mod methods;

@@ -2,6 +2,7 @@
 //! own stream of `seed`), run in parallel with rayon until a success, all starts, or the
 //! timeout, whichever comes first.
 
+use super::chains;
 use super::descent::{Attempt, Cancel, Ctx, Effort, StepRule, descend};
 use super::methods;
 use super::methods::Damped;
@@ -186,7 +187,29 @@ pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
 /// [`solve`] from `q0` instead of the problem's own start (the planner warm-starts a step's
 /// problem at its last via point), with the clock started at `t0` (before the problem was
 /// built, so that building counts against the timeout and in [`Solution::time`]).
+///
+/// With [`SolveOptions::minimal_motion`] the joints are freed stage by stage
+/// ([`chains::stages`]): each narrower stage is one start from `q0` (no restarts) with the other
+/// joints held, and its success is the answer; the widest stage runs with the whole options.
+/// The answer's `iterations` are those of the stage that gave it; `time` counts every stage.
 pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
+    opts.validate()?;
+    problem.model.check_configuration(q0)?;
+    let stages = if opts.minimal_motion { chains::stages(problem) } else { Vec::new() };
+    if let Some((widest, narrower)) = stages.split_last() {
+        let single = SolveOptions { restarts: 0, ..opts.clone() };
+        for free in narrower {
+            let held = chains::restricted(problem, free, q0)?;
+            let sol = solve_in(&held, q0, &single, t0, Effort::FULL, &mut Workspace::new(&held))?;
+            if sol.success {
+                return Ok(sol);
+            }
+        }
+        if widest.iter().any(|f| !f) {
+            let held = chains::restricted(problem, widest, q0)?;
+            return solve_in(&held, q0, opts, t0, Effort::FULL, &mut Workspace::new(&held));
+        }
+    }
     solve_in(problem, q0, opts, t0, Effort::FULL, &mut Workspace::new(problem))
 }
 
@@ -307,6 +330,7 @@ pub(crate) fn solve_in(
         errors: best.errors,
         equations: problem.equation_names(),
         history: best.attempt.history,
+        iterates: best.attempt.iterates,
         method,
         start_index: best.index,
         starts_run: ran.load(Ordering::Relaxed),

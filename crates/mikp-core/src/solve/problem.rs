@@ -93,7 +93,8 @@ pub struct Problem<'m> {
     pub(crate) constraints: Vec<Placed>,
     /// The first support.
     pub(crate) anchor: Option<Anchor>,
-    /// Every support as placed at `q0`.
+    /// Every support as placed at `q0`, then the targets' goal contacts ([`Target::contact`])
+    /// as placed at their goals.
     supports: Vec<PlacedSupport>,
     pub(crate) base_pose: Pose,
     pub(crate) q0: Vec<f64>,
@@ -212,6 +213,15 @@ impl Target {
                 "constrains nothing: at least one component must be on",
             ));
         }
+        if let Some(contacts) = &self.contacts {
+            let what = || format!("contacts of target '{}'", self.link);
+            if contacts.is_empty() {
+                return Err(Error::bad_argument(&what(), "must hold at least one point"));
+            }
+            if let Some(v) = contacts.iter().flat_map(|p| p.coords.iter()).find(|v| !v.is_finite()) {
+                return Err(Error::NonFinite { what: what(), value: *v });
+            }
+        }
         Ok(())
     }
 }
@@ -279,6 +289,11 @@ impl Spec {
         for t in &self.targets {
             check_translation(&t.pose, || format!("pose of target '{}'", t.link), tol)?;
             check_translation(&t.offset, || format!("offset of target '{}'", t.link), tol)?;
+            for p in t.contacts.iter().flatten() {
+                p.coords
+                    .iter()
+                    .try_for_each(|&v| check_magnitude(v, || format!("contacts of target '{}'", t.link), tol))?;
+            }
         }
         for s in &self.supports {
             check_translation(&s.offset, || format!("offset of support '{}'", s.link), tol)?;
@@ -347,7 +362,11 @@ impl<'m> Problem<'m> {
             world: e.goal,
         });
         for (index, t) in targets.iter().enumerate() {
-            equations.push(target_equation(model, index, t)?);
+            let equation = target_equation(model, index, t)?;
+            if t.contact {
+                placed.push(goal_contact(t, &equation, &data));
+            }
+            equations.push(equation);
         }
         let mut problem = Problem {
             model,
@@ -452,7 +471,8 @@ impl<'m> Problem<'m> {
         self.with_constraint(c)
     }
 
-    /// The support polygon of the problem's supports at `q0` under `gravity`.
+    /// The support polygon of the problem's supports at `q0` (and its targets' goal contacts,
+    /// [`Target::contact`]) under `gravity`.
     pub fn support_polygon(&self, gravity: Vector3<f64>) -> Result<SupportPolygon> {
         crate::stability::polygon_of(self.model, &self.supports, gravity)
     }
@@ -477,6 +497,16 @@ impl<'m> Problem<'m> {
         }
         self.rows = row;
         self.groups = keys.len().max(1);
+    }
+
+    /// The links of the targets, in the spec's order.
+    pub(crate) fn target_links(&self) -> impl Iterator<Item = usize> + '_ {
+        self.equations.iter().filter(|e| matches!(e.origin, EquationOf::Target(_))).map(|e| e.link)
+    }
+
+    /// The links of the supports after the anchor (those with a loop-closure equation).
+    pub(crate) fn support_links(&self) -> impl Iterator<Item = usize> + '_ {
+        self.equations.iter().filter(|e| matches!(e.origin, EquationOf::Support(_))).map(|e| e.link)
     }
 
     /// The model.
@@ -732,6 +762,21 @@ fn intersect_limits(model: &Model, range: impl Fn(usize) -> (f64, f64), out: &mu
         }
     }
     Ok(())
+}
+
+/// Target `t` (of `equation`) as the support it becomes at its goal ([`Target::contact`]): its
+/// link placed where the goal puts the offset frame, in the goal's orientation when the mask
+/// constrains all of it, else in the link's orientation at `q0` (whose kinematics `data` holds).
+fn goal_contact(t: &Target, equation: &Equation, data: &KinematicsData) -> PlacedSupport {
+    let rotation = if t.mask.0[3..].iter().all(|&on| on) {
+        t.pose.rotation * t.offset.rotation.inverse()
+    } else {
+        data.link_poses[equation.link].rotation
+    };
+    let origin = t.pose.translation.vector - rotation * t.offset.translation.vector;
+    let pose = Pose::from_parts(origin.into(), rotation);
+    let support = Support { contacts: t.contacts.clone(), ..Support::new(t.link.clone()) };
+    PlacedSupport::new(&support, equation.link, pose)
 }
 
 /// The equation of target `index`: its link's offset point and frame to its goal (seed Eq. 4.6).

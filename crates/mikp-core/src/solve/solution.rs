@@ -80,6 +80,10 @@ pub struct Solution {
     pub stable: Option<bool>,
     /// Residual and step per iteration of the returned start (the repair pass not included).
     pub history: Vec<IterationRecord>,
+    /// With [`SolveOptions::iterates`](crate::problem::SolveOptions::iterates): the
+    /// configuration before each iteration of [`Solution::history`] (the first is the start;
+    /// the one after the last is [`Solution::q`], unless the repair pass changed it); else empty.
+    pub iterates: Vec<Vec<f64>>,
     /// The method that produced the answer (`auto` resolved).
     pub method: Method,
     /// Index of the returned start (0 is `q0`).

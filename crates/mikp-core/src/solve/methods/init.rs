@@ -21,11 +21,12 @@ fn cost(ctx: &Ctx<'_, '_>, q: &[f64], ws: &mut Workspace) -> f64 {
     ws.candidate.cost
 }
 
-/// The joint's range for searches: its limits, or [-pi, pi] where a limit is infinite.
+/// The joint's range for searches: the problem's bounds (the model's limits, narrowed by a
+/// tracker's frame or by chain selection), or [-pi, pi] where a bound is infinite.
 fn range(ctx: &Ctx<'_, '_>, i: usize) -> (f64, f64) {
-    let m = ctx.problem.model;
-    let lo = if m.lower()[i].is_finite() { m.lower()[i] } else { -std::f64::consts::PI };
-    let hi = if m.upper()[i].is_finite() { m.upper()[i] } else { std::f64::consts::PI };
+    let (lower, upper) = (ctx.problem.lower()[i], ctx.problem.upper()[i]);
+    let lo = if lower.is_finite() { lower } else { -std::f64::consts::PI };
+    let hi = if upper.is_finite() { upper } else { std::f64::consts::PI };
     (lo, hi)
 }
 

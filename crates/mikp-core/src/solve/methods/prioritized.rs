@@ -121,7 +121,7 @@ fn full_rank(
 /// "no solution"), returning the previous stage's answer, which meets the higher priorities.
 pub(crate) fn staged(ctx: &Ctx<'_, '_>, q0: &[f64]) -> Attempt {
     let mut q = q0.to_vec();
-    let (mut iterations, mut history) = (0, Vec::new());
+    let (mut iterations, mut history, mut iterates) = (0, Vec::new(), Vec::new());
     for stage in 0..ctx.problem.groups {
         let sub = ctx.problem.restricted(stage);
         let sub_ctx = Ctx { problem: &sub, ..*ctx };
@@ -129,13 +129,14 @@ pub(crate) fn staged(ctx: &Ctx<'_, '_>, q0: &[f64]) -> Attempt {
         let a = descend(&sub_ctx, &q, &mut ws, &mut Basic);
         iterations += a.iterations;
         history.extend(a.history);
+        iterates.extend(a.iterates);
         if a.status != Status::Converged {
             let q = if stage == 0 { a.q } else { q };
-            return Attempt { q, status: a.status, iterations, history };
+            return Attempt { q, status: a.status, iterations, history, iterates };
         }
         q = a.q;
     }
-    Attempt { q, status: Status::Converged, iterations, history }
+    Attempt { q, status: Status::Converged, iterations, history, iterates }
 }
 
 /// One group's part of the hierarchical step: `A = J_k N` (each row projected off the directions

@@ -1,0 +1,117 @@
+//! Chain selection, the first half of minimal motion ([`SolveOptions::minimal_motion`]): which
+//! joints a solve may move, widened stage by stage only when the narrower set fails.
+//!
+//! The seed observes (section 8.1, "the transition can be done by moving only one joint (rsp)
+//! in one chain (right arm)"; section 8.2, "joints in kinematic chains that are not required
+//! for the transition are not changed") what a full-Jacobian step does not give: the minimum
+//! norm step spreads a hand's correction over the legs and the torso too, because they also
+//! move the hand relative to the feet. The stages:
+//!
+//! 1. the joints on the paths from the tree's root to the target links (a hand's arm);
+//! 2. with an anchoring support, also those on the paths from the anchor to the targets and to
+//!    the other supports (the legs that carry a hip target and close the feet's loop);
+//! 3. every joint (what a constraint such as stability may need: the arms to move the GCoM).
+//!
+//! A stage that equals the one before is skipped, and without supports or constraints the
+//! first stage is the last (no other joint enters any row). The joints outside a stage are
+//! held at `q0` by the problem's bounds ([`Problem::with_bounds`]), so every method, its
+//! clamp, its blocked-joint logic, its repair and its restarts keep them.
+
+use super::problem::Problem;
+use crate::constraints::ConstraintKind;
+use crate::error::Result;
+use crate::model::{Coordinate, Model};
+
+/// Marks in `free` the coordinates of the joints on the tree path between links `a` and `b`
+/// (a mimic joint marks its leader's coordinate).
+fn mark_path(model: &Model, a: usize, b: usize, free: &mut [bool]) {
+    let top = model.common_ancestor(a, b);
+    for mut link in [a, b] {
+        while link != top {
+            let j = model.links()[link].parent_joint.expect("a link below the common ancestor has a parent joint");
+            let joint = &model.joints()[j];
+            match joint.coordinate {
+                Coordinate::Index(i) | Coordinate::Mimic { index: i, .. } => free[i] = true,
+                Coordinate::None => {}
+            }
+            link = joint.parent;
+        }
+    }
+}
+
+/// The joint sets of the stages, narrowest first, each strictly wider than the one before;
+/// the last is every coordinate, or the first when nothing outside it enters any row.
+pub(crate) fn stages(problem: &Problem<'_>) -> Vec<Vec<bool>> {
+    let model = problem.model;
+    let mut free = vec![false; model.dof()];
+    let targets: Vec<usize> = problem.target_links().collect();
+    for &t in &targets {
+        mark_path(model, model.root(), t, &mut free);
+    }
+    let mut out = vec![free.clone()];
+    let hard_constraints =
+        problem.constraints.iter().any(|c| c.constraint.kind() != ConstraintKind::Objective);
+    let Some(anchor) = problem.anchor() else {
+        if hard_constraints {
+            out.push(vec![true; model.dof()]);
+        }
+        return dedup(out);
+    };
+    for link in targets.into_iter().chain(problem.support_links()) {
+        mark_path(model, anchor.link, link, &mut free);
+    }
+    out.push(free);
+    out.push(vec![true; model.dof()]);
+    dedup(out)
+}
+
+/// Drops every set equal to the one before it.
+fn dedup(mut sets: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
+    sets.dedup();
+    sets
+}
+
+/// `problem` with the joints outside `free` held at `q` (clamped into the problem's bounds).
+pub(crate) fn restricted<'m>(problem: &Problem<'m>, free: &[bool], q: &[f64]) -> Result<Problem<'m>> {
+    let (lower, upper) = (problem.lower(), problem.upper());
+    let held = |i: usize| q[i].clamp(lower[i], upper[i]);
+    let lo: Vec<f64> = (0..q.len()).map(|i| if free[i] { lower[i] } else { held(i) }).collect();
+    let hi: Vec<f64> = (0..q.len()).map(|i| if free[i] { upper[i] } else { held(i) }).collect();
+    problem.clone().with_bounds(&lo, &hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::{Spec, Support, Target};
+    use nalgebra::Vector3;
+
+    fn names(model: &Model, free: &[bool]) -> Vec<String> {
+        model.joint_names().iter().zip(free).filter(|(_, f)| **f).map(|(n, _)| n.to_string()).collect()
+    }
+
+    #[test]
+    fn a_hand_target_frees_its_arm_then_the_legs_then_everything() {
+        let nao = crate::models::nao();
+        let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.1, -0.1, 0.15))])
+            .supports(vec![Support::new("l_sole"), Support::new("r_sole")]);
+        let stages = stages(&spec.build(&nao).unwrap());
+        assert_eq!(stages.len(), 3);
+        let arm = names(&nao, &stages[0]);
+        assert!(arm.iter().all(|n| n.starts_with('R') && !n.contains("Hip") && !n.contains("Knee") && !n.contains("Ankle")), "{arm:?}");
+        assert!(arm.contains(&"RShoulderPitch".to_string()));
+        let legs = names(&nao, &stages[1]);
+        assert!(legs.contains(&"LKneePitch".to_string()) && legs.contains(&"RKneePitch".to_string()));
+        assert!(!legs.iter().any(|n| n.starts_with("Head") || n.starts_with("LShoulder")), "{legs:?}");
+        assert!(stages[2].iter().all(|&f| f));
+    }
+
+    #[test]
+    fn a_fixed_base_problem_without_constraints_has_one_stage() {
+        let nao = crate::models::nao();
+        let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.1, -0.1, 0.15))]);
+        let stages = stages(&spec.build(&nao).unwrap());
+        assert_eq!(stages.len(), 1);
+        assert!(stages[0].iter().any(|&f| !f));
+    }
+}
