@@ -28,16 +28,11 @@ LITERAL = {"single_variable_diagonal", "single_variable_column_sum"}
 
 
 def iterates(robot: mikp.Robot, demo: demos.Demo, method: str, stable: bool) -> list[np.ndarray]:
-    """The iterates 0..k of a solve, each the answer of the same solve stopped after i
-    iterations (the solver is deterministic), for the joint-change and GCoM figures."""
+    """The iterates 0..k of a solve (``Solution.iterates``, then the answer), for the
+    joint-change and GCoM figures."""
     cons = [mikp.Stability(demo.margin)] if stable else None
-    qs = [demo.q0]
-    for i in range(1, ITERATIONS + 1):
-        sol = robot.solve(demo.targets, supports=demo.supports, q0=demo.q0, method=method, max_iter=i, constraints=cons)  # type: ignore[arg-type]
-        qs.append(sol.q)
-        if sol.success and sol.iterations < i:
-            break
-    return qs
+    sol = robot.solve(demo.targets, supports=demo.supports, q0=demo.q0, method=method, max_iter=ITERATIONS, constraints=cons, iterates=True)  # type: ignore[arg-type]
+    return [*sol.iterates, sol.q]
 
 
 def moved(robot: mikp.Robot, q0: np.ndarray, q: np.ndarray, tol: float = 1e-9) -> list[str]:
@@ -58,7 +53,8 @@ def run(robot: mikp.Robot, demo: demos.Demo) -> dict[tuple[str, bool], mikp.Solu
 def table(robot: mikp.Robot, demo: demos.Demo, sols: dict[tuple[str, bool], mikp.Solution]) -> str:
     lines = ["| method | stability | success | iterations | residual [m] | margin [m] | joints moved |", "|---|---|---|---|---|---|---|"]
     for (method, stable), s in sols.items():
-        margin = robot.stability_margin(s.q, demo.supports, base_pose=s.base_pose)
+        # The problem's region with stability (8.2: the feet and the seat), else the feet's.
+        margin = s.margin if s.margin is not None else robot.stability_margin(s.q, demo.supports, base_pose=s.base_pose)
         names = moved(robot, demo.q0, s.q)
         shown = ", ".join(names) if len(names) <= 6 else f"{len(names)} joints"
         lines.append(f"| `{method}` | {'yes' if stable else 'no'} | {s.success} | {s.iterations} | {s.residual:.1e} | {margin:+.3f} | {shown} |")

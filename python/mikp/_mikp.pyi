@@ -77,7 +77,11 @@ class Target:
             its goal (in its ``q0`` orientation when the goal leaves the rotation free), is
             then one more support of the :class:`Stability` region, the final posture's: the
             GCoM is kept inside the region of the supports and these contacts together at
-            every iterate. It holds nothing itself: the link moves to its goal.
+            every iterate. It holds nothing itself: the link moves to its goal. When the goal
+            leaves the rotation free, each given point off the target's own point must reach
+            its place in that region too (one more equation, named ``"target i (link)
+            contact k"`` in :attr:`Solution.equations`): two points on a seat keep the pelvis
+            level, as sitting does.
 
     Raises:
         ValueError: a goal of another shape, a non-rigid or non-finite pose, a weight <= 0,

@@ -35,7 +35,11 @@ use std::time::Duration;
 ///         its goal (in its ``q0`` orientation when the goal leaves the rotation free), is
 ///         then one more support of the :class:`Stability` region, the final posture's: the
 ///         GCoM is kept inside the region of the supports and these contacts together at
-///         every iterate. It holds nothing itself: the link moves to its goal.
+///         every iterate. It holds nothing itself: the link moves to its goal. When the goal
+///         leaves the rotation free, each given point off the target's own point must reach
+///         its place in that region too (one more equation, named ``"target i (link)
+///         contact k"`` in :attr:`Solution.equations`): two points on a seat keep the pelvis
+///         level, as sitting does.
 ///
 /// Raises:
 ///     ValueError: a goal of another shape, a non-rigid or non-finite pose, a weight <= 0,
@@ -119,7 +123,16 @@ impl PyTarget {
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyTuple>,))> {
         let t = &self.inner;
         let contacts = t.contacts.as_ref().map(|c| c.iter().map(|p| [p.x, p.y, p.z]).collect::<Vec<_>>());
-        let state = (t.link.as_str(), pose_state(&t.pose), pose_state(&t.offset), t.mask.0, t.weight, t.priority, t.contact, contacts);
+        let state = (
+            t.link.as_str(),
+            pose_state(&t.pose),
+            pose_state(&t.offset),
+            t.mask.0,
+            t.weight,
+            t.priority,
+            t.contact,
+            contacts,
+        );
         Ok((py.import("mikp._pickle")?.getattr("target")?, (state.into_pyobject(py)?,)))
     }
 

@@ -43,7 +43,10 @@ pub struct Target {
     /// is one more support of the stability region, the final posture's (default false). It
     /// holds nothing during the solve (it is not a support equation: the link moves to its
     /// goal); the GCoM is kept inside the region of the supports and these contacts together.
-    /// With a goal that leaves the rotation free, the link keeps its orientation of `q0`.
+    /// With a goal that leaves the rotation free, the link is placed in its orientation of
+    /// `q0`, and each given contact point off the target's own point is one more position
+    /// equation (named `target i (link) contact k`), so that the points do land where the
+    /// region has them (two points on a seat keep the pelvis level, as sitting does).
     pub contact: bool,
     /// The contact points of [`Target::contact`] in the link frame; `None` takes the model's
     /// own or the link's collision primitives, as a [`Support`] does.

@@ -49,8 +49,7 @@ pub(crate) fn stages(problem: &Problem<'_>) -> Vec<Vec<bool>> {
         mark_path(model, model.root(), t, &mut free);
     }
     let mut out = vec![free.clone()];
-    let hard_constraints =
-        problem.constraints.iter().any(|c| c.constraint.kind() != ConstraintKind::Objective);
+    let hard_constraints = problem.constraints.iter().any(|c| c.constraint.kind() != ConstraintKind::Objective);
     let Some(anchor) = problem.anchor() else {
         if hard_constraints {
             out.push(vec![true; model.dof()]);
@@ -98,7 +97,10 @@ mod tests {
         let stages = stages(&spec.build(&nao).unwrap());
         assert_eq!(stages.len(), 3);
         let arm = names(&nao, &stages[0]);
-        assert!(arm.iter().all(|n| n.starts_with('R') && !n.contains("Hip") && !n.contains("Knee") && !n.contains("Ankle")), "{arm:?}");
+        assert!(
+            arm.iter().all(|n| n.starts_with('R') && !n.contains("Hip") && !n.contains("Knee") && !n.contains("Ankle")),
+            "{arm:?}"
+        );
         assert!(arm.contains(&"RShoulderPitch".to_string()));
         let legs = names(&nao, &stages[1]);
         assert!(legs.contains(&"LKneePitch".to_string()) && legs.contains(&"RKneePitch".to_string()));

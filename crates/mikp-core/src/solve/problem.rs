@@ -48,6 +48,8 @@ pub(crate) struct Equation {
 pub(crate) enum EquationOf {
     Support(usize),
     Target(usize),
+    /// Contact point `k` of a goal contact ([`Target::contact`]) of target `i`: `(i, k)`.
+    Contact(usize, usize),
 }
 
 /// A constraint of the problem with its place in the stacked system.
@@ -320,11 +322,12 @@ impl<'m> Problem<'m> {
         self.equations
             .iter()
             .map(|e| {
-                let (kind, i) = match e.origin {
-                    EquationOf::Support(i) => ("support", i),
-                    EquationOf::Target(i) => ("target", i),
-                };
-                format!("{kind} {i} ({})", self.model.links()[e.link].name)
+                let link = &self.model.links()[e.link].name;
+                match e.origin {
+                    EquationOf::Support(i) => format!("support {i} ({link})"),
+                    EquationOf::Target(i) => format!("target {i} ({link})"),
+                    EquationOf::Contact(i, k) => format!("target {i} ({link}) contact {k}"),
+                }
             })
             .collect()
     }
@@ -363,10 +366,14 @@ impl<'m> Problem<'m> {
         });
         for (index, t) in targets.iter().enumerate() {
             let equation = target_equation(model, index, t)?;
+            let mut points = Vec::new();
             if t.contact {
-                placed.push(goal_contact(t, &equation, &data));
+                let contact = goal_contact(t, &equation, &data);
+                points = contact_equations(t, index, &equation, &contact);
+                placed.push(contact);
             }
             equations.push(equation);
+            equations.extend(points);
         }
         let mut problem = Problem {
             model,
@@ -777,6 +784,30 @@ fn goal_contact(t: &Target, equation: &Equation, data: &KinematicsData) -> Place
     let pose = Pose::from_parts(origin.into(), rotation);
     let support = Support { contacts: t.contacts.clone(), ..Support::new(t.link.clone()) };
     PlacedSupport::new(&support, equation.link, pose)
+}
+
+/// The equations that put the given contact points of a goal contact where its region has them,
+/// when the target's goal leaves the link's rotation free (so the points would otherwise land
+/// anywhere around the goal): one position equation per point off the target's own point, at
+/// the target's priority. Two points on a seat fix the pelvis' roll and yaw, as sitting does.
+fn contact_equations(t: &Target, index: usize, target: &Equation, contact: &PlacedSupport) -> Vec<Equation> {
+    if t.mask.0[3..].iter().all(|&on| on) {
+        return Vec::new();
+    }
+    let own = t.offset.translation.vector;
+    let points = t.contacts.iter().flatten().enumerate().filter(|(_, p)| (p.coords - own).norm() > 1e-9);
+    points
+        .map(|(k, p)| Equation {
+            offset: Pose::translation(p.x, p.y, p.z),
+            goal: Pose::from_parts(
+                nalgebra::Translation3::from((contact.pose * p).coords),
+                nalgebra::UnitQuaternion::identity(),
+            ),
+            mask: Mask::POSITION,
+            origin: EquationOf::Contact(index, k),
+            ..target.clone()
+        })
+        .collect()
 }
 
 /// The equation of target `index`: its link's offset point and frame to its goal (seed Eq. 4.6).
