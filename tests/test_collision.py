@@ -191,8 +191,8 @@ SOLE = [[0.1, 0.05, 0.0], [0.1, -0.05, 0.0], [-0.1, 0.05, 0.0], [-0.1, -0.05, 0.
 
 def test_humanoid_on_both_feet_never_succeeds_in_self_collision() -> None:
     """Talos on both feet from half-sitting, CoM 1 cm inside the polygon, 1 cm self-collision
-    margin, 1000 random hand targets (either hand): no success is closer than the margin by
-    coal's check, and every success is stable."""
+    margin, 1000 random hand targets (either hand), one start each: no success is closer than
+    the margin by coal's check, and every success is stable."""
     robot, oracle = load("talos")
     q0 = robot.postures["half_sitting"]
     supports = [mikp.Support("left_sole_link", contacts=SOLE), mikp.Support("right_sole_link", contacts=SOLE)]
@@ -205,7 +205,10 @@ def test_humanoid_on_both_feet_never_succeeds_in_self_collision() -> None:
         p = robot.link_pose(q0, hand)
         p[:3, 3] += rng.uniform(-0.3, 0.3, 3)
         targets.append(mikp.Target(hand, p, mask="position"))
-    sols = robot.solve_batch(targets, supports=supports, q0=q0, constraints=cons, restarts=2, seed=2)
+    # One start each: a restart's only use here would be a few more successes, and the failures
+    # (out-of-reach targets, a tenth of them) are what cost: with restarts=2 each ran three full
+    # starts and their repairs, 2.4x the CPU time of the whole batch (docs/benchmarks.md).
+    sols = robot.solve_batch(targets, supports=supports, q0=q0, constraints=cons, seed=2)
     successes = [s for s in sols if s.success]
     assert len(successes) >= 700, f"{len(successes)} of 1000"
     for s in successes:

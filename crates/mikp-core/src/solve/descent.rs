@@ -72,7 +72,18 @@ pub(crate) struct Effort {
 impl Effort {
     /// A whole solve's: [`STALL_WINDOW`] iterations without a relative decrease of 1e-9.
     pub(crate) const FULL: Effort = Effort { stall_window: STALL_WINDOW, progress: 1e-9 };
+
+    /// A restart's when more starts follow it: it gives way to the next start once
+    /// [`GIVE_WAY_WINDOW`] iterations pass without a relative merit decrease of 5%, where
+    /// [`Effort::FULL`] would wait out a local minimum for [`STALL_WINDOW`] iterations. (Panda
+    /// among a table and a shelf, collision-free targets from random starts: successes take 14
+    /// iterations on average and the failures 62, of which 30 only wait; giving way made a
+    /// success cost 2.4x less CPU, docs/benchmarks.md.)
+    pub(crate) const GIVE_WAY: Effort = Effort { stall_window: GIVE_WAY_WINDOW, progress: 0.05 };
 }
+
+/// Iterations without progress after which a restart that is not the last gives way.
+const GIVE_WAY_WINDOW: usize = 3;
 
 /// The outcome of one start.
 #[derive(Debug, Clone)]

@@ -217,6 +217,11 @@ pub(crate) fn solve_in(
             return None;
         }
         ran.fetch_add(1, Ordering::Relaxed);
+        // A random restart with more to come gives way early: the next start is as likely to
+        // succeed as this one's last iterations. Start 0 (the caller's q0) and the last start
+        // keep the full effort, and so does a tracker's frame.
+        let gives_way = effort == Effort::FULL && index > 0 && index + 1 < starts;
+        let effort = if gives_way { Effort::GIVE_WAY } else { effort };
         let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws);
         if c.success {
             first_success.fetch_min(index, Ordering::Relaxed);
