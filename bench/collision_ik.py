@@ -4,9 +4,9 @@ stability and self-collision.
 Panda: random reachable hand poses (forward kinematics of random configurations at least 1.5 cm
 clear of the scene and of the arm itself), solved with ``SelfCollision(0.01)`` and
 ``Collision(scene, 0.01)``, a 5 ms budget each, as one ``solve_batch`` on every core. Reports
-the success rate and collision-free solutions per second of wall time. Talos: hand targets
-within 30 cm of half-sitting, both feet, ``Stability(0.01)`` and ``SelfCollision(0.01)``:
-success and median time of single solves.
+the success rate, collision-free solutions per second of wall time and the CPU time per
+collision-free solution. Talos: hand targets within 30 cm of half-sitting, both feet,
+``Stability(0.01)`` and ``SelfCollision(0.01)``: success and median time of single solves.
 
 Run: ``python bench/collision_ik.py [--n 2000]``.
 """
@@ -51,15 +51,18 @@ def panda(d: Path, n: int, budget: float) -> None:
             targets.append(mikp.Target("panda_hand", robot.link_pose(q, "panda_hand")))
     cons = [mikp.SelfCollision(0.01), mikp.Collision(scene, 0.01)]
     robot.solve_batch(targets[:50], constraints=cons, restarts=1000, timeout=budget)  # warm-up
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     sols = robot.solve_batch(targets, constraints=cons, restarts=1000, timeout=budget)
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, time.process_time() - cpu
     ok = [s for s in sols if s.success]
     clear = all(s.min_distance is not None and s.min_distance >= 0.01 - 1e-6 for s in ok)
     times = np.array([s.time for s in sols]) * 1e3
     print(f"Panda, table + shelf + floor, {n} targets, {budget * 1e3:g} ms budget, {nproc()} threads")
     print(f"  success {len(ok) / n:.2%}, every success >= 1 cm clear: {clear}")
     print(f"  {len(ok) / wall:.0f} collision-free solutions per second (wall {wall:.2f} s)")
+    # CPU time is what a loaded machine does not stretch as it does the wall clock (it still
+    # cuts the budget's starts short).
+    print(f"  {cpu / max(len(ok), 1) * 1e3:.2f} ms of CPU per collision-free solution (CPU {cpu:.2f} s)")
     print(f"  per solve: median {np.median(times):.2f} ms, p95 {np.percentile(times, 95):.2f} ms")
 
 

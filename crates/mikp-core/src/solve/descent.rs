@@ -77,8 +77,8 @@ impl Effort {
     /// [`GIVE_WAY_WINDOW`] iterations pass without a relative merit decrease of 5%, where
     /// [`Effort::FULL`] would wait out a local minimum for [`STALL_WINDOW`] iterations. (Panda
     /// among a table and a shelf, collision-free targets from random starts: successes take 14
-    /// iterations on average and the failures 62, of which 30 only wait; giving way made a
-    /// success cost 2.4x less CPU, docs/benchmarks.md.)
+    /// iterations on average and the failures 62, of which 30 only wait; with the restarts
+    /// giving way a success cost 1.4x less CPU, docs/benchmarks.md.)
     pub(crate) const GIVE_WAY: Effort = Effort { stall_window: GIVE_WAY_WINDOW, progress: 0.05 };
 }
 

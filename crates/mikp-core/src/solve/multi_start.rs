@@ -164,6 +164,13 @@ fn polling<T: Send>(interrupt: Option<&Interrupt>, work: impl FnOnce() -> T + Se
     out.expect("the wave sent its results or its panic was re-raised")
 }
 
+/// Whether `method`'s every step corrects all joints at once (Gauss-Newton, damped least
+/// squares, the strict hierarchy): while it converges, its merit falls by far more than
+/// [`Effort::GIVE_WAY`] asks.
+fn whole_steps(method: Method) -> bool {
+    matches!(method, Method::Basic | Method::Damped | Method::Hierarchical)
+}
+
 /// The method `auto` stands for: the strict hierarchy when targets and constraints have
 /// several priority levels (stability, targets, objectives), damped least squares otherwise.
 fn resolve(method: Method, problem: &Problem<'_>) -> Method {
@@ -217,10 +224,12 @@ pub(crate) fn solve_in(
             return None;
         }
         ran.fetch_add(1, Ordering::Relaxed);
-        // A random restart with more to come gives way early: the next start is as likely to
-        // succeed as this one's last iterations. Start 0 (the caller's q0) and the last start
-        // keep the full effort, and so does a tracker's frame.
-        let gives_way = effort == Effort::FULL && index > 0 && index + 1 < starts;
+        // A restart with more to come gives way early: the next start is as likely to succeed
+        // as this one's last iterations. Start 0 (the caller's q0) and the last start keep the
+        // full effort, and so do a tracker's frame and the methods whose steps do not correct
+        // every joint (one joint or chain at a time, their merit can fall by less than
+        // GIVE_WAY asks while converging).
+        let gives_way = effort == Effort::FULL && index > 0 && index + 1 < starts && whole_steps(method);
         let effort = if gives_way { Effort::GIVE_WAY } else { effort };
         let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws);
         if c.success {
