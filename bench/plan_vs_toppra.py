@@ -17,6 +17,15 @@ with the minimum-jerk law (the via points and path without the reachability anal
 toppra's parameterisation alone. Each repeat runs them all once, alternating; the best of the
 repeats is kept.
 
+Beside them, a lower bound on the duration of any motion from the plan's start to its goal
+posture under the same ZMP margin, whatever its path (``lipm_bound``): the cart-table model's
+CoM accelerates at ``c_dd = g / h (c - zmp)``, so along any horizontal direction ``n`` the
+projected CoM moves from rest to rest with its ZMP within the margin polygon's extent along
+``n``; the time-optimal such motion is bang-bang (ZMP on the far edge, then on the near one;
+the model's eigenvalues are real), with a closed form, and the largest over directions bounds
+every motion whose CoM stays at least ``h`` above the ground (``h`` the lowest CoM height along
+the plan's path: a larger ``g / h`` only allows more).
+
     python bench/plan_vs_toppra.py [--repeat 3]
 """
 
@@ -125,6 +134,50 @@ class ZmpConstraint(constraint.LinearConstraint):  # type: ignore[misc]
         return np.array(a), np.array(b), np.array(c), self.F, self.g, None, None
 
 
+def lipm_1d(p0: float, p1: float, lo: float, hi: float, omega: float) -> float:
+    """The least time from rest at ``p0`` to rest at ``p1`` of ``p_dd = omega^2 (p - z)`` with
+    ``z`` in ``[lo, hi]`` (the cart-table model along one direction): ``z = lo`` (accelerating
+    towards ``hi``) until the switch, then ``z = hi``, each phase a ``cosh`` orbit about its ZMP;
+    at the switch the two orbits' energies agree (``x_s^2 - x_0^2 = y_s^2 - d^2``, with ``x = p -
+    lo``, ``y = hi - p`` and ``d = hi - p1``), so ``x_s = (W + (x_0^2 - d^2) / W) / 2``, ``W = hi -
+    lo``. Infinite when an end is on the boundary (only approached asymptotically)."""
+    if p1 < p0:
+        p0, p1, lo, hi = -p0, -p1, -hi, -lo
+    x0, d, width = p0 - lo, hi - p1, hi - lo
+    if x0 <= 0.0 or d <= 0.0:
+        return float("inf")
+    xs = 0.5 * (width + (x0**2 - d**2) / width)
+    return float(np.arccosh(max(xs / x0, 1.0)) + np.arccosh(max((width - xs) / d, 1.0))) / omega
+
+
+def lipm_bound(plan: mikp.Plan, support: Support, margin: float) -> float:
+    """A lower bound on the duration of any rest-to-rest motion from the plan's first to its last
+    posture with the cart-table ZMP ``margin`` inside the support hull (see the module docs): the
+    largest over 720 horizontal directions of :func:`lipm_1d`, with the lowest CoM height along
+    the plan's path."""
+    _, q, _, _, _ = plan.at_rate(plan.duration / 999)
+    c = np.array([support.com(qk) for qk in q])
+    omega = np.sqrt(G / (c[:, 2] - support.ground).min())
+    normals, offsets = support.edges
+    # The margin polygon: its vertices from the hull's shrunk edges (each pair of neighbours).
+    shrunk = offsets - margin
+    corners = []
+    for i in range(len(shrunk)):
+        for j in range(i + 1, len(shrunk)):
+            m = np.array([normals[i], normals[j]])
+            if abs(np.linalg.det(m)) > 1e-12:
+                v = np.linalg.solve(m, [shrunk[i], shrunk[j]])
+                if np.all(normals @ v <= shrunk + 1e-12):
+                    corners.append(v)
+    vertices = np.array(corners)
+    best = 0.0
+    for a in np.linspace(0.0, np.pi, 720, endpoint=False):
+        n = np.array([np.cos(a), np.sin(a)])
+        extent = vertices @ n
+        best = max(best, lipm_1d(n @ c[0, :2], n @ c[-1, :2], extent.min(), extent.max(), omega))
+    return best
+
+
 def toppra_duration(plan: mikp.Plan, zmp: ZmpConstraint | None = None) -> tuple[float, float]:
     """toppra's duration of the plan's path under its limits (with ``zmp``, the ZMP constraint
     too), each section between two of the plan's stops from rest to rest (a stop is a corner
@@ -167,13 +220,14 @@ def main() -> None:
     print(f"# {cpu_model()}, {nproc()} CPUs; mikp {version('mikp')}, toppra {version('toppra')}")
     head = (
         f"{'plan':<18} {'via':>4} {'stops':>5} {'mikp no ZMP [s]':>15} {'toppra [s]':>10} {'ratio':>6} "
-        f"{'mikp ZMP [s]':>12} {'toppra ZMP [s]':>14} {'ratio':>6} {'old law [s]':>11} "
+        f"{'mikp ZMP [s]':>12} {'toppra ZMP [s]':>14} {'ratio':>6} {'bound [s]':>9} {'old law [s]':>11} "
         f"{'mikp plan [ms]':>14} {'no ZMP':>7} {'geometry':>8} {'toppra [ms]':>11} {'ZMP':>6}"
     )
     print(head)
     for name, robot, q0, steps, margin in cases(robots_dir(args.robots)):
         kw = {"constraints": [mikp.Stability(margin)]}
-        zmp = ZmpConstraint(Support(robot, q0, steps[0].supports), margin)
+        support = Support(robot, q0, steps[0].supports)
+        zmp = ZmpConstraint(support, margin)
         # One run of each per repeat, alternating mikp and toppra; the best of each is kept.
         clock: dict[str, list[float]] = {k: [] for k in ("zmp", "free", "geometry", "toppra", "toppra_zmp")}
         for _ in range(args.repeat):
@@ -198,7 +252,7 @@ def main() -> None:
         print(
             f"{name:<18} {len(free.waypoints):>4} {len(free.stops):>5} {free.duration:>15.3f} {duration:>10.3f} "
             f"{free.duration / duration:>6.3f} {zmp_plan.duration:>12.3f} {duration_zmp:>14.3f} "
-            f"{zmp_plan.duration / duration_zmp:>6.3f} {old.duration:>11.3f} {ms['zmp']:>14.0f} {ms['free']:>7.0f} "
+            f"{zmp_plan.duration / duration_zmp:>6.3f} {lipm_bound(zmp_plan, support, margin):>9.3f} {old.duration:>11.3f} {ms['zmp']:>14.0f} {ms['free']:>7.0f} "
             f"{ms['geometry']:>8.0f} {ms['toppra']:>11.0f} {ms['toppra_zmp']:>6.0f}",
             flush=True,
         )

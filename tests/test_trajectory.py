@@ -374,3 +374,24 @@ def test_min_jerk_keeps_stability_and_the_zmp(nao: mikp.Robot) -> None:
     _, q, _, _, bases = hand.at_rate(dt)
     hand_jerk = jerk_integral(np.array([nao.link_pose(qk, "r_gripper", base_pose=b)[:3, 3] for qk, b in zip(q, bases)]), dt)
     assert hand.metrics["jerk"] == pytest.approx(hand_jerk, rel=0.05)
+
+
+def test_talos_min_jerk_lowers_the_hand_jerk_and_keeps_every_limit(talos: TalosReach) -> None:
+    """The Talos reach with ``smoothing="min_jerk"``: at most ``MIN_JERK_SLACK`` (5 %) longer than
+    the plain spline (its candidate knots are all a little slower there), a lower jerk integral of the gripper (Pinocchio FK at 1 kHz, third differences, independent of
+    the planner's metric, which agrees with it), and every limit, the GCoM and ZMP margins with
+    Pinocchio's CoM and the feet in place at every 1 kHz sample (``check_timed``)."""
+    plain = talos.plan
+    shaped = talos.replan(smoothing="min_jerk")
+    assert shaped.success and shaped.stable, shaped
+    assert plain.duration * (1 - 1e-9) <= shaped.duration <= plain.duration * 1.05
+    talos.check(shaped)
+    link = talos.steps[0].targets[0].link
+    jerks = []
+    for p in (plain, shaped):
+        dt = jerk_step(p)
+        _, q, _, _, bases = p.at_rate(dt)
+        hand = np.array([talos.pin_com.pose(qk, link, base_pose=b)[:3, 3] for qk, b in zip(q, bases)])
+        jerks.append(jerk_integral(hand, dt))
+        assert p.metrics["jerk"] == pytest.approx(jerks[-1], rel=0.05)
+    assert jerks[1] < 0.9 * jerks[0], jerks

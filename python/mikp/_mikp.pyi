@@ -978,8 +978,9 @@ class Robot:
                 powers 1, 1/2 or 0, or of the jerk point's world positions to the powers 1, 1/2
                 or 1/4) whose
                 certified, timed path has the smallest integral of the squared Cartesian jerk
-                of the jerk point at the plain path's duration (or ``duration``); a
-                minimisation over that family of knots, not over every path, see
+                of the jerk point at the plain path's duration (or ``duration``; when no
+                candidate is that fast, at the least duration, at most 5 % longer, at which
+                one is, the plain path stretched to it competing too); a minimisation over that family of knots, not over every path, see
                 ``docs/planning.md``. Only ``interpolation="smooth"`` is shaped.
             jerk_link: The link whose point's jerk ``metrics["jerk"]`` measures and
                 ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target

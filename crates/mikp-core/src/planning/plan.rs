@@ -40,7 +40,7 @@
 
 use super::certify::{Allowance, SpeedBounds};
 use super::interpolate::{Interpolation, JointPath, chord_breaks};
-use super::shape::{KNOT_FAMILY, Knots, Smoothing, jerk_integral, state_in};
+use super::shape::{KNOT_FAMILY, Knots, MIN_JERK_SLACK, Smoothing, jerk_integral, state_in};
 use super::trajectory::{Law, State, StepFrame, Timer, Verdict};
 use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
@@ -828,23 +828,48 @@ pub fn plan(
         _ => 1.0 / opts.speed,
     };
     stretch_all(&mut segments, factor)?;
-    // Minimum jerk: the knots of the smallest jerk integral at the same duration.
+    // Minimum jerk: the knots of the smallest jerk integral at one duration: the plain
+    // spline's (or `duration`), or, when no candidate is that fast and no duration was asked,
+    // the least one within `MIN_JERK_SLACK` at which one is (see `shape`'s module docs).
     if let Some((link, point)) = jerk_point
         .filter(|_| opts.smoothing == Smoothing::MinJerk && opts.interpolation == Interpolation::Smooth && total > 0.0)
     {
-        let duration = total * factor;
-        let mut best = jerk_integral(model, &timer, &segments, link, &point);
+        let plain = total * factor;
+        let mut candidates = Vec::with_capacity(KNOT_FAMILY.len() - 1);
         for knots in &KNOT_FAMILY[1..] {
             let paths = geometry(&mut checker, &out.frames, &step_vias, steps, *knots, jerk_point)?;
-            let mut candidate = time_paths(&timer, paths, opts, &mut data)?;
+            let candidate = time_paths(&timer, paths, opts, &mut data)?;
             let fastest: f64 = candidate.iter().map(|s| s.duration).sum();
-            if !(fastest > 0.0 && fastest <= duration * (1.0 + 1e-12)) {
+            if fastest > 0.0 && fastest.is_finite() {
+                candidates.push((fastest * factor, candidate));
+            }
+        }
+        let duration = match opts.duration {
+            Some(_) => plain,
+            None => candidates
+                .iter()
+                .map(|(fastest, _)| fastest.max(plain))
+                .filter(|d| *d <= plain * (1.0 + MIN_JERK_SLACK))
+                .fold(f64::INFINITY, f64::min)
+                .min(plain * (1.0 + MIN_JERK_SLACK)),
+        };
+        let mut best: Option<(f64, Vec<Segment>)> = None;
+        for (fastest, mut candidate) in candidates {
+            if fastest > duration * (1.0 + 1e-12) {
                 continue;
             }
-            stretch_all(&mut candidate, duration / fastest)?;
+            stretch_all(&mut candidate, duration * factor / fastest)?;
             let jerk = jerk_integral(model, &timer, &candidate, link, &point);
-            if jerk < best {
-                (best, segments) = (jerk, candidate);
+            if best.as_ref().is_none_or(|(b, _)| jerk < *b) {
+                best = Some((jerk, candidate));
+            }
+        }
+        if let Some((jerk, candidate)) = best {
+            // The plain spline at that duration competes too; when it wins, it keeps its own.
+            let mut slowed = segments.clone();
+            stretch_all(&mut slowed, duration / plain)?;
+            if jerk < jerk_integral(model, &timer, &slowed, link, &point) {
+                segments = candidate;
             }
         }
     }

@@ -13,7 +13,12 @@
 //! timed motion to the duration of the plain spline's (or to `duration`; one that cannot be
 //! that fast is left out) and keeps the one of the smallest jerk integral. The comparison is at one duration
 //! because the integral of a motion slowed uniformly by `k` falls as `k^-5`: without it the
-//! slowest motion would win. Every candidate is certified and timed exactly as the plain
+//! slowest motion would win. The plain spline is time-optimal, so another knot sequence is
+//! often a little slower (the Talos reach of `docs/benchmarks.md`: every one, by less than 3
+//! %), and none could compete at its duration: without `duration`, the common duration is
+//! then the least at which one candidate fits, at most [`MIN_JERK_SLACK`] longer than the
+//! plain spline's, and the plain spline stretched to it competes too (a win by the stretch
+//! alone keeps the plain spline at its own duration). Every candidate is certified and timed exactly as the plain
 //! spline is (a piece that fails is replaced by its linear segment), so the plan keeps every
 //! certified property. This is a minimisation over the knot sequences of that family, not over
 //! every path through the via points.
@@ -23,6 +28,10 @@ use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::model::Model;
 use nalgebra::{Point3, Vector3};
+
+/// How much longer than the plain spline's a [`Smoothing::MinJerk`] motion may last when no
+/// candidate is as fast as the plain spline and no duration was asked (a fraction).
+pub const MIN_JERK_SLACK: f64 = 0.05;
 
 /// Sampling period of the jerk metric \[s\].
 pub const JERK_STEP: f64 = 0.001;

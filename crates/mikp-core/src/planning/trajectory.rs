@@ -241,18 +241,28 @@ impl Timer<'_> {
         State { q, qd, qdd, base }
     }
 
+    /// The world CoM of `seg` at `s`, by one pass of forward kinematics: from the root at
+    /// identity, the base implied by the anchor then moves the CoM into the world.
     fn com(&self, seg: &Segment, s: f64, data: &mut KinematicsData) -> Vector3<f64> {
         let q = seg.path.sample(s);
-        let base = self.frames[seg.step_at(s)].base_at(self.model, &q, data);
-        data.update_unchecked(self.model, &q, &base);
-        data.com(self.model).map_or(Vector3::zeros(), |c| c.coords)
+        let frame = &self.frames[seg.step_at(s)];
+        let Some(anchor) = &frame.anchor else {
+            data.update_unchecked(self.model, &q, &frame.base);
+            return data.com(self.model).map_or(Vector3::zeros(), |c| c.coords);
+        };
+        data.update_unchecked(self.model, &q, &Pose::identity());
+        let base = anchor.base(&data.link_poses[anchor.link]);
+        data.com(self.model).map_or(Vector3::zeros(), |c| (base * c).coords)
     }
 
+    /// The CoM at `s` and its path derivatives by central differences (`s` kept `h` inside
+    /// the ends for them).
     fn com_along(&self, seg: &Segment, s: f64, data: &mut KinematicsData) -> ComAlong {
         let h = 1e-4;
         let mid = s.clamp(h, 1.0 - h);
         let (a, m, b) = (self.com(seg, mid - h, data), self.com(seg, mid, data), self.com(seg, mid + h, data));
-        ComAlong { c: self.com(seg, s, data), d1: (b - a) / (2.0 * h), d2: (b - 2.0 * m + a) / (h * h) }
+        let c = if mid == s { m } else { self.com(seg, s, data) };
+        ComAlong { c, d1: (b - a) / (2.0 * h), d2: (b - 2.0 * m + a) / (h * h) }
     }
 
     /// `(up, ground height)` of the step at `s`'s polygon.
@@ -292,9 +302,10 @@ impl Timer<'_> {
         rows
     }
 
-    /// The smoothed time-optimal law of `seg`'s path, stretched until its dense check passes;
-    /// `None` when no motion along the path keeps the limits or its time overflows f64.
-    pub(crate) fn optimal(&self, seg: &mut Segment, data: &mut KinematicsData) -> Option<Verdict> {
+    /// The smoothed time-optimal law of `seg`'s path, stretched until its dense check passes
+    /// (which [`Timer::check`] then confirms); `None` when no motion along the path keeps the
+    /// limits or its time overflows f64.
+    pub(crate) fn optimal(&self, seg: &mut Segment, data: &mut KinematicsData) -> Option<()> {
         let pieces = seg.steps.len().max(1);
         let n = (GRID_PER_PIECE * pieces).max(400);
         let grid: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
@@ -308,22 +319,29 @@ impl Timer<'_> {
         let mut window = (WINDOW * raw.duration()).max(MIN_WINDOW);
         // The local rounds keep the full window: accelerations ramp over it.
         let full = window;
-        let keep = |law: TimeLaw, verdict: &Verdict, best: &mut Option<(f64, TimeLaw)>| {
+        let keep = |law: &TimeLaw, verdict: &Verdict, best: &mut Option<(f64, TimeLaw)>| {
             let total = law.duration() * verdict.stretch;
             if best.as_ref().is_none_or(|(t, _)| total < *t) {
-                let mut law = law;
+                let mut law = law.clone();
                 law.stretch(verdict.stretch);
                 *best = Some((total, law));
             }
         };
-        for _ in 0..4 {
+        // The law with the full window on the current profile, its verdict and its spots: each
+        // law is checked once, the local round re-uses the check of the law it refines.
+        let mut last: Option<(TimeLaw, Verdict, Vec<(f64, f64)>)> = None;
+        for round in 0..4 {
             let law = TimeLaw::new(&grid, &x, window)?;
-            let verdict = self.check_law(seg, law.clone(), data);
+            let (verdict, spots) = self.check_spots(seg, law.clone(), data);
             if !verdict.stretch.is_finite() {
                 return None;
             }
-            keep(law, &verdict, &mut best);
-            if verdict.stretch <= 1.01 {
+            keep(&law, &verdict, &mut best);
+            let done = verdict.stretch <= 1.01;
+            if round == 0 {
+                last = Some((law, verdict, spots));
+            }
+            if done {
                 break;
             }
             window /= 2.0;
@@ -332,11 +350,12 @@ impl Timer<'_> {
         // capped around that spot alone (the instants within a window of it, by the factor
         // that spot needs) and the path timed again, rather than the whole segment stretched.
         for _ in 0..LOCAL_ROUNDS {
-            let law = TimeLaw::new(&grid, &x, full)?;
-            let (verdict, spots) = self.check_spots(seg, law, data);
-            if verdict.stretch <= 1.0 + 1e-6 || !verdict.stretch.is_finite() {
+            let Some((law, verdict, spots)) = last.take() else { break };
+            if verdict.stretch <= 1.0 + 1e-6 {
                 break;
             }
+            seg.duration = law.duration();
+            seg.law = Law::Optimal(law);
             let tau = seg_window(seg);
             for (t, k) in spots {
                 let (a, b) = (seg.law_at(t - tau).0, seg.law_at(t + tau).0);
@@ -348,26 +367,21 @@ impl Timer<'_> {
             }
             x = reachability(&grid, &rows)?;
             let law = TimeLaw::new(&grid, &x, full)?;
-            let verdict = self.check_law(seg, law.clone(), data);
+            let (verdict, spots) = self.check_spots(seg, law.clone(), data);
             if !verdict.stretch.is_finite() {
                 break;
             }
-            keep(law, &verdict, &mut best);
+            keep(&law, &verdict, &mut best);
+            last = Some((law, verdict, spots));
         }
         let (total, law) = best?;
         seg.duration = total;
         seg.law = Law::Optimal(law);
-        (seg.duration.is_finite() && seg.duration > 0.0).then(|| self.check(seg, data))
+        (seg.duration.is_finite() && seg.duration > 0.0).then_some(())
     }
 
-    /// [`Timer::check`] of `seg` timed by `law` (which it keeps).
-    fn check_law(&self, seg: &mut Segment, law: TimeLaw, data: &mut KinematicsData) -> Verdict {
-        seg.duration = law.duration();
-        seg.law = Law::Optimal(law);
-        self.check(seg, data)
-    }
-
-    /// [`Timer::check_law`] and the instants (time, stretch factor) where a limit is exceeded.
+    /// [`Timer::check`] of `seg` timed by `law` (which it keeps) and the instants (time,
+    /// stretch factor) where a limit is exceeded.
     fn check_spots(&self, seg: &mut Segment, law: TimeLaw, data: &mut KinematicsData) -> (Verdict, Vec<(f64, f64)>) {
         seg.duration = law.duration();
         seg.law = Law::Optimal(law);
