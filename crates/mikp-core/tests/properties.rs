@@ -271,7 +271,16 @@ fn place_targets(
                 Some(goals) => goals[k % goals.len()],
                 None => point_pose(model, &data, &link, &d.offset),
             };
-            Target { link, offset: d.offset, pose, mask: d.mask, weight: d.weight, priority: d.priority }
+            Target {
+                link,
+                offset: d.offset,
+                pose,
+                mask: d.mask,
+                weight: d.weight,
+                priority: d.priority,
+                contact: false,
+                contacts: None,
+            }
         })
         .collect()
 }

@@ -289,7 +289,7 @@ fn target(u: &mut Input<'_>, model: &Model) -> Target {
     let offset = if u.flag() { Pose::identity() } else { Pose::new(vector(u), Vector3::zeros()) };
     let mask = if u.flag() { Mask::POSITION } else { Mask::FULL };
     let weight = if u.below(4) == 0 { u.pick(&MAGNITUDES) } else { 1.0 };
-    Target { link, offset, pose, mask, weight, priority: u32::from(u.byte() % 2) }
+    Target { link, offset, pose, mask, weight, priority: u32::from(u.byte() % 2), contact: false, contacts: None }
 }
 
 fn support(u: &mut Input<'_>, model: &Model) -> Support {

@@ -196,7 +196,16 @@ fn target(u: &mut Input<'_>, model: &Model, link: String, base: &Pose) -> Target
         2 => Mask(std::array::from_fn(|_| u.flag())),
         _ => Mask::POSITION,
     };
-    Target { link, offset, pose, mask, weight: weight(u), priority: u32::from(u.byte() % 3) }
+    Target {
+        link,
+        offset,
+        pose,
+        mask,
+        weight: weight(u),
+        priority: u32::from(u.byte() % 3),
+        contact: u.below(4) == 0,
+        contacts: None,
+    }
 }
 
 fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
@@ -233,6 +242,8 @@ fn options(u: &mut Input<'_>, model: &Model) -> SolveOptions {
         max_step,
         postures,
         history: u.flag(),
+        minimal_motion: u.flag(),
+        iterates: u.flag(),
         interrupt: None,
     }
 }
