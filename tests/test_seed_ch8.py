@@ -87,15 +87,8 @@ def _feet_hull(nao: mikp.Robot, nao_pin: PinFK, q0: np.ndarray, extra: np.ndarra
     return hull(np.vstack(feet)[:, :2])
 
 
-#: ``top_k`` (Algorithm 5 changed: the joints of largest predicted reduction) is 2.5e-3 m away
-#: after 25 iterations on the arm alone, as it was on the whole body: open (docs/seed-reproduction.md).
-SLOW = pytest.mark.xfail(strict=True, reason="top_k needs more than 25 iterations on 8.1 (open)")
-
-
 @pytest.mark.parametrize("stability", [False, True])
-@pytest.mark.parametrize(
-    "method", [pytest.param(m, marks=SLOW) if m == "top_k" else m for m in mikp.METHODS if m not in LITERAL_STALLING]
-)
+@pytest.mark.parametrize("method", [m for m in mikp.METHODS if m not in LITERAL_STALLING])
 def test_raise_hand_moves_the_right_arm_alone(nao: mikp.Robot, nao_pin: PinFK, method: str, stability: bool) -> None:
     """Seed 8.1 with the default minimal motion: every method but the literal Algorithms 4 and
     6 converges within the seed's 25 iterations, with and without ``Stability(0.01)`` ("this
@@ -151,12 +144,17 @@ def test_stand_to_sit_on_the_seat_is_stable_symmetric_and_moves_the_legs_alone(n
         assert abs(q[left] - sign * q[right]) <= 0.02, (left, q[left], right, q[right])
     legs = {n for n in nao.joint_names if n[1:].startswith(("Hip", "Knee", "Ankle"))}
     assert _moved(nao, demo.q0, sol.q) <= legs, _moved(nao, demo.q0, sol.q)
-    # The seat: the target's contact points at its goal, in the hip's orientation at q0.
+    # The seat: the target's contact points (torso frame) placed with the target's point at
+    # its goal, in the torso's orientation at q0.
     seat, contacts = demo.targets[0], demo.targets[0].contacts
     assert contacts is not None
-    region = _feet_hull(nao, nao_pin, demo.q0, seat.goal[:3, 3] + contacts @ nao_pin.pose(demo.q0, "LHip")[:3, :3].T)
+    rotation = nao_pin.pose(demo.q0, "torso")[:3, :3]
+    region_points = seat.goal[:3, 3] + (contacts - seat.offset[:3, 3]) @ rotation.T
+    region = _feet_hull(nao, nao_pin, demo.q0, region_points)
     iterates = list(sol.iterates) + [sol.q]
     assert len(iterates) == sol.iterations + 1
+    right_hip = nao_pin.pose(sol.q, "RHip", sol.base_pose)[:3, 3]
+    assert np.linalg.norm(right_hip - region_points[1]) <= 1e-6, "the right seat point is not on the seat"
     for k, qk in enumerate(iterates):
         com = nao_pin.com(qk, _implied_base(nao_pin, demo.q0, qk))
         assert signed_distance(region, com[:2]) >= 0.01 - 1e-6, (k, signed_distance(region, com[:2]))

@@ -92,19 +92,24 @@ SEATED = {"LHipPitch": -1.2, "RHipPitch": -1.2, "LKneePitch": 1.2, "RKneePitch":
 
 def seed_stand_to_sit(robot: mikp.Robot) -> Demo:
     """Seed 8.2 as the seed ran it: from all joints zero (standing), both feet planted, one
-    target on the left hip (``LHip``) at its place in the seated posture :data:`SEATED` (the
-    feet where they stand), and "an additional support on the buttocks at the sitting
-    posture": the target is a contact reached at its goal (``Target(contact=...)``), the seat
-    under both hip joints (the left hip's origin and the right hip's, in the left hip's frame
-    at ``q0``), so the stability region is the hull of the feet and the seat. Without
-    stability the torso stays upright and the GCoM falls behind the feet."""
+    target on the left hip (the left hip joints' centre, a point of the torso: the pelvis the
+    buttocks belong to) at its place in the seated posture :data:`SEATED` (the feet where
+    they stand), and "an additional support on the buttocks at the sitting posture": the
+    target is a contact reached at its goal (``Target(contact=...)``), the seat under both hip
+    joints' centres, so the stability region is the hull of the feet and the seat. The points
+    are on the torso, not on the ``LHip`` link, which turns with the left hip roll and would
+    swing the right seat point with it. Without stability the torso leans back and the GCoM
+    falls behind the feet."""
     q0 = robot.neutral()  # all joints zero, the elbow rolls at the nearest limit (zero is outside)
     seated = _joints(robot, q0, **SEATED)
     # The root where the left sole keeps its pose of q0 (the feet do not move).
     base = robot.link_pose(q0, "l_sole") @ np.linalg.inv(robot.link_pose(seated, "l_sole"))
     goal = (base @ robot.link_pose(seated, "LHip"))[:3, 3]
-    right_hip = (np.linalg.inv(robot.link_pose(q0, "LHip")) @ robot.link_pose(q0, "RHip"))[:3, 3]
-    seat = mikp.Target("LHip", goal, contact=np.array([np.zeros(3), right_hip]))
+    # The hip joints' centres (the LHip and RHip origins) in the torso frame.
+    hips = [(np.linalg.inv(robot.link_pose(q0, "torso")) @ robot.link_pose(q0, hip))[:3, 3] for hip in ("LHip", "RHip")]
+    offset = np.eye(4)
+    offset[:3, 3] = hips[0]
+    seat = mikp.Target("torso", goal, offset=offset, contact=np.array(hips))
     title = "seed 8.2: from zero posture, left hip to its seated place on a seat, feet planted"
     return Demo("seed-stand-to-sit", title, q0, [seat], [mikp.Support("l_sole"), mikp.Support("r_sole")])
 
