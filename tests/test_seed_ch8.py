@@ -70,8 +70,6 @@ def test_raise_hand_with_stability_converges_within_the_seeds_budget(nao: mikp.R
 
 
 RIGHT_ARM = {"RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand"}
-#: Algorithms 4 and 6 as written pick their joint without looking at the residual and stall.
-LITERAL_STALLING = {"single_variable_diagonal", "single_variable_column_sum"}
 
 
 def _moved(robot: mikp.Robot, q0: np.ndarray, q: np.ndarray, tol: float = 1e-9) -> set[str]:
@@ -88,10 +86,11 @@ def _feet_hull(nao: mikp.Robot, nao_pin: PinFK, q0: np.ndarray, extra: np.ndarra
 
 
 @pytest.mark.parametrize("stability", [False, True])
-@pytest.mark.parametrize("method", [m for m in mikp.METHODS if m not in LITERAL_STALLING])
+@pytest.mark.parametrize("method", mikp.METHODS)
 def test_raise_hand_moves_the_right_arm_alone(nao: mikp.Robot, nao_pin: PinFK, method: str, stability: bool) -> None:
-    """Seed 8.1 with the default minimal motion: every method but the literal Algorithms 4 and
-    6 converges within the seed's 25 iterations, with and without ``Stability(0.01)`` ("this
+    """Seed 8.1 with the default minimal motion: every method (the literal Algorithms 4 and 6
+    included: on the right arm's chain alone they pick the shoulder pitch) converges within
+    the seed's 25 iterations, with and without ``Stability(0.01)`` ("this
     transition does not affect the robot stability"), and moves right-arm joints only (every
     other joint within 1e-9 rad of the start); the hand and the soles by Pinocchio, the margin
     by Pinocchio's CoM in an independent hull."""
