@@ -339,7 +339,7 @@ def test_solve_starts_from_a_previous_answer_a_posture_or_a_file(nao: mikp.Robot
 
 
 def test_solve_max_iter_and_timeout_reach_the_solver() -> None:
-    r = mikp_cli("solve", "--target", "r_gripper", "0.3", "0", "0", "--max-iter", "3")
+    r = mikp_cli("solve", "--target", "r_gripper", "0.3", "0", "0", "--max-iter", "3", "--restarts", "0")
     out = json.loads(r.stdout)
     assert r.returncode == 1 and out["iterations"] == 3 and out["status"] == "max_iterations"
     slow = mikp_cli("solve", "--target", "r_gripper", "3", "0", "0", "--restarts", "100000000", "--timeout", "0.3")

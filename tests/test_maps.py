@@ -33,8 +33,9 @@ def kinova() -> mikp.Robot:
 
 
 def arm_map(backend: str = "local", **kw: Any) -> mikp.maps.ReachabilityMap:
-    """A small Kinova map: 27 voxels of 0.2 m, 8 orientations, chunks of 40 poses (6 chunks)."""
-    box: dict[str, Any] = dict(lower=[-0.3, 0.0, 0.0], upper=[0.3, 0.6, 0.6], voxel=0.2, orientations=(4, 2), chunk=40)
+    """A small Kinova map: 27 voxels of 0.2 m, 8 orientations, chunks of 40 poses (6 chunks);
+    the top corners (about 1.1 m up) are out of the arm's reach."""
+    box: dict[str, Any] = dict(lower=[-0.3, 0.0, 0.5], upper=[0.3, 0.6, 1.1], voxel=0.2, orientations=(4, 2), chunk=40)
     return mikp.maps.reachability(kinova(), TIP, backend=backend, **(box | kw))
 
 

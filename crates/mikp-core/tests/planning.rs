@@ -24,10 +24,12 @@ fn quarter_turn_of_the_shoulder() {
     assert!((m.length - PI).abs() < 1e-5, "L = quarter of 2 pi 2: {}", m.length);
     // E: joint 1 turns pi/2 and moves a link of length 1 (to joint 2); joint 2 does not move.
     assert!((m.joint_motion - FRAC_PI_2).abs() < 1e-9, "E = {}", m.joint_motion);
-    // Accuracy: |J_1| = 2 (tip 2 m from joint 1), |J_2| = 1, so sigma sqrt(5) everywhere.
-    assert!((m.accuracy - 1e-3 * 5f64.sqrt()).abs() < 1e-12);
     // The arc bulges 2 - sqrt(2) from the chord.
     assert!((m.max_deviation - (2.0 - 2f64.sqrt())).abs() < 1e-6, "{}", m.max_deviation);
+    // Accuracy (Eq. 7.10-7.11 aggregated): at the one via point after the start |J_1| = 2 (tip
+    // 2 m from joint 1) and |J_2| = 1, so sigma sqrt(5), plus the deviation from the line.
+    assert!((m.accuracy - (1e-3 * 5f64.sqrt() + m.max_deviation)).abs() < 1e-12, "{}", m.accuracy);
+    assert!((m.accuracy - (1e-3 * 5f64.sqrt() + 2.0 - 2f64.sqrt())).abs() < 1e-6);
     // Stretched out, the arm is singular along its length: smallest singular value 0.
     assert!(m.min_sigma < 1e-9);
     assert!(m.feasible);
@@ -44,7 +46,8 @@ fn elbow_motion_and_limits() {
     assert!((m.length - PI).abs() < 1e-5);
     assert!((m.joint_motion - PI).abs() < 1e-9, "joint 2 moves a link of length 1 by pi");
     assert!((m.max_deviation - 1.0).abs() < 1e-6);
-    assert_eq!(m.accuracy, 0.0);
+    // With sigma = 0 nothing propagates: the accuracy is the deviation alone.
+    assert_eq!(m.accuracy, m.max_deviation);
     // Through the stretched posture: singular there.
     assert!(m.min_sigma < 1e-3);
     let beyond = JointPath::new(Interpolation::Linear, vec![vec![0.0, 0.0], vec![4.0, 0.0]]).unwrap();

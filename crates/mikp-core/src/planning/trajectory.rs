@@ -228,6 +228,9 @@ pub(crate) struct Verdict {
     pub(crate) stretch: f64,
 }
 
+/// A time law, its verdict and the spots where it exceeds a limit (instant, factor needed).
+type CheckedLaw = (TimeLaw, Verdict, Vec<(f64, f64)>);
+
 impl Timer<'_> {
     /// The state of `seg` at time `t` from its start.
     pub(crate) fn state(&self, seg: &Segment, t: f64, data: &mut KinematicsData) -> State {
@@ -329,7 +332,7 @@ impl Timer<'_> {
         };
         // The law with the full window on the current profile, its verdict and its spots: each
         // law is checked once, the local round re-uses the check of the law it refines.
-        let mut last: Option<(TimeLaw, Verdict, Vec<(f64, f64)>)> = None;
+        let mut last: Option<CheckedLaw> = None;
         for round in 0..4 {
             let law = TimeLaw::new(&grid, &x, window)?;
             let (verdict, spots) = self.check_spots(seg, law.clone(), data);

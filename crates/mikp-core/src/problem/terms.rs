@@ -83,7 +83,7 @@ impl Target {
     /// let spec = Spec::new(vec![hip]).supports(vec![Support::new("l_sole"), Support::new("r_sole")]).constraint(ConstraintSpec::Stability(Stability::new(0.01)));
     /// let problem = spec.build(&nao).unwrap();
     /// // The region reaches back to the hip's goal, behind the feet.
-    /// assert!(problem.stability().unwrap().polygon.signed_distance(&nalgebra::Point2::new(-0.035, 0.0)) > 0.0);
+    /// assert!(problem.stability().unwrap().polygon.signed_distance(&nalgebra::Vector2::new(-0.035, 0.0)) > 0.0);
     /// ```
     #[must_use]
     pub fn as_contact(mut self, contacts: Option<Vec<Point3<f64>>>) -> Self {
