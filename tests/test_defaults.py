@@ -47,6 +47,10 @@ def _runtime_defaults(cls: str, fn: str) -> dict[str, object]:
     return {n: p.default for n, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
 
 
+#: Solve options a tracker frame does not take: it is one start of the whole-body step.
+NOT_PER_FRAME = {"minimal_motion", "iterates"}
+
+
 def _core(sections: list[str]) -> dict[str, object]:
     out: dict[str, object] = {}
     for s in sections:
@@ -59,6 +63,9 @@ def test_stub_and_runtime_defaults_are_the_cores() -> None:
         core = _core(sections)
         for shown, where in [(_stub_defaults(cls, fn), "stub"), (_runtime_defaults(cls, fn), "runtime")]:
             for name, value in core.items():
+                if fn in ("tracker", "velocity_step") and name in NOT_PER_FRAME:
+                    assert name not in shown, (cls, fn, where, name)
+                    continue
                 if name == "gravity":  # shown as None: the core's -z
                     assert shown.get(name) is None, (cls, fn, where)
                     continue

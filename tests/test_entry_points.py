@@ -83,7 +83,9 @@ def test_plan_step_reaches_the_solve_it_runs(nao: mikp.Robot, stability: float |
     q0 = nao.postures["stand"]
     constraints = [] if stability is None else [mikp.Stability(stability)]
     for targets in _nao_problems(rng, 6):
-        sol = nao.solve(targets, supports=FEET, q0=q0, constraints=constraints, max_iter=100)
+        # The plan's solves take restarts=0 and no minimal motion by default: the same question
+        # with the same options.
+        sol = nao.solve(targets, supports=FEET, q0=q0, constraints=constraints, max_iter=100, restarts=0, minimal_motion=False)
         plan = nao.plan(q0, [mikp.Step(targets, FEET)], constraints=constraints, max_iter=100, max_deviation=0.05)
         assert plan.success or not sol.success  # the step's goal is that solve
         if plan.success:

@@ -359,3 +359,22 @@ def test_via_points_keep_the_supports_in_place(nao: mikp.Robot, nao_pin_referenc
             for sole in ("l_sole", "r_sole"):
                 moved = nao_pin_reference.pose(q, sole, base)[:3, 3] - nao_pin_reference.pose(demo.q0, sole)[:3, 3]
                 assert np.linalg.norm(moved) <= 1e-6, (n, sole)
+
+
+def test_minimal_motion_plans_hold_the_joints_the_goal_did_not_need(nao: mikp.Robot) -> None:
+    """``minimal_motion=True`` in a plan: the step's goal is solved stage by stage (the right
+    arm alone reaches the raise-hand goal) and every via point and every sample of the timed
+    motion keeps the other joints where they started, so the base stays put too; the default
+    (``False``) moves the legs as the whole-body step does."""
+    demo = demos.DEMOS["raise-hand"](nao)
+    steps = [mikp.Step(demo.targets, demo.supports)]
+    arm = np.array([n.startswith("R") and not n[1:].startswith(("Hip", "Knee", "Ankle")) for n in nao.joint_names])
+    plan = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)], minimal_motion=True)
+    assert plan.success and plan.stable, plan
+    samples = np.vstack([plan.waypoints, plan.dense(200)[0]])
+    np.testing.assert_array_equal(samples[:, ~arm], np.broadcast_to(demo.q0[~arm], samples[:, ~arm].shape))
+    assert np.allclose(plan.base_poses, np.eye(4), atol=1e-12)
+    goal = nao.link_pose(plan.waypoints[-1], demo.targets[0].link)[:3, 3]
+    assert np.linalg.norm(goal - demo.targets[0].goal[:3, 3]) <= 1e-6
+    whole = nao.plan(demo.q0, steps, constraints=[mikp.Stability(demo.margin)])
+    assert whole.success and np.abs(whole.waypoints[-1][~arm] - demo.q0[~arm]).max() > 1e-6

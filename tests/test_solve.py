@@ -96,14 +96,16 @@ def test_two_feet_support_on_humanoids(robot_id: str, feet: tuple[str, str], han
     q0 = robot.neutral()
     start = robot.link_pose(q0, hand)[:3, 3]
     goal = start + np.array([0.10, 0.05, 0.10])
-    sol = robot.solve([mikp.Target(hand, goal)], supports=[mikp.Support(f) for f in feet], q0=q0, restarts=10)
-    assert sol.success, sol
-    assert within_limits(robot, sol.q)
-    assert np.linalg.norm(pin_fk.pose(sol.q, hand, sol.base_pose)[:3, 3] - goal) <= 1e-6
-    for foot in feet:
-        drift = pin_fk.pose(sol.q, foot, sol.base_pose)[:3, 3] - pin_fk.pose(q0, foot)[:3, 3]
-        assert np.linalg.norm(drift) <= 1e-6, f"{foot} drifted by {drift}"
-    assert not np.allclose(sol.base_pose, np.eye(4)), "the base moves to keep the feet planted"
+    # Minimal motion (the default) reaches with the arm alone; the whole body moves the base.
+    for minimal in (True, False):
+        sol = robot.solve([mikp.Target(hand, goal)], supports=[mikp.Support(f) for f in feet], q0=q0, restarts=10, minimal_motion=minimal)
+        assert sol.success, sol
+        assert within_limits(robot, sol.q)
+        assert np.linalg.norm(pin_fk.pose(sol.q, hand, sol.base_pose)[:3, 3] - goal) <= 1e-6
+        for foot in feet:
+            drift = pin_fk.pose(sol.q, foot, sol.base_pose)[:3, 3] - pin_fk.pose(q0, foot)[:3, 3]
+            assert np.linalg.norm(drift) <= 1e-6, f"{foot} drifted by {drift}"
+        assert np.allclose(sol.base_pose, np.eye(4)) == minimal, "the base moves to keep the feet planted"
 
 
 def test_unreachable_target_is_an_honest_failure(panda: tuple[mikp.Robot, PinFK]) -> None:
@@ -177,7 +179,8 @@ def test_solution_fields(nao: mikp.Robot) -> None:
     sol = nao.solve(targets, supports=supports, q0=q0)
     assert sol.q.shape == (nao.dof,) and sol.base_pose.shape == (4, 4)
     assert sol.history.shape == (sol.iterations, 2)
-    assert np.all(np.diff(sol.history[:, 0]) < 0), "damped steps only ever lower the residual"
+    assert np.all(np.diff(sol.history[:, 0]) <= 0), "damped steps only ever lower the residual"
+    assert np.all((np.diff(sol.history[:, 0]) < 0) == (sol.history[:-1, 1] > 0)), "a trial not taken has step 0"
     assert sol.errors.shape == (2, 2)  # the right-sole loop closure, then the hand
     assert sol.status == "converged" and sol.time > 0 and sol.joint_names == nao.joint_names
     assert "success=True" in repr(sol)

@@ -415,7 +415,7 @@ class Solution:
         ``supports`` or ``targets`` list of the call."""
     @property
     def history(self) -> _FloatArray:
-        """(iterations, 2): residual before and RMS step of each iteration."""
+        """(iterations, 2): residual before and RMS step of each iteration (step 0 for a damped trial that raised the cost and was not taken)."""
     @property
     def iterates(self) -> _FloatArray:
         """With ``iterates=True``: the configuration before each iteration of :attr:`history`, (iterations, dof)."""
@@ -949,7 +949,7 @@ class Robot:
         line_search: bool = True,
         max_step: float = 0.5,
         postures: Mapping[str, npt.ArrayLike] | None = None,
-        minimal_motion: bool = True,
+        minimal_motion: bool = False,
         iterates: bool = False,
     ) -> Plan:
         """Plans a motion through ``steps`` (seed chapter 7).
@@ -1015,7 +1015,12 @@ class Robot:
             method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures, minimal_motion, iterates:
                 Options of the IK solves, as in :meth:`solve`, except ``restarts``: 0 by
                 default, because each solve is warm-started at the last via point to keep the
-                segment short and many are expected to fail before a shorter step is taken.
+                segment short and many are expected to fail before a shorter step is taken,
+                and ``minimal_motion``: ``False`` by default, because via points of fewer
+                joints sit nearer their limits, where the spline gives way to pieces that stop
+                (the NAO's reach demo stopped 6 times, 3.8 s instead of 3.0 s). With ``True``,
+                each step's goal is solved stage by stage and its via points hold the joints
+                that stage held.
             timeout: Time budget [s] of each IK solve (default none).
             progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
                 a callable called with ``(steps done, steps)`` after each step; an exception
@@ -1084,7 +1089,7 @@ class Robot:
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
-        restarts: int = 32,
+        restarts: int = 64,
         seed: int = 0,
         timeout: float | None = None,
         select: _Select = "first",
@@ -1108,7 +1113,7 @@ class Robot:
             tol: Success tolerance on every equation: position [m] and rotation [rad].
             max_iter: Iterations per start (>= 0).
             restarts: Extra starts after ``q0``, run in parallel while none has succeeded
-                (>= 0; default 32): the seed's own start strategies first (restart 1:
+                (>= 0; default 64): the seed's own start strategies first (restart 1:
                 Algorithm 2's library posture of least residual; restart 2: Algorithms 8 and
                 10's interval search from ``q0``, on models of at most 64 joints), then random
                 starts within the limits; with supports they perturb ``q0`` by 10-40% of each
@@ -1169,7 +1174,7 @@ class Robot:
         method: _Method = "auto",
         tol: float = 1e-6,
         max_iter: int = 200,
-        restarts: int = 32,
+        restarts: int = 64,
         seed: int = 0,
         timeout: float | None = None,
         select: _Select = "first",
@@ -1221,7 +1226,9 @@ class Robot:
                 ``max_iter``: 40 by default, which bounds the latency of the frames whose
                 target is out of reach (a reachable one converges in a few iterations), and
                 ``restarts``: 0 by default (a frame starts at the previous answer, and the next
-                frame resumes one out of reach).
+                frame resumes one out of reach). :meth:`solve`'s ``minimal_motion`` and
+                ``iterates`` are not taken: a frame is one start of the whole-body step from
+                the previous answer (minimal motion's stages would multiply its latency).
 
         Raises:
             ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
@@ -1259,7 +1266,8 @@ class Robot:
             constraints: Terms kept after the step, as in :meth:`solve`.
             base_pose: The root's (4, 4) world pose at ``q`` (default identity).
             method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
-                by default, as for a :class:`Tracker` frame).
+                by default, and no ``minimal_motion`` or ``iterates``, as for a
+                :class:`Tracker` frame).
 
         Returns:
             ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``

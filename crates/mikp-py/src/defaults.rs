@@ -42,6 +42,7 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     plan.set_item("smoothing", (p.smoothing != mikp_core::planning::Smoothing::Through).then(|| p.smoothing.name()))?;
     plan.set_item("jerk_link", p.jerk_link.clone())?;
     plan.set_item("restarts", p.solve.restarts)?;
+    plan.set_item("minimal_motion", p.solve.minimal_motion)?;
     let export = PyDict::new(py);
     export.set_item("dt", mikp_core::planning::EXPORT_PERIOD)?;
     let t = Target::pose("", mikp_core::math::Pose::identity());

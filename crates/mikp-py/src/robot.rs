@@ -730,7 +730,7 @@ impl PyRobot {
     ///     tol: Success tolerance on every equation: position [m] and rotation [rad].
     ///     max_iter: Iterations per start (>= 0).
     ///     restarts: Extra starts after ``q0``, run in parallel while none has succeeded
-    ///         (>= 0; default 32): the seed's own start strategies first (restart 1:
+    ///         (>= 0; default 64): the seed's own start strategies first (restart 1:
     ///         Algorithm 2's library posture of least residual; restart 2: Algorithms 8 and
     ///         10's interval search from ``q0``, on models of at most 64 joints), then random
     ///         starts within the limits; with supports they perturb ``q0`` by 10-40% of each
@@ -780,7 +780,7 @@ impl PyRobot {
     /// honestly. ``restarts`` beyond what the time allows are bounded by ``timeout`` (a huge
     /// count without a timeout runs until a start succeeds).
     #[pyo3(
-        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=32, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False)"
+        text_signature = "(self, targets, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=64, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False)"
     )]
     #[pyo3(signature = (targets, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates))]
     #[allow(clippy::too_many_arguments)]
@@ -833,7 +833,7 @@ impl PyRobot {
     /// count grows (about every 20 ms, and once at the end); an exception it raises stops the
     /// batch and propagates.
     #[pyo3(
-        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=32, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False, progress=None)"
+        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=64, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False, progress=None)"
     )]
     #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates, progress=None))]
     #[allow(clippy::too_many_arguments)]
@@ -895,7 +895,9 @@ impl PyRobot {
     ///         ``max_iter``: 40 by default, which bounds the latency of the frames whose
     ///         target is out of reach (a reachable one converges in a few iterations), and
     ///         ``restarts``: 0 by default (a frame starts at the previous answer, and the next
-    ///         frame resumes one out of reach).
+    ///         frame resumes one out of reach). :meth:`solve`'s ``minimal_motion`` and
+    ///         ``iterates`` are not taken: a frame is one start of the whole-body step from
+    ///         the previous answer (minimal motion's stages would multiply its latency).
     ///
     /// Raises:
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
@@ -955,7 +957,8 @@ impl PyRobot {
     ///     constraints: Terms kept after the step, as in :meth:`solve`.
     ///     base_pose: The root's (4, 4) world pose at ``q`` (default identity).
     ///     method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
-    ///         by default, as for a :class:`Tracker` frame).
+    ///         by default, and no ``minimal_motion`` or ``iterates``, as for a
+    ///         :class:`Tracker` frame).
     ///
     /// Returns:
     ///     ``(qd, base_twist)``: joint velocities (dof,) with ``|qd| <= velocity_limit``
@@ -1148,8 +1151,9 @@ impl PyRobot {
     ///         powers 1, 1/2 or 0, or of the jerk point's world positions to the powers 1, 1/2
     ///         or 1/4) whose
     ///         certified, timed path has the smallest integral of the squared Cartesian jerk
-    ///         of the jerk point at the plain path's duration (or ``duration``); a
-    ///         minimisation over that family of knots, not over every path, see
+    ///         of the jerk point at the plain path's duration (or ``duration``; when no
+    ///         candidate is that fast, at the least duration, at most 5 % longer, at which
+    ///         one is, the plain path stretched to it competing too); a minimisation over that family of knots, not over every path, see
     ///         ``docs/planning.md``. Only ``interpolation="smooth"`` is shaped.
     ///     jerk_link: The link whose point's jerk ``metrics["jerk"]`` measures and
     ///         ``smoothing="min_jerk"`` lowers: ``None`` for the first step's first target
@@ -1158,7 +1162,12 @@ impl PyRobot {
     ///     method, tol, max_iter, restarts, seed, select, top_k, line_search, max_step, postures, minimal_motion, iterates:
     ///         Options of the IK solves, as in :meth:`solve`, except ``restarts``: 0 by
     ///         default, because each solve is warm-started at the last via point to keep the
-    ///         segment short and many are expected to fail before a shorter step is taken.
+    ///         segment short and many are expected to fail before a shorter step is taken,
+    ///         and ``minimal_motion``: ``False`` by default, because via points of fewer
+    ///         joints sit nearer their limits, where the spline gives way to pieces that stop
+    ///         (the NAO's reach demo stopped 6 times, 3.8 s instead of 3.0 s). With ``True``,
+    ///         each step's goal is solved stage by stage and its via points hold the joints
+    ///         that stage held.
     ///     timeout: Time budget [s] of each IK solve (default none).
     ///     progress: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
     ///         a callable called with ``(steps done, steps)`` after each step; an exception
@@ -1176,9 +1185,9 @@ impl PyRobot {
     ///     UnknownLinkError: an unknown ``jerk_link``.
     ///     KeyboardInterrupt: Ctrl-C while planning (the plan stops within about 20 ms).
     #[pyo3(
-        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False)"
+        text_signature = "(self, q0, steps, *, base_pose=None, constraints=None, interpolation='smooth', max_deviation=0.005, joint_precision=0.001, support_tolerance=0.0001, timing='optimal', speed=1.0, duration=None, max_acceleration=None, stop_at_steps=False, zmp=True, smoothing=None, jerk_link=None, progress=None, method='auto', tol=1e-06, max_iter=200, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=False, iterates=False)"
     )]
-    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(PlanOptions::default().solve.restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates))]
+    #[pyo3(signature = (q0, steps, *, base_pose=None, constraints=None, interpolation=PlanOptions::default().interpolation.name(), max_deviation=PlanOptions::default().max_deviation, joint_precision=PlanOptions::default().joint_precision, support_tolerance=PlanOptions::default().support_tolerance, timing=PlanOptions::default().timing.name(), speed=PlanOptions::default().speed, duration=None, max_acceleration=None, stop_at_steps=PlanOptions::default().stop_at_steps, zmp=PlanOptions::default().zmp, smoothing=None, jerk_link=None, progress=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(PlanOptions::default().solve.restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=PlanOptions::default().solve.minimal_motion, iterates=opt().iterates))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,

@@ -136,8 +136,9 @@ impl PyTarget {
         Ok((py.import("mikp._pickle")?.getattr("target")?, (state.into_pyobject(py)?,)))
     }
 
-    /// The target of a pickled state (see ``__reduce__``).
+    /// The target of a pickled state (see ``__reduce__``): one argument per field.
     #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
     fn _from_state(
         link: String,
         pose: [f64; 7],
@@ -407,7 +408,7 @@ impl PySolution {
         self.inner.equations.clone()
     }
 
-    /// (iterations, 2): residual before and RMS step of each iteration.
+    /// (iterations, 2): residual before and RMS step of each iteration (step 0 for a damped trial that raised the cost and was not taken).
     #[getter]
     fn history<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.history.iter().flat_map(|h| [h.residual, h.step]).collect();

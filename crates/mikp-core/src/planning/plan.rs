@@ -47,7 +47,7 @@ use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
-use crate::solve::{Problem, solve_from};
+use crate::solve::{Problem, solve_from, solve_staged};
 use nalgebra::{Point3, Vector3};
 
 pub use super::trajectory::Segment;
@@ -146,7 +146,12 @@ pub struct PlanOptions {
     /// solve is warm-started at the last one so that the segment stays short, and many of them
     /// are expected to fail, with room from the limits first, before the plan takes a shorter
     /// step; a restart's answer would be far away, and every failing attempt would pay the
-    /// whole restart budget).
+    /// whole restart budget; and without minimal motion: on the NAO's demos, the via points of
+    /// the arm alone sit near its joint limits, where the spline's pieces give way to linear
+    /// ones that stop, so the reach plan stopped 6 times and took 3.8 s instead of 3.0 s, and
+    /// the raise-hand 0.88 s instead of 0.32 s). With
+    /// [`SolveOptions::minimal_motion`] set, a step's goal is solved by its stages and its via
+    /// points keep the joints that stage held.
     pub solve: SolveOptions,
     /// Largest number of via points per step (default 64).
     pub max_via_points: usize,
@@ -190,7 +195,7 @@ impl Default for PlanOptions {
             max_deviation: 0.005,
             joint_precision: 0.001,
             constraints: Vec::new(),
-            solve: SolveOptions { restarts: 0, ..SolveOptions::default() },
+            solve: SolveOptions { restarts: 0, minimal_motion: false, ..SolveOptions::default() },
             max_via_points: 64,
             min_segment_time: 0.05,
             support_tolerance: 1e-4,
@@ -711,7 +716,9 @@ pub fn plan(
         roomy.iter().flat_map(|r| [(r, true), (opts, true)]).chain([(opts, false)]).collect();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
-        let goal = solve_step(&problem, &q, opts)?;
+        // The goal by minimal motion's stages; the via points of the step keep the joints its
+        // stage held where they are, so that they do not switch between stages on the way.
+        let (goal, free) = solve_goal(&problem, &q, opts)?;
         if !goal.success {
             out.success = false;
             break;
@@ -751,7 +758,7 @@ pub fn plan(
             // for the ZMP and from the joint limits first.
             for &(o, room) in &attempts {
                 let p = o.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
-                let p = if room { p.with_bounds(&roomy_limits.0, &roomy_limits.1)? } else { p };
+                let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
                 let near = solve_step(&p, &current, o)?;
                 let finish = if near.success { near.q } else { goal.q.clone() };
                 if checker.certify_segment(&frame, &current, &finish).ok {
@@ -773,7 +780,7 @@ pub fn plan(
                 // tenth of the way (the goal may have none: the way to it would never end).
                 for &(o, room) in attempts.iter().filter(|(_, room)| !room || lambda <= ROOM_UNTIL) {
                     let p = o.step_spec(targets.clone(), &step.supports, &q, &base).build(model)?;
-                    let p = if room { p.with_bounds(&roomy_limits.0, &roomy_limits.1)? } else { p };
+                    let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
                     let sol = solve_step(&p, &current, o)?;
                     if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
                         next = Some((lambda, sol.q));
@@ -1195,11 +1202,51 @@ fn toward(model: &Model, target: &Target, frame: &StepFrame, current: &[f64], la
     Target { pose: Pose::from_parts(p.into(), r), ..target.clone() }
 }
 
-/// One IK solve of the planner; an interrupted solve ends the plan.
+/// A step's goal, solved with the plan's options, and the joints it was free to move (`None`:
+/// every joint; see [`SolveOptions::minimal_motion`](crate::problem::SolveOptions::minimal_motion)).
+fn solve_goal(
+    problem: &Problem<'_>,
+    q0: &[f64],
+    opts: &PlanOptions,
+) -> Result<(crate::solve::Solution, Option<Vec<bool>>)> {
+    let (sol, free) = solve_staged(problem, q0, &opts.solve, std::time::Instant::now())?;
+    ended(&sol)?;
+    Ok((sol, free))
+}
+
+/// A via point's IK solve: one stage, the joints its problem leaves free ([`bounded`]).
 fn solve_step(problem: &Problem<'_>, q0: &[f64], opts: &PlanOptions) -> Result<crate::solve::Solution> {
-    let sol = solve_from(problem, q0, &opts.solve, std::time::Instant::now())?;
+    let whole = crate::problem::SolveOptions { minimal_motion: false, ..opts.solve.clone() };
+    let sol = solve_from(problem, q0, &whole, std::time::Instant::now())?;
+    ended(&sol)?;
+    Ok(sol)
+}
+
+/// An interrupted solve ends the plan.
+fn ended(sol: &crate::solve::Solution) -> Result<()> {
     if sol.status == crate::solve::Status::Interrupted {
         return Err(Error::Interrupted);
     }
-    Ok(sol)
+    Ok(())
+}
+
+/// A via point's problem bounded for its attempt: within `room` (limits with room) when given,
+/// and with the joints outside `free` (the step's stage) held at their values at `start`.
+fn bounded<'m>(
+    problem: Problem<'m>,
+    room: Option<&(Vec<f64>, Vec<f64>)>,
+    free: Option<&[bool]>,
+    start: &[f64],
+) -> Result<Problem<'m>> {
+    if room.is_none() && free.is_none() {
+        return Ok(problem);
+    }
+    let (mut lower, mut upper) = match room {
+        Some((l, u)) => (l.clone(), u.clone()),
+        None => (problem.lower().to_vec(), problem.upper().to_vec()),
+    };
+    for (i, _) in free.into_iter().flatten().enumerate().filter(|(_, f)| !**f) {
+        (lower[i], upper[i]) = (start[i], start[i]);
+    }
+    problem.with_bounds(&lower, &upper)
 }

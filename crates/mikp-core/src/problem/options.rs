@@ -50,9 +50,11 @@ impl FromStr for Select {
 
 /// The default number of restarts: the budget with which a solve with default options reaches
 /// at least 99.9% of the targets reachable within the limits (measured on 10,000 random Panda
-/// poses and NAO arm positions, docs/reliability.md), counted in starts rather than seconds so
-/// that the answer for a seed is the same on any machine and thread count.
-pub const DEFAULT_RESTARTS: usize = 32;
+/// poses and NAO arm positions, docs/reliability.md: with restarts that give way after 3
+/// iterations without progress, 32 reached 99.79% of the Panda poses and 64 all of them),
+/// counted in starts rather than seconds so that the answer for a seed is the same on any
+/// machine and thread count.
+pub const DEFAULT_RESTARTS: usize = 64;
 
 /// Options of a solve. Build with `SolveOptions::default()` and the `with_*` setters or the
 /// public fields.

@@ -299,8 +299,15 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
             halvings += 1;
         }
         let step = rms(&cand, &q);
+        // Every iteration leaves its record, a rejected damped trial too (it takes no step).
+        let accepted = !damped || ws.candidate.cost < ws.current.cost;
+        if opts.history {
+            history.push(IterationRecord { residual: ws.current.residual(), step: if accepted { step } else { 0.0 } });
+        }
+        if opts.iterates {
+            iterates.push(q.clone());
+        }
         if damped {
-            let accepted = ws.candidate.cost < ws.current.cost;
             if !rule.feedback(accepted) {
                 break Status::Stalled;
             }
@@ -308,12 +315,6 @@ pub(crate) fn descend(ctx: &Ctx<'_, '_>, q0: &[f64], ws: &mut Workspace, rule: &
                 since_best += 1;
                 continue;
             }
-        }
-        if opts.history {
-            history.push(IterationRecord { residual: ws.current.residual(), step });
-        }
-        if opts.iterates {
-            iterates.push(q.clone());
         }
         std::mem::swap(&mut q, &mut cand);
         std::mem::swap(&mut ws.current, &mut ws.candidate);

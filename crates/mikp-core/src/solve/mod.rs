@@ -40,7 +40,7 @@ pub use assembly::Evaluation;
 pub(crate) use descent::Effort;
 pub use methods::{Method, VariableRule};
 pub use multi_start::{solve, solve_batch};
-pub(crate) use multi_start::{solve_from, solve_in};
+pub(crate) use multi_start::{solve_from, solve_in, solve_staged};
 pub(crate) use problem::Detached;
 pub use problem::{Anchor, Problem};
 pub use solution::{IterationRecord, Solution, Status};

@@ -232,6 +232,18 @@ pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
 /// joints held, and its success is the answer; the widest stage runs with the whole options.
 /// The answer's `iterations` are those of the stage that gave it; `time` counts every stage.
 pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
+    solve_staged(problem, q0, opts, t0).map(|(sol, _)| sol)
+}
+
+/// [`solve_from`], and the joints its answer was free to move (`None`: every joint): the
+/// stage that gave it under [`SolveOptions::minimal_motion`]. The planner holds the others
+/// for every via point of the step, so that its via points do not switch between stages.
+pub(crate) fn solve_staged(
+    problem: &Problem<'_>,
+    q0: &[f64],
+    opts: &SolveOptions,
+    t0: Instant,
+) -> Result<(Solution, Option<Vec<bool>>)> {
     opts.validate()?;
     problem.model.check_configuration(q0)?;
     let stages = if opts.minimal_motion { chains::stages(problem) } else { Vec::new() };
@@ -241,15 +253,16 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
             let held = chains::restricted(problem, free, q0)?;
             let sol = solve_in(&held, q0, &single, t0, Effort::FULL, &mut Workspace::new(&held))?;
             if sol.success {
-                return Ok(sol);
+                return Ok((sol, Some(free.clone())));
             }
         }
         if widest.iter().any(|f| !f) {
             let held = chains::restricted(problem, widest, q0)?;
-            return solve_in(&held, q0, opts, t0, Effort::FULL, &mut Workspace::new(&held));
+            let sol = solve_in(&held, q0, opts, t0, Effort::FULL, &mut Workspace::new(&held))?;
+            return Ok((sol, Some(widest.clone())));
         }
     }
-    solve_in(problem, q0, opts, t0, Effort::FULL, &mut Workspace::new(problem))
+    Ok((solve_in(problem, q0, opts, t0, Effort::FULL, &mut Workspace::new(problem))?, None))
 }
 
 /// [`solve_from`] with `effort` (see [`Effort`]), start 0 and the serial restarts in `ws` (a

@@ -40,7 +40,8 @@ impl Status {
 pub struct IterationRecord {
     /// Norm of the unweighted errors of all equations [m and rad].
     pub residual: f64,
-    /// RMS of the joint step taken (seed's Delta, Algorithm 1).
+    /// RMS of the joint step taken (seed's Delta, Algorithm 1); 0 for a damped trial step that
+    /// raised the cost and was not taken.
     pub step: f64,
 }
 
@@ -78,7 +79,8 @@ pub struct Solution {
     pub min_distance: Option<f64>,
     /// With stability asked for: the seed's inside test (Eq. 6.32-6.33) at `q`.
     pub stable: Option<bool>,
-    /// Residual and step per iteration of the returned start (the repair pass not included).
+    /// Residual and step of each of the returned start's [`Solution::iterations`] (the repair
+    /// pass not included); the residual is the one the iteration starts from.
     pub history: Vec<IterationRecord>,
     /// With [`SolveOptions::iterates`](crate::problem::SolveOptions::iterates): the
     /// configuration before each iteration of [`Solution::history`] (the first is the start;
