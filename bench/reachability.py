@@ -50,6 +50,7 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=20000)
     ap.add_argument("--chunk", type=int, default=2048)
     ap.add_argument("--max-iter", type=int, default=None, help="the solves' max_iter (default: solve's own)")
+    ap.add_argument("--restarts", type=int, default=None, help="the solves' restarts (default: solve's own)")
     ap.add_argument("--robots", default=None, help="example-robot-data's robots/ directory")
     args = ap.parse_args()
     robots = robots_dir(args.robots)
@@ -67,6 +68,8 @@ def main() -> None:
     box = dict(lower=lower, upper=upper, voxel=args.voxel, orientations=(REULEAUX_ORIENTATIONS, 1), chunk=args.chunk)
     if args.max_iter is not None:
         box["max_iter"] = args.max_iter
+    if args.restarts is not None:
+        box["restarts"] = args.restarts
 
     import ray
 
@@ -97,7 +100,7 @@ def main() -> None:
     total = reuleaux_voxels * REULEAUX_ORIENTATIONS
     core_hours = total * min(cpu) / poses / 3600
     print(f"machine: {cpu_model()}, {nproc()} CPUs, {platform.python_version()}; {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC")
-    print(f"mikp {version('mikp')}, ray {version('ray')}; max_iter {args.max_iter or 'default'}")
+    print(f"mikp {version('mikp')}, ray {version('ray')}; max_iter {args.max_iter or 'default'}, restarts {'default' if args.restarts is None else args.restarts}")
     print(f"workspace box {np.round(lower, 3).tolist()} .. {np.round(upper, 3).tolist()} m")
     print(f"measured map: {a.shape} voxels of {args.voxel} m x {REULEAUX_ORIENTATIONS} orientations = {poses} poses, {a.reached.mean():.1%} reached")
     for k in ("local", "ray"):

@@ -42,10 +42,12 @@ __all__ = ["PREFILTER_RESTARTS", "ChunkError", "ReachabilityMap", "Solutions", "
 
 _FORMAT = "mikp.maps.reachability/1"
 
-#: The fewest random restarts of the prefilter's position solves (one per voxel, so they are
-#: cheap beside its orientations): on the Kinova's workspace box (bench/reachability.py), the
-#: default solve of a position alone missed 14 of the 198 voxels where a pose was reached; with
-#: 4 restarts it missed none.
+#: The fewest restarts of the prefilter's position solves (one per voxel, so they are cheap
+#: beside its orientations), which otherwise take the orientations' budget (the solve's
+#: default unless ``restarts=`` is given): on the Kinova's workspace box
+#: (bench/reachability.py), a single start per position missed 14 of the 198 voxels where a
+#: pose was reached with no restarts; with 4 restarts it missed none. With the default budget
+#: of 64 restarts for the orientations, 8 for the positions missed 43 poses.
 PREFILTER_RESTARTS = 8
 
 
@@ -119,8 +121,8 @@ class _MapJob(Job):
 
     def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
         """With ``prefilter``, each voxel's centre is first solved as a position target (one
-        solve per voxel, with the same supports, constraints and options, and at least
-        :data:`PREFILTER_RESTARTS` restarts): the orientations of a voxel whose position is
+        solve per voxel, with the same supports, constraints and options, the same restarts
+        and at least :data:`PREFILTER_RESTARTS`): the orientations of a voxel whose position is
         not reached are not tried (a full pose asks more than its position, so they are
         reported unreached, their residual that of the position)."""
         if not self.prefilter:
@@ -129,7 +131,8 @@ class _MapJob(Job):
         p = np.arange(span.start, span.stop, dtype=np.int64)
         voxels, of_pose = np.unique(p // len(self.rotations), return_inverse=True)
         centers = self.grid.centers_flat(voxels)
-        restarts = max(int(self.options.get("restarts", 0)), PREFILTER_RESTARTS)
+        budget = self.options.get("restarts", _mikp.defaults()["solve"]["restarts"])
+        restarts = max(int(budget), PREFILTER_RESTARTS)
         positions = self.solve_batch(robot, [[_mikp.Target(self.link, x, offset=self.offset)] for x in centers], restarts=restarts)
         tried = np.array([s.success for s in positions], dtype=bool)[of_pose]
         out = {
