@@ -43,33 +43,33 @@ def _share(sols: list[mikp.Solution]) -> float:
     return sum(s.success for s in sols) / len(sols)
 
 
+def _reached_with_the_budget(robot: mikp.Robot, lists: list[list[mikp.Target]]) -> list[tuple[list[mikp.Target], mikp.Solution]]:
+    """Solves ``lists`` with default arguments, asserts >= 99.9% succeed (and that a single
+    start does not: the test can fail), and returns the successes, each within the limits."""
+    sols = robot.solve_batch(lists)
+    assert _share(sols) >= 0.999, f"{N - sum(s.success for s in sols)} of {N} failed"
+    # Without the budget (the single start from the neutral posture) many fail.
+    assert _share(robot.solve_batch(lists[:500], restarts=0)) < 0.99
+    reached = [(targets, s) for targets, s in zip(lists, sols) if s.success]
+    for _, s in reached:
+        assert np.all(s.q >= robot.lower) and np.all(s.q <= robot.upper)
+    return reached
+
+
 def test_defaults_reach_999_permille_of_reachable_panda_poses() -> None:
     arm = _panda()
     fk = PinFK(arm, urdf_path("panda"), others_at_zero=True)
-    lists = _panda_targets(arm, N, seed=15)
-    sols = arm.solve_batch(lists)
-    assert _share(sols) >= 0.999, f"{N - sum(s.success for s in sols)} of {N} failed"
-    # Without the budget (the single start from the neutral posture) many fail: the test can fail.
-    assert _share(arm.solve_batch(lists[:500], restarts=0)) < 0.99
-    for targets, s in zip(lists, sols):
-        if s.success:
-            assert np.all(s.q >= arm.lower) and np.all(s.q <= arm.upper)
-            got, want = fk.pose(s.q, "panda_link8"), targets[0].goal
-            assert np.linalg.norm(got[:3, 3] - want[:3, 3]) <= 1e-6 + 1e-9
-            assert rotation_angle(got[:3, :3], want[:3, :3]) <= 1e-6 + 1e-9
+    for targets, s in _reached_with_the_budget(arm, _panda_targets(arm, N, seed=15)):
+        got, want = fk.pose(s.q, "panda_link8"), targets[0].goal
+        assert np.linalg.norm(got[:3, 3] - want[:3, 3]) <= 1e-6 + 1e-9
+        assert rotation_angle(got[:3, :3], want[:3, :3]) <= 1e-6 + 1e-9
 
 
 def test_defaults_reach_999_permille_of_reachable_nao_hand_positions(nao: mikp.Robot) -> None:
     fk = PinFK(nao, NAO_URDF, aliases={"RHipYawPitch": "LHipYawPitch"})
-    lists = _nao_targets(nao, N, seed=16)
-    sols = nao.solve_batch(lists)
-    assert _share(sols) >= 0.999, f"{N - sum(s.success for s in sols)} of {N} failed"
-    assert _share(nao.solve_batch(lists[:500], restarts=0)) < 0.99
-    for targets, s in zip(lists, sols):
-        if s.success:
-            assert np.all(s.q >= nao.lower) and np.all(s.q <= nao.upper)
-            got = fk.pose(s.q, "r_gripper")[:3, 3]
-            assert np.linalg.norm(got - targets[0].goal[:3, 3]) <= 1e-6 + 1e-9
+    for targets, s in _reached_with_the_budget(nao, _nao_targets(nao, N, seed=16)):
+        got = fk.pose(s.q, "r_gripper")[:3, 3]
+        assert np.linalg.norm(got - targets[0].goal[:3, 3]) <= 1e-6 + 1e-9
 
 
 CHILD = textwrap.dedent(

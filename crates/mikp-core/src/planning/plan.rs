@@ -707,13 +707,15 @@ pub fn plan(
     };
     let (mut q, mut base) = (q0.to_vec(), *base_pose);
     let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
-    let roomy = opts.with_room();
+    // The via points' solves: one stage, on the joints the goal's stage left free ([`bounded`]).
+    let via = PlanOptions { solve: SolveOptions { minimal_motion: false, ..opts.solve.clone() }, ..opts.clone() };
+    let roomy = via.with_room();
     let roomy_limits = limits_with_room(model);
     // The IK attempts of a via point, most room first: with stability, for the ZMP and from the
     // joint limits, then from the joint limits alone; last (first and only without stability:
     // the step's goal is then its solve) none.
     let attempts: Vec<(&PlanOptions, bool)> =
-        roomy.iter().flat_map(|r| [(r, true), (opts, true)]).chain([(opts, false)]).collect();
+        roomy.iter().flat_map(|r| [(r, true), (&via, true)]).chain([(&via, false)]).collect();
     for (k, step) in steps.iter().enumerate() {
         let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
         // The goal by minimal motion's stages; the via points of the step keep the joints its
@@ -1214,10 +1216,10 @@ fn solve_goal(
     Ok((sol, free))
 }
 
-/// A via point's IK solve: one stage, the joints its problem leaves free ([`bounded`]).
+/// A via point's IK solve (options without minimal motion: the joints its problem leaves free,
+/// see [`bounded`]).
 fn solve_step(problem: &Problem<'_>, q0: &[f64], opts: &PlanOptions) -> Result<crate::solve::Solution> {
-    let whole = crate::problem::SolveOptions { minimal_motion: false, ..opts.solve.clone() };
-    let sol = solve_from(problem, q0, &whole, std::time::Instant::now())?;
+    let sol = solve_from(problem, q0, &opts.solve, std::time::Instant::now())?;
     ended(&sol)?;
     Ok(sol)
 }
@@ -1238,15 +1240,10 @@ fn bounded<'m>(
     free: Option<&[bool]>,
     start: &[f64],
 ) -> Result<Problem<'m>> {
-    if room.is_none() && free.is_none() {
-        return Ok(problem);
+    let within = room.map(|(l, u)| (l.as_slice(), u.as_slice()));
+    match (free, within) {
+        (Some(free), within) => crate::solve::chains::restricted(problem, free, start, within),
+        (None, Some((lower, upper))) => problem.with_bounds(lower, upper),
+        (None, None) => Ok(problem),
     }
-    let (mut lower, mut upper) = match room {
-        Some((l, u)) => (l.clone(), u.clone()),
-        None => (problem.lower().to_vec(), problem.upper().to_vec()),
-    };
-    for (i, _) in free.into_iter().flatten().enumerate().filter(|(_, f)| !**f) {
-        (lower[i], upper[i]) = (start[i], start[i]);
-    }
-    problem.with_bounds(&lower, &upper)
 }

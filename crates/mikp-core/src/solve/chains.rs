@@ -70,13 +70,21 @@ fn dedup(mut sets: Vec<Vec<bool>>) -> Vec<Vec<bool>> {
     sets
 }
 
-/// `problem` with the joints outside `free` held at `q` (clamped into the problem's bounds).
-pub(crate) fn restricted<'m>(problem: &Problem<'m>, free: &[bool], q: &[f64]) -> Result<Problem<'m>> {
+/// `problem` with the joints outside `free` held at `q` (clamped into the problem's bounds),
+/// and the free ones within `within` (default: the problem's bounds; the planner's limits with
+/// room).
+pub(crate) fn restricted<'m>(
+    problem: Problem<'m>,
+    free: &[bool],
+    q: &[f64],
+    within: Option<(&[f64], &[f64])>,
+) -> Result<Problem<'m>> {
     let (lower, upper) = (problem.lower(), problem.upper());
+    let (free_lower, free_upper) = within.unwrap_or((lower, upper));
     let held = |i: usize| q[i].clamp(lower[i], upper[i]);
-    let lo: Vec<f64> = (0..q.len()).map(|i| if free[i] { lower[i] } else { held(i) }).collect();
-    let hi: Vec<f64> = (0..q.len()).map(|i| if free[i] { upper[i] } else { held(i) }).collect();
-    problem.clone().with_bounds(&lo, &hi)
+    let lo: Vec<f64> = (0..q.len()).map(|i| if free[i] { free_lower[i] } else { held(i) }).collect();
+    let hi: Vec<f64> = (0..q.len()).map(|i| if free[i] { free_upper[i] } else { held(i) }).collect();
+    problem.with_bounds(&lo, &hi)
 }
 
 #[cfg(test)]

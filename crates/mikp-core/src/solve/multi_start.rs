@@ -250,14 +250,14 @@ pub(crate) fn solve_staged(
     if let Some((widest, narrower)) = stages.split_last() {
         let single = SolveOptions { restarts: 0, ..opts.clone() };
         for free in narrower {
-            let held = chains::restricted(problem, free, q0)?;
+            let held = chains::restricted(problem.clone(), free, q0, None)?;
             let sol = solve_in(&held, q0, &single, t0, Effort::FULL, &mut Workspace::new(&held))?;
             if sol.success {
                 return Ok((sol, Some(free.clone())));
             }
         }
         if widest.iter().any(|f| !f) {
-            let held = chains::restricted(problem, widest, q0)?;
+            let held = chains::restricted(problem.clone(), widest, q0, None)?;
             let sol = solve_in(&held, q0, opts, t0, Effort::FULL, &mut Workspace::new(&held))?;
             return Ok((sol, Some(widest.clone())));
         }
