@@ -141,3 +141,42 @@ def test_a_plan_cannot_start_outside_the_limits(nao: mikp.Robot) -> None:
         nao.plan(q0, [mikp.Step([mikp.Target("r_gripper", hand)], FEET)])
     err = e.value
     assert (err.argument, err.joint, err.value, err.upper) == ("q0", "LKneePitch", q0[i], nao.upper[i])  # type: ignore[attr-defined]
+
+
+def test_batch_starts_are_each_problems_first_start(nao: mikp.Robot) -> None:
+    """``starts=``: problem ``i`` of the batch is the solve from ``starts[i]`` (its restarts
+    follow it), bit for bit, while ``q0`` still places the supports: every NAO answer on its
+    feet keeps them where they are at ``q0`` (Pinocchio), not where a start puts them."""
+    from pin_fk import PinFK
+    from test_maps import NAO_URDF
+
+    panda = mikp.Robot.from_urdf(urdf_path("panda")).chain("panda_link0", "panda_link8")
+    rng = np.random.default_rng(8)
+    goals = [panda.link_pose(q, "panda_link8") for q in random_configurations(panda, 40, rng, margin=0.05)]
+    lists = [[mikp.Target("panda_link8", g)] for g in goals]
+    starts = random_configurations(panda, 40, rng, margin=0.05)
+    batch = panda.solve_batch(lists, starts=starts, restarts=1, seed=4)
+    for targets, start, b in zip(lists, starts, batch):
+        assert _fingerprint(b) == _fingerprint(panda.solve(targets, q0=start, restarts=1, seed=4))
+    assert len({b.iterations for b in batch}) > 1 and batch[0].q.tobytes() != panda.solve(lists[0], restarts=1, seed=4).q.tobytes()
+
+    q0 = nao.postures["stand"]
+    fk = PinFK(nao, NAO_URDF, aliases={"RHipYawPitch": "LHipYawPitch"})
+    legs = [i for i, name in enumerate(nao.joint_names) if name[1:4] in ("Hip", "Kne", "Ank")]
+    nao_starts = np.tile(q0, (len(lists) // 4, 1))
+    nao_starts[:, legs] += rng.uniform(-0.15, 0.15, (len(nao_starts), len(legs)))
+    nao_starts = np.clip(nao_starts, nao.lower, nao.upper)
+    nao_lists = _nao_problems(rng, len(nao_starts))
+    sols = nao.solve_batch(nao_lists, supports=FEET, q0=q0, starts=nao_starts, constraints=[mikp.Stability(0.01)], restarts=0)
+    assert sum(s.success for s in sols) >= len(sols) // 2
+    for s in sols:
+        if s.success:
+            for foot in ("l_sole", "r_sole"):
+                assert np.abs(fk.pose(s.q, foot, s.base_pose) - fk.pose(q0, foot)).max() < 1e-5
+
+    with pytest.raises(ValueError, match="one start per target list"):
+        panda.solve_batch(lists, starts=starts[:-1])
+    with pytest.raises(ValueError, match="starts"):
+        panda.solve_batch(lists, starts=np.zeros((len(lists), panda.dof + 1)))
+    with pytest.raises(ValueError, match="finite"):
+        panda.solve_batch(lists[:1], starts=np.full((1, panda.dof), np.nan))

@@ -1169,6 +1169,7 @@ class Robot:
         *,
         supports: _SupportSpec | Sequence[_SupportSpec] | None = None,
         q0: npt.ArrayLike | None = None,
+        starts: npt.ArrayLike | None = None,
         base_pose: npt.ArrayLike | None = None,
         constraints: _ConstraintSpec | Sequence[_ConstraintSpec] | None = None,
         method: _Method = "auto",
@@ -1187,6 +1188,11 @@ class Robot:
         progress: bool | Callable[[int, int], object] | None = None,
     ) -> list[Solution]:
         """:meth:`solve` for each target list, in parallel (same supports, start and options).
+
+        ``starts``: one start per target list, (n, dof), instead of ``q0`` for every problem
+        (warm starts, such as a neighbour's answer); ``q0`` still places the supports, and each
+        problem's restarts follow its own start. A start count other than the target lists'
+        is a ValueError.
 
         ``progress``: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
         a callable called on the calling thread with ``(problems solved, problems)`` as the

@@ -184,3 +184,60 @@ fn every_method_answers_on_a_robot_without_movable_joints() {
         }
     }
 }
+
+/// `Spec::solve_batch_from`: problem `i` starts at `starts[i]` while `q0` places the supports,
+/// so each answer equals the spec solved with that start as `q0` when there are no supports,
+/// and the NAO's soles stay where they are at `q0` whatever the start; a start count or
+/// length that does not fit is an error.
+#[test]
+fn a_batch_from_starts_solves_each_problem_from_its_own_start() {
+    let nao = models::nao();
+    let q0 = nao.neutral();
+    let mut rng = Rng::new(21);
+    let start = fk(&nao, &q0, &Pose::identity());
+    let hand = start.link_poses[nao.link_id("r_gripper").unwrap()].translation.vector;
+    let lists: Vec<Vec<Target>> = (0..12)
+        .map(|_| {
+            vec![Target::position(
+                "r_gripper",
+                hand + Vector3::new(rng.range(-0.04, 0.04), rng.range(-0.04, 0.04), rng.range(0.0, 0.06)),
+            )]
+        })
+        .collect();
+    let starts: Vec<Vec<f64>> = (0..lists.len()).map(|_| rng.configuration(&nao)).collect();
+    let free = Spec { options: SolveOptions { restarts: 1, ..SolveOptions::default() }, ..Spec::default() };
+    let batch = free.solve_batch_from(&nao, &lists, &starts).unwrap();
+    for ((targets, s), b) in lists.iter().zip(&starts).zip(&batch) {
+        let alone = Spec { targets: targets.clone(), q0: Some(s.clone()), ..free.clone() }.solve(&nao).unwrap();
+        assert_eq!((b.q.clone(), b.iterations, b.success), (alone.q, alone.iterations, alone.success));
+    }
+
+    let feet =
+        Spec { supports: vec![Support::new("l_sole"), Support::new("r_sole")], q0: Some(q0.clone()), ..free.clone() };
+    let legs: Vec<usize> =
+        (0..nao.dof()).filter(|&i| ["Hip", "Knee", "Ankle"].iter().any(|j| nao.joint_names()[i].contains(j))).collect();
+    let bent: Vec<Vec<f64>> = (0..lists.len())
+        .map(|_| {
+            let mut q = q0.clone();
+            legs.iter().for_each(|&i| q[i] = (q[i] + rng.range(-0.1, 0.1)).clamp(nao.lower()[i], nao.upper()[i]));
+            q
+        })
+        .collect();
+    let on_feet = feet.solve_batch_from(&nao, &lists, &bent).unwrap();
+    assert!(on_feet.iter().filter(|s| s.success).count() >= lists.len() / 2);
+    for sol in on_feet.iter().filter(|s| s.success) {
+        let now = fk(&nao, &sol.q, &sol.base_pose);
+        for sole in ["l_sole", "r_sole"] {
+            let l = nao.link_id(sole).unwrap();
+            assert!(
+                (now.link_poses[l].translation.vector - start.link_poses[l].translation.vector).norm() < 1e-6,
+                "{sole} moved"
+            );
+        }
+    }
+
+    assert!(free.solve_batch_from(&nao, &lists, &starts[1..]).is_err());
+    let mut short = starts.clone();
+    short[3].pop();
+    assert!(free.solve_batch_from(&nao, &lists, &short).is_err());
+}

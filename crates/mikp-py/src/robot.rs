@@ -828,14 +828,19 @@ impl PyRobot {
 
     /// :meth:`solve` for each target list, in parallel (same supports, start and options).
     ///
+    /// ``starts``: one start per target list, (n, dof), instead of ``q0`` for every problem
+    /// (warm starts, such as a neighbour's answer); ``q0`` still places the supports, and each
+    /// problem's restarts follow its own start. A start count other than the target lists'
+    /// is a ValueError.
+    ///
     /// ``progress``: ``True`` for a progress bar on stderr (tqdm, from the ``viz`` extra), or
     /// a callable called on the calling thread with ``(problems solved, problems)`` as the
     /// count grows (about every 20 ms, and once at the end); an exception it raises stops the
     /// batch and propagates.
     #[pyo3(
-        text_signature = "(self, target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=64, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False, progress=None)"
+        text_signature = "(self, target_lists, *, supports=None, q0=None, starts=None, base_pose=None, constraints=None, method='auto', tol=1e-06, max_iter=200, restarts=64, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None, minimal_motion=True, iterates=False, progress=None)"
     )]
-    #[pyo3(signature = (target_lists, *, supports=None, q0=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates, progress=None))]
+    #[pyo3(signature = (target_lists, *, supports=None, q0=None, starts=None, base_pose=None, constraints=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(opt().max_iterations), restarts=IntArg::from(opt().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None, minimal_motion=opt().minimal_motion, iterates=opt().iterates, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -843,6 +848,7 @@ impl PyRobot {
         target_lists: &Bound<'_, PyAny>,
         supports: Option<&Bound<'_, PyAny>>,
         q0: Option<&Bound<'_, PyAny>>,
+        starts: Option<&Bound<'_, PyAny>>,
         base_pose: Option<&Bound<'_, PyAny>>,
         constraints: Option<&Bound<'_, PyAny>>,
         method: &str,
@@ -878,7 +884,15 @@ impl PyRobot {
         .options(&self.model)?;
         let spec = spec_of(&self.model, Vec::new(), supports, q0, base_pose, constraints, options)?;
         let progress = crate::signals::progress_callback(py, progress, "solve_batch", "problem")?;
-        solve_many(py, &self.model, target_lists, spec, progress)
+        let dof = self.model.dof();
+        let starts = match starts.filter(|s| !s.is_none()) {
+            Some(s) => {
+                let (flat, rows) = matrix_rows(s, dof, "starts")?;
+                Some((0..rows).map(|r| flat[r * dof..(r + 1) * dof].to_vec()).collect::<Vec<_>>())
+            }
+            None => None,
+        };
+        solve_many(py, &self.model, target_lists, spec, starts, progress)
     }
 
     /// A tracking loop at control period ``dt`` (see :class:`Tracker`).

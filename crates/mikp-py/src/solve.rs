@@ -646,6 +646,7 @@ pub(crate) fn solve_many(
     model: &Model,
     target_lists: &Bound<'_, PyAny>,
     spec: Spec,
+    starts: Option<Vec<Vec<f64>>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Vec<PySolution>> {
     let lists: Vec<Vec<Target>> = target_lists
@@ -668,7 +669,7 @@ pub(crate) fn solve_many(
     };
     let sols = enter_watched(py, Runs::OnPool, &tick, |stop| {
         spec.options.interrupt = Some(stop.interrupt());
-        spec.solve_batch_counted(model, &lists, &done)
+        spec.solve_batch_counted(model, &lists, starts.as_deref(), &done)
     });
     crate::signals::close_progress(py, progress.as_ref())?;
     Ok(sols?.into_iter().map(|s| wrap(model, s)).collect())

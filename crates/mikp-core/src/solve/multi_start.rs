@@ -14,7 +14,7 @@ use super::problem::Problem;
 use super::rng::Stream;
 use super::solution::{Solution, Status};
 use super::workspace::Workspace;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::problem::{Interrupt, Select, SolveOptions, Spec, Target};
 use rayon::prelude::*;
@@ -417,15 +417,32 @@ impl Spec {
     /// parallel. Answer `i` equals `Spec { targets: target_lists[i], ..self }.solve(model)` bit
     /// for bit; any bad input is an error before anything is solved.
     pub fn solve_batch(&self, model: &Model, target_lists: &[Vec<Target>]) -> Result<Vec<Solution>> {
-        self.solve_batch_counted(model, target_lists, &AtomicUsize::new(0))
+        self.solve_batch_counted(model, target_lists, None, &AtomicUsize::new(0))
     }
 
-    /// [`Spec::solve_batch`] that adds one to `done` as each problem is solved (in whatever
-    /// order the pool finishes them), so that another thread can show the progress.
+    /// [`Spec::solve_batch`] with problem `i` started at `starts[i]` (its first start, which
+    /// its restarts follow) instead of `q0`, which still places the supports: warm starts, such
+    /// as a neighbour's answer in a reachability map's flood fill.
+    ///
+    /// Errors: as [`Spec::solve_batch`], and a start count other than the target lists' or a
+    /// start that is not a configuration of the model (wrong length, not finite).
+    pub fn solve_batch_from(
+        &self,
+        model: &Model,
+        target_lists: &[Vec<Target>],
+        starts: &[Vec<f64>],
+    ) -> Result<Vec<Solution>> {
+        self.solve_batch_counted(model, target_lists, Some(starts), &AtomicUsize::new(0))
+    }
+
+    /// [`Spec::solve_batch`] (or [`Spec::solve_batch_from`] with `starts`) that adds one to
+    /// `done` as each problem is solved (in whatever order the pool finishes them), so that
+    /// another thread can show the progress.
     pub fn solve_batch_counted(
         &self,
         model: &Model,
         target_lists: &[Vec<Target>],
+        starts: Option<&[Vec<f64>]>,
         done: &AtomicUsize,
     ) -> Result<Vec<Solution>> {
         self.options.validate()?;
@@ -433,16 +450,37 @@ impl Spec {
             t.validate()?;
             model.link_id(&t.link)?;
         }
+        if let Some(starts) = starts {
+            if starts.len() != target_lists.len() {
+                return Err(Error::DimensionMismatch {
+                    what: "starts".into(),
+                    expected: format!("one start per target list ({})", target_lists.len()),
+                    found: format!("{} starts", starts.len()),
+                });
+            }
+            starts.iter().try_for_each(|q| model.check_configuration(q))?;
+        }
         let with = |targets: &Vec<Target>| Spec { targets: targets.clone(), ..self.clone() };
         // Bad input common to every item (supports, constraints, q0) is reported once, up front.
         self.build(model)?;
-        target_lists
-            .par_iter()
-            .map(|t| {
-                let out = with(t).solve(model);
+        (0..target_lists.len())
+            .into_par_iter()
+            .map(|i| {
+                let spec = with(&target_lists[i]);
+                let out = match starts {
+                    None => spec.solve(model),
+                    Some(starts) => spec.solve_from(model, &starts[i]),
+                };
                 done.fetch_add(1, Ordering::Relaxed);
                 out
             })
             .collect()
+    }
+
+    /// [`Spec::solve`] from `start` instead of `q0` (which still places the supports).
+    fn solve_from(&self, model: &Model, start: &[f64]) -> Result<Solution> {
+        let t0 = Instant::now();
+        let problem = self.build(model)?;
+        solve_from(&problem, start, &self.options, t0)
     }
 }
