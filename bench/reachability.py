@@ -19,7 +19,8 @@ map run after each round measures). The cost of the
 of this process, so what other jobs on a shared machine take is not counted) per pose; the
 wall-clock rate is printed beside it. Both backends' maps are compared bit for bit, and a local
 map without the position prefilter (``prefilter=False``) is compared with the prefiltered one:
-how many poses the prefilter reports unreached that a full solve reaches.
+how many poses the prefilter reports unreached that a full solve reaches; and a map without the
+flood fill (``flood=False``: each pose with the solve's restarts) with the flood-filled one.
 
 Usage::
 
@@ -52,6 +53,9 @@ def main() -> None:
     ap.add_argument("--max-iter", type=int, default=None, help="the solves' max_iter (default: solve's own)")
     ap.add_argument("--restarts", type=int, default=None, help="the solves' restarts (default: solve's own)")
     ap.add_argument("--robots", default=None, help="example-robot-data's robots/ directory")
+    ap.add_argument(
+        "--slab", type=float, default=0.0, help="also map a horizontal slab this thick [m] through the box's middle at 0.025 m (the extrapolation checked at Reuleaux's voxel)"
+    )
     args = ap.parse_args()
     robots = robots_dir(args.robots)
     assert robots is not None, "example-robot-data is not installed"
@@ -92,6 +96,10 @@ def main() -> None:
     t0, c0 = time.perf_counter(), time.process_time()
     full = mikp.maps.reachability(kinova, TIP, prefilter=False, **box)  # type: ignore[arg-type]
     full_wall, full_cpu = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
+    plain = mikp.maps.reachability(kinova, TIP, flood=False, **box)  # type: ignore[arg-type]
+    plain_wall, plain_cpu = time.perf_counter() - t0, time.process_time() - c0
+    first = mikp.maps.reachability(kinova, TIP, flood=False, **(box | {"restarts": box.get("restarts", mikp.maps.FLOOD_RESTARTS)}))  # type: ignore[arg-type]
     a, b = maps["local"], maps["ray"]
     identical = np.array_equal(a.reached, b.reached) and all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a.solutions, b.solutions))
     poses = a.reached.size
@@ -114,6 +122,12 @@ def main() -> None:
         f"  without the prefilter: {full_wall:.2f} s, CPU {full_cpu:.2f} s ({full_cpu / min(cpu):.2f}x), {full.reached.mean():.1%} reached; "
         f"poses it reaches that the prefilter skipped: {lost}; reached with the prefilter, not without: {int((a.reached & ~full.reached).sum())}"
     )
+    print(
+        f"  without the flood fill (each pose with the solve's restarts, {box.get('restarts', 'default')}): {plain_wall:.2f} s, "
+        f"CPU {plain_cpu:.2f} s ({plain_cpu / min(cpu):.2f}x the flood fill's), {int(plain.reached.sum()):,} poses reached against the flood fill's "
+        f"{int(a.reached.sum()):,} ({a.reached.sum() / plain.reached.sum():.2%}); reached only by it: {int((plain.reached & ~a.reached).sum())}, "
+        f"only by the flood fill: {int((a.reached & ~plain.reached).sum())}; the first pass alone reached {int(first.reached.sum()):,}"
+    )
     points = rng.uniform(lower, upper, (10000, 3))
     goals = np.tile(np.eye(4), (len(points), 1, 1))
     goals[:, :3, :3] = mikp.maps.orientation_set(len(points))
@@ -123,6 +137,16 @@ def main() -> None:
         for x in queries:
             a.query(x)
         print(f"  query a {what}: {(time.perf_counter() - t0) / len(queries) * 1e6:.1f} us per call (mean of {len(queries)})")
+    if args.slab > 0:
+        mid = 0.5 * (lower[2] + upper[2])
+        slab = box | dict(lower=[lower[0], lower[1], mid - args.slab / 2], upper=[upper[0], upper[1], mid + args.slab / 2], voxel=0.025)
+        t0, c0 = time.perf_counter(), time.process_time()
+        fine = mikp.maps.reachability(kinova, TIP, **slab)  # type: ignore[arg-type]
+        fine_wall, fine_cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(
+            f"  a 0.025 m slab of the box {args.slab} m thick: {fine.reached.size:,} poses, {fine.reached.mean():.1%} reached, {fine_wall:.1f} s, "
+            f"CPU {fine_cpu:.1f} s ({fine_cpu / fine.reached.size * 1e6:.0f} core-us per pose; {total * fine_cpu / fine.reached.size / 3600:.2f} core-hours at that rate)"
+        )
     print(f"Reuleaux-equivalent map: {reuleaux_voxels:,} voxels of 0.025 m x {REULEAUX_ORIENTATIONS} = {total:,} poses")
     print(f"  at {rate:,.0f} poses/s (wall) on {nproc()} CPUs: {total / rate / 3600:.2f} h here; by CPU time {core_hours:.2f} core-hours")
     print(f"  Reuleaux's ~280 core-hours (14 h on 20 threads) / mikp's: {280 / core_hours:.0f}x")

@@ -161,9 +161,15 @@ def test_a_run_path_is_the_map_and_resumes_without_solving_twice(arm: mikp.maps.
     same(arm, first)
     same(arm, mikp.maps.load(tmp_path / "run"))
     assert sorted(p.name for p in (tmp_path / "run" / "chunks").iterdir()) == [f"{c:06d}.parquet" for c in range(6)]
+    waves = int((tmp_path / "run" / "flood" / "done.json").read_text().split(":")[1].strip(" }"))
+    assert waves >= 1 and sorted(p.name for p in (tmp_path / "run" / "flood").iterdir()) == [f"{w:04d}" for w in range(1, waves + 1)] + ["done.json"]
     calls.clear()
     same(arm, arm_map(path=tmp_path / "run", progress=lambda d, t: calls.append((d, t))))
-    assert calls == [(216, 216)], "a finished run is read back, nothing solved again"
+    assert calls[0] == (216, 216) and len(calls) == waves + 1, "the first pass and each wave are read back"
+    assert all(d == t for d, t in calls), "a finished run is read back, nothing solved again"
+    (tmp_path / "run" / "flood" / "done.json").unlink()
+    with pytest.raises(ValueError, match="flood fill did not end"):
+        mikp.maps.load(tmp_path / "run")
     with pytest.raises(ValueError, match="different job"):
         arm_map(path=tmp_path / "run", seed=1)
 
@@ -180,8 +186,12 @@ def test_chunking_and_thread_count_do_not_change_the_map(arm: mikp.maps.Reachabi
         assert np.array_equal(x, y, equal_nan=True)
 
 
-def test_killing_the_driver_and_resuming_gives_the_same_map(arm: mikp.maps.ReachabilityMap, tmp_path: Path) -> None:
+@pytest.mark.parametrize("during", ["first pass", "flood wave"])
+def test_killing_the_driver_and_resuming_gives_the_same_map(arm: mikp.maps.ReachabilityMap, tmp_path: Path, during: str) -> None:
+    """Killed after two chunks of the first pass, or after the first chunk of the first flood
+    wave (the progress callback of a wave counts that wave's poses)."""
     run = tmp_path / "run"
+    kill = "done >= 80" if during == "first pass" else "total != 216 and done >= 40"
     script = textwrap.dedent(
         f"""
         import os, signal, sys
@@ -189,7 +199,7 @@ def test_killing_the_driver_and_resuming_gives_the_same_map(arm: mikp.maps.Reach
         import test_maps
 
         def progress(done, total):
-            if done >= 80:  # two chunks of 40 written: die without any cleanup
+            if {kill}:  # chunks of 40 written: die without any cleanup
                 os.kill(os.getpid(), signal.SIGKILL)
 
         test_maps.arm_map(path={str(run)!r}, progress=progress)
@@ -197,12 +207,29 @@ def test_killing_the_driver_and_resuming_gives_the_same_map(arm: mikp.maps.Reach
     )
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True)
     assert proc.returncode == -signal.SIGKILL, proc.stderr.decode()
-    assert sorted(p.name for p in (run / "chunks").iterdir()) == ["000000.parquet", "000001.parquet"]
+    written = run / "chunks" if during == "first pass" else run / "flood" / "0001" / "chunks"
+    assert sorted(p.name for p in written.iterdir()) == (["000000.parquet", "000001.parquet"] if during == "first pass" else ["000000.parquet"])
     with pytest.raises(ValueError, match="unfinished"):
         mikp.maps.load(run)
-    calls: list[int] = []
-    same(arm, arm_map(path=run, progress=lambda d, t: calls.append(d)))
-    assert calls[0] == 80, "the resumed run starts from the chunks written"
+    calls: list[tuple[int, int]] = []
+    same(arm, arm_map(path=run, progress=lambda d, t: calls.append((d, t))))
+    resumed = calls[0] if during == "first pass" else next(c for c in calls if c[1] != 216)
+    assert resumed[0] == (80 if during == "first pass" else 40), "the resumed run starts from the chunks written"
+
+
+def test_the_flood_fill_reaches_what_restarts_reach_for_one_start_per_pose(arm: mikp.maps.ReachabilityMap, nao: mikp.Robot, nao_hand: mikp.maps.ReachabilityMap) -> None:
+    """The flood-filled maps (the default: one start per pose, then waves from reached
+    neighbours) reach at least 98 % of the poses that the solve's default of 64 restarts per
+    pose reaches, and more than the first pass alone (so the waves did something)."""
+    assert arm.meta["flood"] is True and arm.meta["options"]["restarts"] == mikp.maps.FLOOD_RESTARTS
+    for flooded, plain, first in (
+        (arm, arm_map(flood=False), arm_map(flood=False, restarts=mikp.maps.FLOOD_RESTARTS)),
+        (nao_hand, nao_map(nao, flood=False), nao_map(nao, flood=False, restarts=mikp.maps.FLOOD_RESTARTS)),
+    ):
+        assert plain.meta["options"].get("restarts") is None, "without the flood fill the solve's own budget"
+        assert flooded.reached.sum() >= 0.98 * plain.reached.sum(), (int(flooded.reached.sum()), int(plain.reached.sum()))
+        assert flooded.reached.sum() > first.reached.sum()
+        assert np.array_equal(first.reached & flooded.reached, first.reached), "the waves keep the first pass's poses"
 
 
 def test_the_ray_backend_gives_the_same_maps(ray_cluster: Any, nao: mikp.Robot, arm: mikp.maps.ReachabilityMap, nao_hand: mikp.maps.ReachabilityMap) -> None:

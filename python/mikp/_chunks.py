@@ -92,10 +92,11 @@ class Job:
         span = self.span(c)
         return self.answers(robot, np.arange(span.start, span.stop, dtype=np.int64), self.problems(c))
 
-    def answers(self, robot: _mikp.Robot, index: np.ndarray, problems: Sequence[Sequence[_mikp.Target]]) -> dict[str, np.ndarray]:
+    def answers(self, robot: _mikp.Robot, index: np.ndarray, problems: Sequence[Sequence[_mikp.Target]], **override: Any) -> dict[str, np.ndarray]:
         """The answers (:data:`FIELDS`) of the job's problems numbered ``index``, whose target
-        lists are ``problems``, solved as one :meth:`mikp.Robot.solve_batch`."""
-        sols = self.solve_batch(robot, problems)
+        lists are ``problems``, solved as one :meth:`mikp.Robot.solve_batch` (the options in
+        ``override`` replaced)."""
+        sols = self.solve_batch(robot, problems, **override)
         margin = [np.nan if s.margin is None else s.margin for s in sols]
         return {
             "index": index,
@@ -189,6 +190,74 @@ class Store:
         return {name: np.concatenate([p[name] for p in parts]) for name in FIELDS}
 
 
+class Runner:
+    """Where the jobs of one run are solved: this process (``"local"``), or a
+    :class:`mikp._ray.Pool` of Ray actors (``"ray"``) made at the first job with chunks to solve
+    and kept for the next (a map's first pass and its flood waves share warm workers). A
+    context manager: leaving it ends the actors.
+
+    Raises:
+        ValueError: an unknown backend, or ``retries`` not a count of at least 0.
+    """
+
+    def __init__(self, robot: _mikp.Robot, backend: str = "local", *, retries: int = 3) -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        if isinstance(retries, bool) or not isinstance(retries, (int, np.integer)) or retries < 0:
+            raise ValueError(f"retries must be an integer of at least 0, got {retries!r}")
+        self.robot, self.backend, self.retries = robot, backend, int(retries)
+        self._pool: Any = None
+
+    def __enter__(self) -> Runner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.close()
+
+    def run(self, job: Job, store: Store, *, progress: object = None, desc: str = "batch") -> dict[str, np.ndarray]:
+        """Solves every chunk of ``job`` the store does not hold yet, writing each as it
+        finishes, then returns all the answers. ``progress``: as in
+        :meth:`mikp.Robot.solve_batch` (counted in problems).
+
+        Raises:
+            ImportError: ``backend="ray"`` without Ray (``pip install 'mikp[ray]'``).
+            ChunkError: chunks that failed ``retries + 1`` times (Ray only; locally the error
+                itself propagates).
+        """
+        done = store.done()
+        todo = [c for c in range(job.chunks) if c not in done]
+        report = _progress.callback(progress, desc, "problem")
+        count = sum(len(job.span(c)) for c in done)
+
+        def finished(c: int, result: dict[str, np.ndarray]) -> None:
+            nonlocal count
+            store.write(c, result)
+            count += len(job.span(c))
+            if report is not None:
+                report(count, job.size)
+
+        try:
+            if report is not None:
+                report(count, job.size)
+            if self.backend == "local":
+                for c in todo:
+                    finished(c, job.solve(self.robot, c))
+            else:
+                if self._pool is None:
+                    from mikp import _ray
+
+                    _ray.import_ray()
+                    self._pool = _ray.Pool(self.robot)
+                failed = self._pool.run(job, todo, finished, retries=self.retries)
+                if failed:
+                    raise ChunkError(failed, store.path)
+        finally:
+            if isinstance(report, _progress.Bar):
+                report.close()
+        return store.assemble(job.chunks)
+
+
 def run(
     robot: _mikp.Robot,
     job: Job,
@@ -199,47 +268,9 @@ def run(
     desc: str = "batch",
     retries: int = 3,
 ) -> dict[str, np.ndarray]:
-    """Solves every chunk the store does not hold yet, writing each as it finishes, then returns
-    all the answers. ``progress``: as in :meth:`mikp.Robot.solve_batch` (counted in problems).
-
-    Raises:
-        ValueError: an unknown backend.
-        ImportError: ``backend="ray"`` without Ray (``pip install 'mikp[ray]'``).
-        ChunkError: chunks that failed ``retries + 1`` times (Ray only; locally the error
-            itself propagates).
-    """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if isinstance(retries, bool) or not isinstance(retries, (int, np.integer)) or retries < 0:
-        raise ValueError(f"retries must be an integer of at least 0, got {retries!r}")
-    done = store.done()
-    todo = [c for c in range(job.chunks) if c not in done]
-    report = _progress.callback(progress, desc, "problem")
-    count = sum(len(job.span(c)) for c in done)
-
-    def finished(c: int, result: dict[str, np.ndarray]) -> None:
-        nonlocal count
-        store.write(c, result)
-        count += len(job.span(c))
-        if report is not None:
-            report(count, job.size)
-
-    try:
-        if report is not None:
-            report(count, job.size)
-        if backend == "local":
-            for c in todo:
-                finished(c, job.solve(robot, c))
-        else:
-            from mikp import _ray
-
-            failed = _ray.run(robot, job, todo, finished, retries=retries)
-            if failed:
-                raise ChunkError(failed, store.path)
-    finally:
-        if isinstance(report, _progress.Bar):
-            report.close()
-    return store.assemble(job.chunks)
+    """One job's :meth:`Runner.run` on a runner of its own (see :class:`Runner`)."""
+    with Runner(robot, backend, retries=retries) as runner:
+        return runner.run(job, store, progress=progress, desc=desc)
 
 
 def count(n: Any, what: str) -> int:

@@ -6,6 +6,13 @@ orientation) solved with the supports and constraints given (both feet and
 fraction of its orientations reached, and each reached pose keeps its solution, so the map
 also seeds later solves.
 
+Each pose is solved once from ``q0``, then the map is flood-filled as Reuleaux does: by waves,
+each unreached pose next to a reached one (a face-adjacent voxel at the same orientation, or a
+nearby orientation in the same voxel) is solved from that neighbour's solution, until a wave
+reaches nothing new. Neighbours' warm starts find nearly every pose that random restarts find,
+and a pose out of reach costs a few starts instead of the solve's 65 (``flood=False`` for
+restarts instead).
+
 The poses are solved in chunks by :meth:`mikp.Robot.solve_batch` (rayon across the cores),
 here (``backend="local"``) or on a Ray cluster (``backend="ray"``, ``pip install
 'mikp[ray]'``); with a ``path``, each chunk is written to a Parquet file as it finishes, and
@@ -27,6 +34,7 @@ Example:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -38,9 +46,10 @@ import numpy.typing as npt
 from mikp import _chunks, _mikp
 from mikp._chunks import ChunkError, Job
 
-__all__ = ["PREFILTER_RESTARTS", "ChunkError", "ReachabilityMap", "Solutions", "load", "orientation_set", "reachability"]
+__all__ = ["FLOOD_ORIENTATION_NEIGHBOURS", "FLOOD_RESTARTS", "PREFILTER_RESTARTS", "ChunkError", "ReachabilityMap", "Solutions", "load", "orientation_set", "reachability"]
 
 _FORMAT = "mikp.maps.reachability/1"
+_WAVE_FORMAT = "mikp.maps.flood-wave/1"
 
 #: The fewest restarts of the prefilter's position solves (one per voxel, so they are cheap
 #: beside its orientations), which otherwise take the orientations' budget (the solve's
@@ -49,6 +58,18 @@ _FORMAT = "mikp.maps.reachability/1"
 #: pose was reached with no restarts; with 4 restarts it missed none. With the default budget
 #: of 64 restarts for the orientations, 8 for the positions missed 43 poses.
 PREFILTER_RESTARTS = 8
+
+#: The restarts of a flood-filled map's first pass (unless ``restarts=`` is given): the flood
+#: fill, not restarts, finds the poses one start misses. On the Kinova's workspace box
+#: (bench/reachability.py, 0.125 m voxels) the first pass with no restarts and the flood fill
+#: reached 38,124 poses of the 38,158 that 64 restarts per pose reach (99.9 %), with 18x less
+#: CPU time: a pose out of reach costs a few starts (one per reached neighbour) instead of 65.
+FLOOD_RESTARTS = 0
+
+#: The flood fill's neighbours of an orientation: the rotations of the set nearest to it
+#: (largest ``trace(R_a^T R_b)``), taken both ways (two orientations are neighbours when either
+#: is among the other's nearest).
+FLOOD_ORIENTATION_NEIGHBOURS = 4
 
 
 def orientation_set(directions: int, rolls: int = 1) -> np.ndarray:
@@ -147,6 +168,131 @@ class _MapJob(Job):
         for name, values in solved.items():
             out[name][tried] = values
         return out
+
+
+class _WaveJob(_MapJob):
+    """A wave of the flood fill: pose ``poses[i]`` solved from ``starts[i]``, the solution of
+    a neighbour reached in the wave before, one start each (no restarts)."""
+
+    def __init__(self, parent: _MapJob, poses: np.ndarray, starts: np.ndarray) -> None:
+        options = parent.options | {"restarts": 0}
+        kw = dict(chunk=parent.chunk, supports=parent.supports, constraints=parent.constraints, q0=parent.q0, options=options)
+        super().__init__(parent.link, parent.offset, parent.grid, parent.rotations, False, **kw)
+        self.size, self.poses, self.starts = len(poses), poses, starts
+
+    def problems(self, c: int) -> list[list[_mikp.Target]]:
+        span = self.span(c)
+        return self._poses(self.poses[span.start : span.stop])
+
+    def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
+        span = self.span(c)
+        poses, starts = self.poses[span.start : span.stop], self.starts[span.start : span.stop]
+        return self.answers(robot, poses, self._poses(poses), starts=starts)
+
+    def meta_of(self, wave: int) -> dict[str, Any]:
+        """The wave's ``meta.json``: its number, size, and a digest of its poses and starts
+        (which the waves before determine), so that a resumed run finds its own chunks."""
+        digest = hashlib.sha256(self.poses.astype("<i8").tobytes() + self.starts.astype("<f8").tobytes()).hexdigest()
+        return {"format": _WAVE_FORMAT, "wave": wave, "size": self.size, "chunk": self.chunk, "digest": digest}
+
+
+def _flood(runner: _chunks.Runner, job: _MapJob, first: dict[str, np.ndarray], root: Path | None, progress: object) -> dict[str, np.ndarray]:
+    """The flood fill (Reuleaux's, by waves) after the first pass, whose reached rows are
+    ``first``: each wave solves every unreached pose next to a pose the wave before reached
+    (the six face-adjacent voxels at the same orientation, and the orientation's
+    :data:`FLOOD_ORIENTATION_NEIGHBOURS` nearest in the same voxel) from that neighbour's
+    solution, the neighbour of lowest pose number when there are several; the waves end when
+    one reaches nothing new. A pose is tried at most once from each neighbour. Returns the
+    reached rows of the first pass and every wave, in pose order. With ``root``, wave ``w`` is
+    kept under ``root/flood/w`` and ``root/flood/done.json`` marks the end."""
+    shape = (*job.grid.shape, len(job.rotations))
+    reached = np.zeros(shape, dtype=bool)
+    parts = [first]
+    reached.flat[first["index"]] = True
+    frontier = reached.copy()
+    pairs = _orientation_neighbours(job.rotations)
+    wave = 0
+    while True:
+        seeds = _seeds(frontier, reached, pairs)
+        poses = np.flatnonzero(seeds >= 0)
+        if len(poses) == 0:
+            break
+        wave += 1
+        index = np.concatenate([p["index"] for p in parts])
+        order = np.argsort(index)
+        rows = order[np.searchsorted(index, seeds.flat[poses], sorter=order)]
+        starts = np.concatenate([p["q"] for p in parts])[rows]
+        wave_job = _WaveJob(job, poses, starts)
+        where = None if root is None else root / "flood" / f"{wave:04d}"
+        store = _chunks.Store(where, wave_job.meta_of(wave), only_success=True)
+        found = runner.run(wave_job, store, progress=progress, desc=f"reachability, flood wave {wave}")
+        parts.append(found)
+        frontier[:] = False
+        frontier.flat[found["index"]] = True
+        reached |= frontier
+        if len(found["index"]) == 0:
+            break
+    if root is not None:
+        _chunks._atomic_write(root / "flood" / "done.json", json.dumps({"waves": wave}).encode())
+    return _in_pose_order(parts)
+
+
+def _flood_answers(root: Path, meta: dict[str, Any]) -> dict[str, np.ndarray]:
+    """The reached rows of the finished flood-filled run at ``root``, in pose order.
+
+    Raises:
+        ValueError: the run is unfinished (its flood fill did not end).
+    """
+    parts = [_chunks.finished_answers(root, meta, only_success=True)]
+    done = root / "flood" / "done.json"
+    if not done.exists():
+        raise ValueError(f"the run at {root} is unfinished (its flood fill did not end): run the same call to finish it")
+    for wave in range(1, int(json.loads(done.read_text())["waves"]) + 1):
+        wave_meta, wave_root = _chunks.open_finished(root / "flood" / f"{wave:04d}", _WAVE_FORMAT, "flood wave")
+        parts.append(_chunks.finished_answers(wave_root, wave_meta, only_success=True))
+    return _in_pose_order(parts)
+
+
+def _in_pose_order(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The reached rows of the first pass and the waves (disjoint poses), in pose order."""
+    answers = {name: np.concatenate([p[name] for p in parts]) for name in _chunks.FIELDS}
+    order = np.argsort(answers["index"], kind="stable")
+    return {name: values[order] for name, values in answers.items()}
+
+
+def _orientation_neighbours(rotations: np.ndarray) -> np.ndarray:
+    """(m, 2) pairs ``(a, b)`` of orientation rows that are neighbours (both ways: see
+    :data:`FLOOD_ORIENTATION_NEIGHBOURS`), sorted."""
+    k = len(rotations)
+    n = min(FLOOD_ORIENTATION_NEIGHBOURS, k - 1)
+    if n <= 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    closeness = np.einsum("aij,bij->ab", rotations, rotations)
+    np.fill_diagonal(closeness, -np.inf)
+    nearest = np.argsort(-closeness, axis=1, kind="stable")[:, :n]
+    a = np.repeat(np.arange(k), n)
+    pairs = np.unique(np.concatenate([np.stack([a, nearest.ravel()], 1), np.stack([nearest.ravel(), a], 1)]), axis=0)
+    return pairs
+
+
+def _seeds(frontier: np.ndarray, reached: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """For each pose of the (nx, ny, nz, k) grid, the lowest pose number of a ``frontier``
+    neighbour (see :func:`_flood`), or -1: for the reached poses, and those with no frontier
+    neighbour."""
+    none = np.iinfo(np.int64).max
+    number = np.arange(frontier.size, dtype=np.int64).reshape(frontier.shape)
+    best = np.full(frontier.shape, none, dtype=np.int64)
+    for axis in range(3):
+        low, high = [slice(None)] * 4, [slice(None)] * 4
+        low[axis], high[axis] = slice(0, -1), slice(1, None)
+        for dst, src in ((tuple(low), tuple(high)), (tuple(high), tuple(low))):
+            view = best[dst]
+            np.minimum(view, np.where(frontier[src], number[src], none), out=view)
+    for a, b in pairs:
+        view = best[..., a]
+        np.minimum(view, np.where(frontier[..., b], number[..., b], none), out=view)
+    best[reached | (best == none)] = -1
+    return best
 
 
 class _Grid:
@@ -291,6 +437,7 @@ def reachability(
     chunk: int = 2048,
     retries: int = 3,
     prefilter: bool = True,
+    flood: bool = True,
     **options: Any,
 ) -> ReachabilityMap:
     """The reachability map of ``link`` (or the point ``offset`` on it) over a voxel grid.
@@ -320,6 +467,18 @@ def reachability(
             without the prefilter a pose of a voxel whose position solve failed may still be
             reached, which the prefilter reports unreached (none was on the benchmark's map,
             docs/benchmarks.md), at the cost of every orientation of every voxel out of reach.
+        flood: After a first pass that solves every pose once (with :data:`FLOOD_RESTARTS`
+            restarts unless ``restarts=`` is given), flood-fill the map as Reuleaux does: by
+            waves, each unreached pose next to a pose reached in the wave before (the six
+            face-adjacent voxels at its orientation, and its orientation's
+            :data:`FLOOD_ORIENTATION_NEIGHBOURS` nearest in its voxel) is solved from that
+            neighbour's solution, until a wave reaches nothing new (default). A warm start from
+            a neighbour finds nearly every pose that restarts find, and a pose out of reach
+            costs a start per reached neighbour instead of every restart: on the Kinova's
+            workspace (docs/benchmarks.md) 99.9 % of the poses that 64 restarts per pose
+            reach, with 16-18x less CPU time. Without it, each pose is solved once with the
+            solve's options (64 restarts by default). The map is the same on every backend,
+            chunking and thread count either way.
 
     Raises:
         ValueError: a bad grid, orientation set, chunk, backend, or a ``path`` holding another
@@ -332,6 +491,8 @@ def reachability(
     chunk = _chunks.count(chunk, "chunk")
     offset_pose = np.eye(4) if offset is None else _offset(offset)
     opts = _chunks.as_options(options) | {"seed": seed}
+    if flood:
+        opts.setdefault("restarts", FLOOD_RESTARTS)
     robot.link_pose(robot.neutral(), link)  # an unknown link fails here, before any chunk
     job = _MapJob(link, offset_pose, grid, rotations, bool(prefilter), chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
     meta = job.meta(
@@ -344,9 +505,13 @@ def reachability(
         shape=list(grid.shape),
         orientations=rotations.reshape(-1, 9).tolist(),
         prefilter=job.prefilter,
+        flood=bool(flood),
     )
     store = _chunks.Store(path, meta, only_success=True)
-    answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="reachability", retries=retries)
+    with _chunks.Runner(robot, backend, retries=retries) as runner:
+        answers = runner.run(job, store, progress=progress, desc="reachability")
+        if flood:
+            answers = _flood(runner, job, answers, store.path, progress)
     return _map_of(meta, answers)
 
 
@@ -371,6 +536,8 @@ def load(path: str | os.PathLike[str]) -> ReachabilityMap:
             "margin": table.column("margin").to_numpy(),
         }
         return _map_of(meta, answers)
+    if meta.get("flood"):
+        return _map_of(meta, _flood_answers(root, meta))
     return _map_of(meta, _chunks.finished_answers(root, meta, only_success=True))
 
 
