@@ -1208,7 +1208,7 @@ class Robot:
         base_pose: npt.ArrayLike | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
-        max_iter: int = 40,
+        max_iter: int = 10,
         restarts: int = 0,
         seed: int = 0,
         timeout: float | None = None,
@@ -1229,8 +1229,10 @@ class Robot:
             q0: The start (default :meth:`neutral`).
             base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
             method: The solve options of every frame, as in :meth:`solve`, except
-                ``max_iter``: 40 by default, which bounds the latency of the frames whose
-                target is out of reach (a reachable one converges in a few iterations), and
+                ``max_iter``: 10 by default, which bounds the latency of the frames whose
+                target is out of reach (a reachable one converges in a few iterations; one
+                out of reach stops once an iteration gains less than 1 %, and the next frame
+                goes on from its answer), and
                 ``restarts``: 0 by default (a frame starts at the previous answer, and the next
                 frame resumes one out of reach). :meth:`solve`'s ``minimal_motion`` and
                 ``iterates`` are not taken: a frame is one start of the whole-body step from
@@ -1251,7 +1253,7 @@ class Robot:
         base_pose: npt.ArrayLike | None = None,
         method: _Method = "auto",
         tol: float = 1e-6,
-        max_iter: int = 40,
+        max_iter: int = 10,
         restarts: int = 0,
         seed: int = 0,
         timeout: float | None = None,
@@ -1271,7 +1273,7 @@ class Robot:
             supports: Links that stay at their world poses at ``q`` (the root then moves).
             constraints: Terms kept after the step, as in :meth:`solve`.
             base_pose: The root's (4, 4) world pose at ``q`` (default identity).
-            method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
+            method: The solve options, as in :meth:`solve` (``max_iter`` 10 and ``restarts`` 0
                 by default, and no ``minimal_motion`` or ``iterates``, as for a
                 :class:`Tracker` frame).
 

@@ -26,10 +26,13 @@ use std::time::Instant;
 pub const DEFAULT_DT: f64 = 0.01;
 
 /// Iterations a frame runs at most by default ([`frame_options`]): a frame starts at the previous
-/// answer and moves within a small box, so a reachable target converges in a few iterations,
-/// and the cap bounds the latency of the frames whose target is out of reach (which otherwise
-/// run until the descent stalls).
-pub const FRAME_MAX_ITERATIONS: usize = 40;
+/// answer and moves within a small box, so a reachable target converges in a few iterations
+/// (2-5 on the G1 benchmark of `benches/tracking.rs`), and the cap bounds the latency of the
+/// frames whose target is out of reach, which the next frame resumes. Measured there (3,000
+/// frames, 16 % out of reach): with 40 the out-of-reach frames' p99 was 1.1 ms, with 10 about
+/// 0.4 ms, and their mean residual the same (1.00 m against 1.01 m): the iterations beyond
+/// the first few of a frame out of reach do not bring the hand closer over the motion.
+pub const FRAME_MAX_ITERATIONS: usize = 10;
 
 /// The default solve options of a tracker frame and a [`velocity_step`]: [`SolveOptions`]'s
 /// defaults with at most [`FRAME_MAX_ITERATIONS`] iterations and no restarts (a frame starts at
@@ -62,9 +65,12 @@ fn check_dt(dt: f64) -> Result<()> {
     }
 }
 
-/// A frame's effort ([`Effort`]): it has stalled after 3 iterations without shrinking the
-/// merit by 0.1% (a frame out of reach stops there; the next frame resumes from its answer).
-const FRAME_EFFORT: Effort = Effort { stall_window: 3, progress: 1e-3 };
+/// A frame's effort ([`Effort`]): it has stalled after 2 iterations without shrinking the
+/// merit by 1% (a frame out of reach stops there; the next frame resumes from its answer). A
+/// reachable frame converges faster than that (its merit falls by orders of magnitude per
+/// iteration); with 3 iterations and 0.1% the out-of-reach frames of `benches/tracking.rs` took
+/// 5 iterations at the median instead of 4, for the same mean residual.
+const FRAME_EFFORT: Effort = Effort { stall_window: 2, progress: 1e-2 };
 
 /// A frame's problem and the workspace it is solved in, kept from one frame to the next.
 #[derive(Debug, Clone)]

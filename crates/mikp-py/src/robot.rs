@@ -906,8 +906,10 @@ impl PyRobot {
     ///     q0: The start (default :meth:`neutral`).
     ///     base_pose: The root's (4, 4) world pose at ``q0`` (default identity).
     ///     method: The solve options of every frame, as in :meth:`solve`, except
-    ///         ``max_iter``: 40 by default, which bounds the latency of the frames whose
-    ///         target is out of reach (a reachable one converges in a few iterations), and
+    ///         ``max_iter``: 10 by default, which bounds the latency of the frames whose
+    ///         target is out of reach (a reachable one converges in a few iterations; one
+    ///         out of reach stops once an iteration gains less than 1 %, and the next frame
+    ///         goes on from its answer), and
     ///         ``restarts``: 0 by default (a frame starts at the previous answer, and the next
     ///         frame resumes one out of reach). :meth:`solve`'s ``minimal_motion`` and
     ///         ``iterates`` are not taken: a frame is one start of the whole-body step from
@@ -917,7 +919,7 @@ impl PyRobot {
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses for the supports,
     ///         constraints, start and options.
     #[pyo3(
-        text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=40, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, *, supports=None, constraints=None, dt=0.01, q0=None, base_pose=None, method='auto', tol=1e-06, max_iter=10, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
     #[pyo3(signature = (*, supports=None, constraints=None, dt=mikp_core::tracking::DEFAULT_DT, q0=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(mikp_core::tracking::frame_options().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
@@ -970,7 +972,7 @@ impl PyRobot {
     ///     supports: Links that stay at their world poses at ``q`` (the root then moves).
     ///     constraints: Terms kept after the step, as in :meth:`solve`.
     ///     base_pose: The root's (4, 4) world pose at ``q`` (default identity).
-    ///     method: The solve options, as in :meth:`solve` (``max_iter`` 40 and ``restarts`` 0
+    ///     method: The solve options, as in :meth:`solve` (``max_iter`` 10 and ``restarts`` 0
     ///         by default, and no ``minimal_motion`` or ``iterates``, as for a
     ///         :class:`Tracker` frame).
     ///
@@ -983,7 +985,7 @@ impl PyRobot {
     /// Raises:
     ///     ValueError: ``dt <= 0``, and whatever :meth:`solve` refuses.
     #[pyo3(
-        text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=40, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
+        text_signature = "(self, q, targets, dt, *, supports=None, constraints=None, base_pose=None, method='auto', tol=1e-06, max_iter=10, restarts=0, seed=0, timeout=None, select='first', top_k=3, line_search=True, max_step=0.5, postures=None)"
     )]
     #[pyo3(signature = (q, targets, dt, *, supports=None, constraints=None, base_pose=None, method=opt().method.name(), tol=opt().tolerance, max_iter=IntArg::from(mikp_core::tracking::FRAME_MAX_ITERATIONS), restarts=IntArg::from(mikp_core::tracking::frame_options().restarts), seed=IntArg::Value(opt().seed.into()), timeout=None, select=opt().select.name(), top_k=IntArg::from(opt().top_k), line_search=opt().line_search, max_step=opt().max_step, postures=None))]
     #[allow(clippy::too_many_arguments)]
