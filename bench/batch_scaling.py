@@ -87,10 +87,14 @@ def worker(args: argparse.Namespace) -> None:
     worst = max((float(np.abs(fk(sols[i].q) - goals[i]).max()) for i in ok), default=0.0)
     out["worst_checked_error"] = worst
     cq = qs[: args.configs]
+    poses, jacobians, coms = np.empty((len(cq), 4, 4)), np.empty((len(cq), 6, arm.dof)), np.empty((len(cq), 3))
     for name, call in {
         "link_pose_batch": lambda: arm.link_pose_batch(cq, TIP),
         "jacobian_batch": lambda: arm.jacobian_batch(cq, TIP),
         "com_batch": lambda: arm.com_batch(cq),
+        "link_pose_batch, out=": lambda: arm.link_pose_batch(cq, TIP, out=poses),
+        "jacobian_batch, out=": lambda: arm.jacobian_batch(cq, TIP, out=jacobians),
+        "com_batch, out=": lambda: arm.com_batch(cq, out=coms),
     }.items():
         call()
         times = []
@@ -141,7 +145,7 @@ def main() -> None:
     print()
     print("| call | 1 thread [/s] | 2 threads [/s] | ratio (median of runs) | ratios per run |")
     print("|---|---:|---:|---:|---|")
-    for key in ("solve_batch", "link_pose_batch", "jacobian_batch", "com_batch"):
+    for key in ("solve_batch", "link_pose_batch", "jacobian_batch", "com_batch", "link_pose_batch, out=", "jacobian_batch, out=", "com_batch, out="):
         one = [r[key] for r in runs[1]]
         two = [r[key] for r in runs[2]]
         ratios = [b / a for a, b in zip(one, two)]
