@@ -1113,10 +1113,11 @@ class Robot:
             tol: Success tolerance on every equation: position [m] and rotation [rad].
             max_iter: Iterations per start (>= 0).
             restarts: Extra starts after ``q0``, run in parallel while none has succeeded
-                (>= 0; default 64): the seed's own start strategies first (restart 1:
-                Algorithm 2's library posture of least residual; restart 2: Algorithms 8 and
-                10's interval search from ``q0``, on models of at most 64 joints), then random
-                starts within the limits; with supports they perturb ``q0`` by 10-40% of each
+                (>= 0; default 64): restart 1 is the seed's Algorithm 2 start (the library
+                posture of least residual), restart 16 its Algorithms 8 and 10 start (interval
+                search from ``q0``, on models of at most 64 joints; it costs as much as tens of
+                random starts, so it waits for the problems they miss), the others random
+                within the limits; with supports they perturb ``q0`` by 10-40% of each
                 joint's range. 0 is the single start from ``q0``. When every start fails, the
                 answer is the one that best keeps the supports and constraints, then the
                 smallest residual. The default budget reaches at least 99.9% of targets

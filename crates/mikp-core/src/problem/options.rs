@@ -70,9 +70,9 @@ pub struct SolveOptions {
     /// The seed's stop on a small correction: a start ends when the RMS of the joint step falls
     /// below this (default 1e-10 rad or m).
     pub step_tolerance: f64,
-    /// Extra starts after `q0` (default [`DEFAULT_RESTARTS`]): Algorithm 2's library posture,
-    /// Algorithms 8 and 10's searched start, then random starts within the limits (with
-    /// supports, perturbations of `q0`). With [`Select::First`] they run only while no start
+    /// Extra starts after `q0` (default [`DEFAULT_RESTARTS`]): Algorithm 2's library posture
+    /// first, Algorithms 8 and 10's searched start as restart 16, the others random within the
+    /// limits (with supports, perturbations of `q0`). With [`Select::First`] they run only while no start
     /// has succeeded, so a target reached from `q0` costs one start and an unreachable one all
     /// of them; 0 is the single start from `q0`.
     pub restarts: usize,

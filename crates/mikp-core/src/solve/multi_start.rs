@@ -1,5 +1,6 @@
-//! Multi-start: `restarts` more starts after `q0` (the seed's own start strategies first,
-//! Algorithm 2's library posture and Algorithms 8/10's searched start, then random ones within
+//! Multi-start: `restarts` more starts after `q0` (the seed's own start strategies among them,
+//! Algorithm 2's library posture first and Algorithms 8/10's searched start after the first
+//! random ones, the others random within
 //! the limits, start `i` from its own stream of `seed`: see [`start_point`]), run in parallel
 //! with rayon until a success, all starts, or the timeout, whichever comes first. The answer is
 //! the lowest-index success, so it is the same on any thread count.
@@ -68,29 +69,35 @@ fn verdict(problem: &Problem<'_>, q: &[f64], tolerance: f64, ws: &mut Workspace)
     Verdict { success, residual, broken, errors, base, report: problem.stability_report_of(&mut ws.data) }
 }
 
-/// Restarts given to the seed's own start strategies before the random ones (see
-/// [`start_point`]).
-const STRATEGY_STARTS: usize = 2;
-
-/// The most joints for which restart 2 is Algorithms 8 and 10's searched start: the search
+/// The restart that is Algorithms 8 and 10's searched start (see [`start_point`]). The search
 /// makes about 180 passes over the model per joint (Algorithm 8's 64 interval steps of two
-/// least-squares corrections each, Algorithm 10's 50 samples), so `dof` of them cost about as
-/// much as `dof` starts of 200 iterations; beyond this size a random start is worth more.
+/// least-squares corrections each, Algorithm 10's 50 samples): on a 7-joint arm about 1 ms, as
+/// much as 20-50 random restarts. It is a good start (Panda, 500 random goals, `restarts=2`
+/// with it as restart 2: 92.4 % solved, 85.6 % with a random one instead) but not worth its
+/// cost early: with 8 restarts 96.2 % against 95.8 % at 7x the CPU time, and the Panda and UR5
+/// problems that start 0 misses took 2.8-3.5 ms at the median with it as restart 2, 150-180 us
+/// without (docs/benchmarks.md). So it comes after the first random restarts, for the problems
+/// that they do not solve.
+const SEARCHED_START: usize = 16;
+
+/// The most joints for which restart [`SEARCHED_START`] is Algorithms 8 and 10's searched
+/// start: `dof` of its passes cost about as much as `dof` starts of 200 iterations; beyond this
+/// size a random start is worth more.
 const SEARCHED_START_MAX_DOF: usize = 64;
 
 /// Start `index` of a multi-start. Start 0 is `q0`. Unless the method already begins with
 /// them ([`Method::searches_its_start`]), restart 1 is Algorithm 2's start (the library posture
-/// of least residual) and restart 2 is Algorithms 8 and 10's (interval search then range
-/// refinement from `q0`, on models of at most [`SEARCHED_START_MAX_DOF`] joints). Every other
-/// restart, and a strategy start that would just repeat `q0`, is random from its own stream of
-/// `opts.seed`: within the limits (redrawn while in collision, up to [`CLEAR_DRAWS`] draws), or
-/// with supports a perturbation of `q0`.
+/// of least residual) and restart [`SEARCHED_START`] is Algorithms 8 and 10's (interval search
+/// then range refinement from `q0`, on models of at most [`SEARCHED_START_MAX_DOF`] joints).
+/// Every other restart, and a strategy start that would just repeat `q0`, is random from its
+/// own stream of `opts.seed`: within the limits (redrawn while in collision, up to
+/// [`CLEAR_DRAWS`] draws), or with supports a perturbation of `q0`.
 fn start_point(ctx: &Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Vec<f64> {
     let (problem, opts) = (ctx.problem, ctx.opts);
     if index == 0 {
         return q0.to_vec();
     }
-    if index <= STRATEGY_STARTS && !method.searches_its_start() {
+    if (index == 1 || index == SEARCHED_START) && !method.searches_its_start() {
         let strategy = match index {
             1 => Some(methods::init::posture_library(ctx, q0, ws)),
             _ if q0.len() <= SEARCHED_START_MAX_DOF => Some(methods::init::interval_then_refine(ctx, q0, ws)),
