@@ -310,6 +310,27 @@ def test_batch_solve_is_solve_batch_on_both_backends_and_resumes(ray_cluster: An
         assert np.array_equal(x, y, equal_nan=True)
 
 
+def test_batch_solve_takes_one_start_per_problem_across_chunks(tmp_path: Path) -> None:
+    """``starts=`` is sliced per chunk: the answers are ``solve_batch(starts=...)``'s bit for
+    bit (and differ from those without starts), also after a resume."""
+    robot = kinova()
+    rng = np.random.default_rng(9)
+    lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
+    lists = [[mikp.Target(TIP, g)] for g in robot.link_pose_batch(lo + (hi - lo) * rng.random((13, robot.dof)), TIP)]
+    starts = lo + (hi - lo) * rng.random((13, robot.dof))
+    direct = robot.solve_batch(lists, starts=starts, restarts=1)
+    out = mikp.batch.solve(robot, lists, starts=starts, chunk=4, restarts=1, path=tmp_path / "s")
+    assert np.array_equal(out.q, np.array([s.q for s in direct])) and np.array_equal(out.success, [s.success for s in direct])
+    plain = mikp.batch.solve(robot, lists, chunk=4, restarts=1)
+    assert not np.array_equal(plain.q, out.q)
+    (tmp_path / "s" / "chunks" / "000001.parquet").unlink()
+    assert np.array_equal(mikp.batch.solve(robot, lists, starts=starts, chunk=4, restarts=1, path=tmp_path / "s").q, out.q)
+    with pytest.raises(ValueError, match="different job"):
+        mikp.batch.solve(robot, lists, starts=starts[::-1], chunk=4, restarts=1, path=tmp_path / "s")
+    with pytest.raises(ValueError, match="one start per problem"):
+        mikp.batch.solve(robot, lists, starts=starts[:-1])
+
+
 def test_bad_input_is_a_clear_error(nao: mikp.Robot, monkeypatch: pytest.MonkeyPatch) -> None:
     arm = nao.chain("torso", "r_gripper")
     box: dict[str, Any] = dict(lower=[0, 0, 0], upper=[0.1, 0.1, 0.1], voxel=0.05, orientations=2)
@@ -327,6 +348,8 @@ def test_bad_input_is_a_clear_error(nao: mikp.Robot, monkeypatch: pytest.MonkeyP
         mikp.maps.reachability(arm, "l_gripper", **box)
     with pytest.raises(ValueError, match="empty"):
         mikp.batch.solve(arm, [])
+    with pytest.raises(TypeError, match="starts"):
+        mikp.maps.reachability(arm, "r_gripper", starts=np.zeros((1, arm.dof)), **box)
     with pytest.raises(FileNotFoundError):
         mikp.maps.load("/nonexistent/map")
     monkeypatch.setitem(sys.modules, "ray", None)

@@ -326,10 +326,12 @@ def _parquet() -> Any:
 
 
 def as_options(options: dict[str, Any]) -> dict[str, Any]:
-    """The solve keywords a job passes to :meth:`mikp.Robot.solve_batch` (``progress`` is the
-    job's own; the rest are checked there)."""
-    if "progress" in options:
-        raise TypeError("progress is a keyword of the job, not a solve option")
+    """The solve keywords a job passes to :meth:`mikp.Robot.solve_batch` (``progress`` and
+    ``starts`` are the job's own: a batch takes ``starts`` as its own argument and slices it
+    per chunk, a map makes its own; the rest are checked there)."""
+    for own in ("progress", "starts"):
+        if own in options:
+            raise TypeError(f"{own} is a keyword of the job, not a solve option")
     return dict(options)
 
 

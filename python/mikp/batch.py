@@ -45,15 +45,23 @@ class BatchResult(NamedTuple):
 
 
 class _ListJob(Job):
-    """The user's target lists as a job (sent once to each Ray worker)."""
+    """The user's target lists (and their starts, when given) as a job (sent once to each Ray
+    worker)."""
 
-    def __init__(self, target_lists: list[list[_mikp.Target]], **kw: Any) -> None:
+    def __init__(self, target_lists: list[list[_mikp.Target]], starts: np.ndarray | None, **kw: Any) -> None:
         super().__init__(size=len(target_lists), **kw)
-        self.target_lists = target_lists
+        self.target_lists, self.starts = target_lists, starts
 
     def problems(self, c: int) -> list[list[_mikp.Target]]:
         span = self.span(c)
         return self.target_lists[span.start : span.stop]
+
+    def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
+        if self.starts is None:
+            return super().solve(robot, c)
+        span = self.span(c)
+        index = np.arange(span.start, span.stop, dtype=np.int64)
+        return self.answers(robot, index, self.problems(c), starts=self.starts[span.start : span.stop])
 
 
 def solve(
@@ -63,6 +71,7 @@ def solve(
     constraints: Any = None,
     q0: npt.ArrayLike | None = None,
     *,
+    starts: npt.ArrayLike | None = None,
     backend: str = "local",
     path: str | os.PathLike[str] | None = None,
     progress: object = False,
@@ -74,9 +83,11 @@ def solve(
     problems at a time, here or on Ray, each chunk written to ``path`` as it finishes.
 
     The answers are those of ``robot.solve_batch(target_lists, supports=..., constraints=...,
-    q0=..., **options)`` bit for bit, on any backend and after any resume.
+    q0=..., starts=..., **options)`` bit for bit, on any backend and after any resume.
 
     Args:
+        starts: One start per problem, (n, dof), as in :meth:`mikp.Robot.solve_batch`
+            (``q0`` still places the supports).
         backend: ``"local"`` or ``"ray"``, as in :func:`mikp.maps.reachability`.
         path: A directory (``meta.json`` and a Parquet file per chunk); the same call resumes
             an interrupted run, another call on it is a ValueError. Needs ``mikp[maps]``.
@@ -95,8 +106,11 @@ def solve(
         raise ValueError("target_lists is empty")
     chunk = _chunks.count(chunk, "chunk")
     opts = _chunks.as_options(options)
-    job = _ListJob(lists, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
-    meta = job.meta(robot, _FORMAT, problems=_chunks.describe(lists))
+    first = None if starts is None else np.array(starts, dtype=float)
+    if first is not None and (first.ndim != 2 or first.shape != (len(lists), robot.dof)):
+        raise ValueError(f"starts must have shape ({len(lists)}, {robot.dof}): one start per problem, got {first.shape}")
+    job = _ListJob(lists, first, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
+    meta = job.meta(robot, _FORMAT, problems=_chunks.describe(lists), starts=_chunks.describe(first))
     store = _chunks.Store(path, meta)
     answers = _chunks.run(robot, job, store, backend=backend, progress=progress, desc="batch", retries=retries)
     return _result(answers)
