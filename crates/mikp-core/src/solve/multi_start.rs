@@ -415,9 +415,7 @@ impl Spec {
     /// Builds and solves the problem (see [`Spec::build`] and [`solve`]); the time spent building
     /// counts against the timeout and in [`Solution::time`].
     pub fn solve(&self, model: &Model) -> Result<Solution> {
-        let t0 = Instant::now();
-        let problem = self.build(model)?;
-        solve_from(&problem, problem.q0(), &self.options, t0)
+        self.solve_from(model, None)
     }
 
     /// Solves one problem per target list, each this spec with its targets replaced, in
@@ -473,21 +471,18 @@ impl Spec {
         (0..target_lists.len())
             .into_par_iter()
             .map(|i| {
-                let spec = with(&target_lists[i]);
-                let out = match starts {
-                    None => spec.solve(model),
-                    Some(starts) => spec.solve_from(model, &starts[i]),
-                };
+                let out = with(&target_lists[i]).solve_from(model, starts.map(|s| s[i].as_slice()));
                 done.fetch_add(1, Ordering::Relaxed);
                 out
             })
             .collect()
     }
 
-    /// [`Spec::solve`] from `start` instead of `q0` (which still places the supports).
-    fn solve_from(&self, model: &Model, start: &[f64]) -> Result<Solution> {
+    /// [`Spec::solve`] from `start` instead of `q0` when given (`q0` still places the
+    /// supports).
+    fn solve_from(&self, model: &Model, start: Option<&[f64]>) -> Result<Solution> {
         let t0 = Instant::now();
         let problem = self.build(model)?;
-        solve_from(&problem, start, &self.options, t0)
+        solve_from(&problem, start.unwrap_or(problem.q0()), &self.options, t0)
     }
 }
