@@ -329,6 +329,11 @@ def test_batch_solve_takes_one_start_per_problem_across_chunks(tmp_path: Path) -
         mikp.batch.solve(robot, lists, starts=starts[::-1], chunk=4, restarts=1, path=tmp_path / "s")
     with pytest.raises(ValueError, match="one start per problem"):
         mikp.batch.solve(robot, lists, starts=starts[:-1])
+    bad = starts.copy()
+    bad[-1, 0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        mikp.batch.solve(robot, lists, starts=bad, chunk=4, path=tmp_path / "nan")
+    assert not (tmp_path / "nan").exists() or not list((tmp_path / "nan" / "chunks").glob("*.parquet")), "nothing solved before the error"
 
 
 def test_bad_input_is_a_clear_error(nao: mikp.Robot, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -109,6 +109,8 @@ def solve(
     first = None if starts is None else np.array(starts, dtype=float)
     if first is not None and (first.ndim != 2 or first.shape != (len(lists), robot.dof)):
         raise ValueError(f"starts must have shape ({len(lists)}, {robot.dof}): one start per problem, got {first.shape}")
+    if first is not None and not np.all(np.isfinite(first)):
+        raise ValueError("starts must be finite")  # before any chunk is solved or written
     job = _ListJob(lists, first, chunk=chunk, supports=supports, constraints=constraints, q0=q0, options=opts)
     meta = job.meta(robot, _FORMAT, problems=_chunks.describe(lists), starts=_chunks.describe(first))
     store = _chunks.Store(path, meta)
