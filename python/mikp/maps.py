@@ -476,7 +476,7 @@ def reachability(
             a neighbour finds nearly every pose that restarts find, and a pose out of reach
             costs a start per reached neighbour instead of every restart: on the Kinova's
             workspace (docs/benchmarks.md) 99.9 % of the poses that 64 restarts per pose
-            reach, with 16-18x less CPU time. Without it, each pose is solved once with the
+            reach, with 15-18x less CPU time. Without it, each pose is solved once with the
             solve's options (64 restarts by default). The map is the same on every backend,
             chunking and thread count either way.
 
