@@ -186,8 +186,7 @@ class _WaveJob(_MapJob):
 
     def solve(self, robot: _mikp.Robot, c: int) -> dict[str, np.ndarray]:
         span = self.span(c)
-        poses, starts = self.poses[span.start : span.stop], self.starts[span.start : span.stop]
-        return self.answers(robot, poses, self._poses(poses), starts=starts)
+        return self.answers(robot, self.poses[span.start : span.stop], self.problems(c), starts=self.starts[span.start : span.stop])
 
     def meta_of(self, wave: int) -> dict[str, Any]:
         """The wave's ``meta.json``: its number, size, and a digest of its poses and starts
@@ -218,10 +217,9 @@ def _flood(runner: _chunks.Runner, job: _MapJob, first: dict[str, np.ndarray], r
         if len(poses) == 0:
             break
         wave += 1
-        index = np.concatenate([p["index"] for p in parts])
-        order = np.argsort(index)
-        rows = order[np.searchsorted(index, seeds.flat[poses], sorter=order)]
-        starts = np.concatenate([p["q"] for p in parts])[rows]
+        # Every seed is a frontier pose: a row of the last pass, whose rows are in pose order.
+        latest = parts[-1]
+        starts = latest["q"][np.searchsorted(latest["index"], seeds.flat[poses])]
         wave_job = _WaveJob(job, poses, starts)
         where = None if root is None else root / "flood" / f"{wave:04d}"
         store = _chunks.Store(where, wave_job.meta_of(wave), only_success=True)
@@ -230,8 +228,6 @@ def _flood(runner: _chunks.Runner, job: _MapJob, first: dict[str, np.ndarray], r
         frontier[:] = False
         frontier.flat[found["index"]] = True
         reached |= frontier
-        if len(found["index"]) == 0:
-            break
     if root is not None:
         _chunks._atomic_write(root / "flood" / "done.json", json.dumps({"waves": wave}).encode())
     return _in_pose_order(parts)
