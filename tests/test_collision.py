@@ -174,6 +174,30 @@ def test_arm_among_obstacles_never_succeeds_in_collision() -> None:
         assert robot.solve(t, constraints=cons, restarts=10, seed=1).success == s.success
 
 
+def test_an_answer_found_without_the_collision_rows_counts_only_when_clear() -> None:
+    """A start first descends without its collision rows and keeps that answer only if the
+    fresh check finds it clear; otherwise it goes on from there with every row. On goals whose
+    answer from the same single start without the constraints passes through the table, the
+    post or the arm itself, every success keeps the margin by coal's check, and the second pass
+    turns most of them into successes (21 of these 30 when written)."""
+    robot, oracle = load("panda")
+    obstacles, refs = _table_scene()
+    margin = 0.01
+    cons = [mikp.SelfCollision(margin), mikp.Collision(obstacles, margin)]
+    rng = np.random.default_rng(5)
+    goals = []
+    while len(goals) < 30:
+        goal = mikp.Target("panda_hand", robot.link_pose(_free_configuration(robot, rng, obstacles), "panda_hand"))
+        plain = robot.solve(goal, restarts=0)
+        if plain.success and robot.in_collision(plain.q, obstacles=obstacles, margin=margin):
+            goals.append(goal)
+    sols = [robot.solve(goal, constraints=cons, restarts=0) for goal in goals]
+    for s in sols:
+        if s.success:
+            assert oracle.min_distance(s.q, robot.collision_pairs, refs) >= margin - SEPARATED_TOL
+    assert sum(s.success for s in sols) >= 15
+
+
 def test_target_inside_an_obstacle_fails_without_error() -> None:
     robot, _ = load("panda")
     obstacles, _ = _table_scene()

@@ -158,7 +158,10 @@ def test_batch_starts_are_each_problems_first_start(nao: mikp.Robot) -> None:
     batch = panda.solve_batch(lists, starts=starts, restarts=1, seed=4)
     for targets, start, b in zip(lists, starts, batch):
         assert _fingerprint(b) == _fingerprint(panda.solve(targets, q0=start, restarts=1, seed=4))
-    assert len({b.iterations for b in batch}) > 1 and batch[0].q.tobytes() != panda.solve(lists[0], restarts=1, seed=4).q.tobytes()
+    # The starts matter: answers from the default q0 differ (not all: a start 0 that gives way
+    # leaves the problem to restart 1, the same from either start).
+    from_q0 = panda.solve_batch(lists, restarts=1, seed=4)
+    assert sum(b.q.tobytes() != s.q.tobytes() for b, s in zip(batch, from_q0)) >= len(lists) // 4
 
     q0 = nao.postures["stand"]
     fk = PinFK(nao, NAO_URDF, aliases={"RHipYawPitch": "LHipYawPitch"})

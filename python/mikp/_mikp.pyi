@@ -1118,9 +1118,11 @@ class Robot:
                 search from ``q0``, on models of at most 64 joints; it costs as much as tens of
                 random starts, so it waits for the problems they miss), the others random
                 within the limits; with supports they perturb ``q0`` by 10-40% of each
-                joint's range. 0 is the single start from ``q0``. When every start fails, the
-                answer is the one that best keeps the supports and constraints, then the
-                smallest residual. The default budget reaches at least 99.9% of targets
+                joint's range. 0 is the single start from ``q0``. A start with more to come
+                gives way after 3 iterations without a 5% merit decrease (``q0`` too when there
+                are no supports: the random restarts are as good a start). When every start
+                fails, the answer is the one that best keeps the supports and constraints, then
+                the smallest residual. The default budget reaches at least 99.9% of targets
                 reachable within the limits (docs/reliability.md); being a count, not a time,
                 it gives the same answer for a seed on any machine and thread count.
             seed: Seed of the random starts (start i draws from its own stream).
@@ -1142,11 +1144,15 @@ class Robot:
                 whole-body iteration does. ``iterations`` counts the stage that answered.
             iterates: Record the configuration before every iteration in
                 :attr:`Solution.iterates` (off by default: ``dof`` values per iteration).
-            constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms.
-                Every method takes them (as extra Jacobian rows, seed Eq. 6.2); with them
-                ``"auto"`` uses the strict hierarchy (stability, then targets, then
-                objectives). Only the priority-aware methods (``"auto"``, ``"hierarchical"``,
-                ``"prioritized"``) keep objectives from trading off the targets.
+            constraints: :class:`Stability`, :class:`SelfCollision`, :class:`Collision`,
+                :class:`JointChange`, :class:`Posture` terms. Every method takes them (as extra
+                Jacobian rows, seed Eq. 6.2); with them ``"auto"`` uses the strict hierarchy
+                (stability, then targets, then objectives). Only the priority-aware methods
+                (``"auto"``, ``"hierarchical"``, ``"prioritized"``) keep objectives from trading
+                off the targets. With collision constraints each start first descends without
+                their rows (a tenth of the cost per iteration) and keeps that answer when the
+                fresh check finds every margin kept; otherwise it goes on from there with every
+                row. A plan's and a tracker's solves have every row from the start.
 
         Returns:
             The solution; ``success`` is checked by fresh forward kinematics.

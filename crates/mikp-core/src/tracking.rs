@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
-use crate::solve::{Detached, Effort, Problem, Solution, Workspace, solve_in};
+use crate::solve::{Detached, Effort, FirstStart, Problem, Solution, Workspace, solve_in};
 use nalgebra::Vector6;
 use std::sync::Arc;
 use std::time::Instant;
@@ -70,7 +70,7 @@ fn check_dt(dt: f64) -> Result<()> {
 /// reachable frame converges faster than that (its merit falls by orders of magnitude per
 /// iteration); with 3 iterations and 0.1% the out-of-reach frames of `benches/tracking.rs` took
 /// 5 iterations at the median instead of 4, for the same mean residual.
-const FRAME_EFFORT: Effort = Effort { stall_window: 2, progress: 1e-2 };
+const FRAME_EFFORT: Effort = Effort { stall_window: 2, progress: 1e-2, last_chance: true };
 
 /// A frame's problem and the workspace it is solved in, kept from one frame to the next.
 #[derive(Debug, Clone)]
@@ -117,7 +117,7 @@ fn solve_frame(
     if !ws.fits(problem) {
         *ws = Workspace::new(problem);
     }
-    let sol = solve_in(problem, start.q, opts, t0, FRAME_EFFORT, ws)?;
+    let sol = solve_in(problem, start.q, FirstStart::Warm, opts, t0, FRAME_EFFORT, ws)?;
     if sol.success {
         return Ok((sol, true));
     }
@@ -125,7 +125,7 @@ fn solve_frame(
     let answer_broken = broken(problem, &sol.q, opts.tolerance, ws)?;
     if answer_broken > start_broken {
         let hold = SolveOptions { max_iterations: 0, restarts: 0, ..opts.clone() };
-        return Ok((solve_in(problem, start.q, &hold, t0, FRAME_EFFORT, ws)?, start.held));
+        return Ok((solve_in(problem, start.q, FirstStart::Warm, &hold, t0, FRAME_EFFORT, ws)?, start.held));
     }
     Ok((sol, answer_broken == 0.0))
 }

@@ -47,7 +47,7 @@ use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
-use crate::solve::{Problem, solve_from, solve_staged};
+use crate::solve::{FirstStart, Problem, solve_from, solve_staged};
 use nalgebra::{Point3, Vector3};
 
 pub use super::trajectory::Segment;
@@ -1211,7 +1211,7 @@ fn solve_goal(
     q0: &[f64],
     opts: &PlanOptions,
 ) -> Result<(crate::solve::Solution, Option<Vec<bool>>)> {
-    let (sol, free) = solve_staged(problem, q0, &opts.solve, std::time::Instant::now())?;
+    let (sol, free) = solve_staged(problem, q0, FirstStart::Warm, &opts.solve, std::time::Instant::now())?;
     ended(&sol)?;
     Ok((sol, free))
 }
@@ -1219,7 +1219,7 @@ fn solve_goal(
 /// A via point's IK solve (options without minimal motion: the joints its problem leaves free,
 /// see [`bounded`]).
 fn solve_step(problem: &Problem<'_>, q0: &[f64], opts: &PlanOptions) -> Result<crate::solve::Solution> {
-    let sol = solve_from(problem, q0, &opts.solve, std::time::Instant::now())?;
+    let sol = solve_from(problem, q0, FirstStart::Warm, &opts.solve, std::time::Instant::now())?;
     ended(&sol)?;
     Ok(sol)
 }

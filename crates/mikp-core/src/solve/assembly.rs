@@ -195,16 +195,6 @@ impl Problem<'_> {
         }
     }
 
-    /// Whether `q` keeps every collision constraint's margin (true without any), by the broad
-    /// and narrow phase within the margin; the kinematics are left in `ws.data`.
-    pub(crate) fn collision_free(&self, q: &[f64], ws: &mut Workspace) -> bool {
-        if self.collisions().is_empty() {
-            return true;
-        }
-        self.place(q, &mut ws.data);
-        self.collisions().iter().all(|c| c.closest(&ws.data.link_poses, c.margin) >= c.margin)
-    }
-
     /// The residual, errors and Jacobian at `q` (new buffers), e.g. to check a constraint's
     /// Jacobian against finite differences.
     pub fn evaluate_at(&self, q: &[f64]) -> Result<Evaluation> {

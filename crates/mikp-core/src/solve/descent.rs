@@ -67,11 +67,22 @@ pub(crate) struct Effort {
     /// stalled.
     pub(crate) stall_window: usize,
     pub(crate) progress: f64,
+    /// Whether a start whose collision rows waited and whose second pass failed descends once
+    /// more from its start with every row (see `multi_start::run_start`): a start that is the
+    /// solve's last chance does; one with more starts or a wider stage after it does not.
+    pub(crate) last_chance: bool,
 }
 
 impl Effort {
     /// A whole solve's: [`STALL_WINDOW`] iterations without a relative decrease of 1e-9.
-    pub(crate) const FULL: Effort = Effort { stall_window: STALL_WINDOW, progress: 1e-9 };
+    pub(crate) const FULL: Effort = Effort { stall_window: STALL_WINDOW, progress: 1e-9, last_chance: true };
+
+    /// A narrower stage's single start under minimal motion without supports: the full
+    /// effort, but a wider stage follows it, so it is not the last chance. (Panda among a
+    /// table and a shelf, where the arm's stage is followed by the one that frees the fingers:
+    /// a third pass there cost 7 % more CPU per success and 0.5 % of the successes under a 5 ms
+    /// budget.)
+    pub(crate) const NARROWER_STAGE: Effort = Effort { last_chance: false, ..Effort::FULL };
 
     /// A restart's when more starts follow it: it gives way to the next start once
     /// [`GIVE_WAY_WINDOW`] iterations pass without a relative merit decrease of 5%, where
@@ -79,7 +90,7 @@ impl Effort {
     /// among a table and a shelf, collision-free targets from random starts: successes take 14
     /// iterations on average and the failures 62, of which 30 only wait; with the restarts
     /// giving way a success cost 1.4x less CPU, docs/benchmarks.md.)
-    pub(crate) const GIVE_WAY: Effort = Effort { stall_window: GIVE_WAY_WINDOW, progress: 0.05 };
+    pub(crate) const GIVE_WAY: Effort = Effort { stall_window: GIVE_WAY_WINDOW, progress: 0.05, last_chance: false };
 }
 
 /// Iterations without progress after which a restart that is not the last gives way.

@@ -4,6 +4,12 @@
 //! the limits, start `i` from its own stream of `seed`: see [`start_point`]), run in parallel
 //! with rayon until a success, all starts, or the timeout, whichever comes first. The answer is
 //! the lowest-index success, so it is the same on any thread count.
+//!
+//! With collision constraints a start first descends without their rows (a collision check
+//! costs ten times the rest of an iteration, docs/benchmarks.md) and keeps that answer when the
+//! fresh check of the whole problem, collisions included, accepts it; otherwise it descends
+//! again from the same start with every row (see [`run_start`]). A warm start 0 (a planner's via
+//! point, a tracker's frame: [`FirstStart::Warm`]) has every row from the first iteration.
 
 use super::chains;
 use super::descent::{Attempt, Cancel, Ctx, Effort, StepRule, descend};
@@ -19,15 +25,19 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::problem::{Interrupt, Select, SolveOptions, Spec, Target};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// Iterations of the repair that restores a failed start's supports and constraints.
 const REPAIR_ITERATIONS: usize = 30;
 
-/// Draws a random start may take to find one clear of collision (the last draw is kept
-/// either way).
-const CLEAR_DRAWS: usize = 16;
+/// Iterations of a start's second pass, with every collision row, from a first pass's answer
+/// that reached the targets but not the clearance, when more starts follow: the second passes
+/// that succeed take 5 iterations at the median and 18 at the 99th percentile (Panda among a
+/// table and a shelf), those that fail 8 at the median and up to 200 (they make slow progress
+/// against the collision rows; docs/benchmarks.md).
+const SECOND_PASS_ITERATIONS: usize = 20;
 
 /// How long restarts run one after another on the calling thread before going parallel.
 const SERIAL_BUDGET: Duration = Duration::from_millis(1);
@@ -49,6 +59,8 @@ struct Checked {
     report: Option<(f64, bool)>,
     /// Iterations of the repair pass (0 when it did not run or did not help).
     repair_iterations: usize,
+    /// Whether the repair ran (or the answer needed none); see [`repair`].
+    repaired: bool,
 }
 
 /// What the fresh check of a configuration says, read out of the workspace it ran in.
@@ -90,17 +102,36 @@ const SEARCHED_START_MAX_DOF: usize = 64;
 /// of least residual) and restart [`SEARCHED_START`] is Algorithms 8 and 10's (interval search
 /// then range refinement from `q0`, on models of at most [`SEARCHED_START_MAX_DOF`] joints).
 /// Every other restart, and a strategy start that would just repeat `q0`, is random from its
-/// own stream of `opts.seed`: within the limits (redrawn while in collision, up to
-/// [`CLEAR_DRAWS`] draws), or with supports a perturbation of `q0`.
-fn start_point(ctx: &Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Vec<f64> {
+/// own stream of `opts.seed`: within the limits, or with supports a perturbation of `q0`. (A
+/// random start in collision was drawn again, up to 16 times, while a start descended with
+/// every collision row; now that a start's first pass ignores them the draws only cost: 1.1x
+/// more CPU per collision-free success on the Panda among a table and a shelf.)
+///
+/// `search` is the problem the strategies search on, with a workspace of it: the problem
+/// itself, or without its collision rows when the start defers them (a start strategy looks
+/// for the targets; the descent from it keeps the clearance, and Algorithm 8's search cost 35 ms
+/// on the Panda with a table and a shelf when every pass measured the collision pairs, against
+/// about 1 ms without).
+fn start_point(
+    ctx: &Ctx<'_, '_>,
+    search: Option<(&Problem<'_>, &mut Workspace)>,
+    q0: &[f64],
+    method: Method,
+    index: usize,
+    ws: &mut Workspace,
+) -> Vec<f64> {
     let (problem, opts) = (ctx.problem, ctx.opts);
     if index == 0 {
         return q0.to_vec();
     }
     if (index == 1 || index == SEARCHED_START) && !method.searches_its_start() {
+        let (search, sws) = match search {
+            Some((p, sws)) => (Ctx { problem: p, ..*ctx }, sws),
+            None => (*ctx, &mut *ws),
+        };
         let strategy = match index {
-            1 => Some(methods::init::posture_library(ctx, q0, ws)),
-            _ if q0.len() <= SEARCHED_START_MAX_DOF => Some(methods::init::interval_then_refine(ctx, q0, ws)),
+            1 => Some(methods::init::posture_library(&search, q0, sws)),
+            _ if q0.len() <= SEARCHED_START_MAX_DOF => Some(methods::init::interval_then_refine(&search, q0, sws)),
             _ => None,
         };
         if let Some(q) = strategy.filter(|q| q.as_slice() != q0) {
@@ -115,54 +146,81 @@ fn start_point(ctx: &Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: 
         let fraction = 0.1 * (1 + (index - 1) % 4) as f64;
         return stream.perturbation(q0, problem.lower(), problem.upper(), fraction);
     }
-    // A random start in collision begins by climbing out of it: draw again (from the start's
-    // own stream, so still reproducible) until a start keeps the collision margins.
-    let mut q = stream.configuration(problem.lower(), problem.upper());
-    for _ in 1..CLEAR_DRAWS {
-        if problem.collision_free(&q, ws) {
-            break;
-        }
-        q = stream.configuration(problem.lower(), problem.upper());
-    }
-    q
+    stream.configuration(problem.lower(), problem.upper())
 }
 
-fn run_start(ctx: Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mut Workspace) -> Checked {
-    let (problem, opts, cancel) = (ctx.problem, ctx.opts, ctx.cancel);
-    let start = start_point(&ctx, q0, method, index, ws);
-    let mut attempt = methods::run(method, &ctx, &start, ws);
-    let mut check = verdict(problem, &attempt.q, opts.tolerance, ws);
-    let mut repair_iterations = 0;
-    // A failed start may have traded the supports or the stability for the targets: restore
-    // them first (a short descent on the hard part alone, from where it ended), so that a
-    // failure still leaves the feet where they were (not when the budget is spent: the repair
-    // would stop before its first step, after a pass for nothing). The strict hierarchy goes
-    // first; where it leaves something broken, damped least squares tries from its answer.
-    // The hierarchy alone can be stuck: a tracker frame that ended with the feet 2e-5 m off and
-    // its leg joints at the frame's speed bounds got a zero step from it (the blocked joints
-    // left no direction), so every following frame was held at the same posture and the
-    // tracker froze; damped least squares, whose damping keeps the other joints in the step,
-    // restored the feet in 3 iterations.
-    if !check.success && check.broken > 0.0 && cancel.check().is_none() {
-        let hard = problem.hard_part();
-        let repair = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
-        let ctx = Ctx { problem: &hard, opts: &repair, cancel, effort: Effort::FULL };
-        let mut hard_ws = Workspace::new(&hard);
-        let rules: [&mut dyn StepRule; 2] = [&mut Hierarchical::default(), &mut Damped::new()];
-        for rule in rules {
-            if check.broken == 0.0 || cancel.check().is_some() {
-                break;
-            }
-            let fixed = descend(&ctx, &attempt.q, &mut hard_ws, rule);
-            let fixed_check = verdict(problem, &fixed.q, opts.tolerance, ws);
-            if fixed_check.broken < check.broken {
-                repair_iterations += fixed.iterations;
-                attempt.q = fixed.q;
-                check = fixed_check;
+/// What start 0, the caller's `q0`, is to the caller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FirstStart {
+    /// A start like the others: any answer the fresh check accepts will do (a posture asked of
+    /// `solve` or `solve_batch`), so its collision rows may wait (see [`run_start`]).
+    Any,
+    /// A warm start whose nearby answer the caller relies on (a planner's via point from the
+    /// one before, a tracker's frame from the last): every row acts from the first iteration,
+    /// so that the descent keeps clear of obstacles on its way there.
+    Warm,
+}
+
+/// A start's first pass: the problem without its collision rows
+/// ([`Problem::without_collisions`]), the method for it, and a workspace of it.
+type Deferred<'a, 'm> = (&'a Problem<'m>, Method, &'a mut Workspace);
+
+/// Runs start `index` and checks its answer. With `deferred` the start first descends without
+/// the collision rows: an answer that the fresh check of the whole problem accepts is kept (in
+/// an open scene most are: the Panda among a table and a shelf, 85 % of the answers found
+/// without the rows keep 1 cm clear, at a tenth of the cost per iteration); one that reaches the
+/// targets but not the clearance goes on from there with every row, which pushes the pairs
+/// apart while the targets hold (going again from the start instead cost 1.3x more per
+/// collision-free answer, docs/benchmarks.md); one that misses the targets even without the
+/// collision rows is this start's failure (every row only narrows the problem). A start that
+/// is the solve's last chance ([`Effort::last_chance`]) and whose second pass fails descends a
+/// third time, from the start with every row, as it did before the first pass existed: a hand answer found through the torso
+/// can be stuck there (Talos on both feet, 7 of 200 hand goals that only the descent that
+/// never entered the torso reached).
+///
+/// A failure is repaired (see [`repair`]) unless the start gives way to more starts: one of
+/// those usually succeeds, and the repair, a descent with every hard row, cost more than the
+/// start itself; [`solve_in`] repairs its answer if it is such a failure after all.
+fn run_start(
+    ctx: Ctx<'_, '_>,
+    q0: &[f64],
+    method: Method,
+    index: usize,
+    ws: &mut Workspace,
+    mut deferred: Option<Deferred<'_, '_>>,
+) -> Checked {
+    let (problem, opts) = (ctx.problem, ctx.opts);
+    let search = deferred.as_mut().map(|(p, _, rws)| (*p, &mut **rws));
+    let start = start_point(&ctx, search, q0, method, index, ws);
+    let first = deferred.map(|(relaxed, relaxed_method, rws)| {
+        let attempt = methods::run(relaxed_method, &Ctx { problem: relaxed, ..ctx }, &start, rws);
+        let reached = verdict(relaxed, &attempt.q, opts.tolerance, rws).success;
+        let check = verdict(problem, &attempt.q, opts.tolerance, ws);
+        (attempt, check, reached)
+    });
+    // A descent with every row from `from`, its iterations added to `spent`.
+    let full = |from: &[f64], opts: &SolveOptions, spent: usize, ws: &mut Workspace| {
+        let mut attempt = methods::run(method, &Ctx { opts, ..ctx }, from, ws);
+        attempt.iterations += spent;
+        let check = verdict(problem, &attempt.q, opts.tolerance, ws);
+        (attempt, check)
+    };
+    let gives_way = ctx.effort == Effort::GIVE_WAY;
+    let (attempt, check) = match first {
+        None => full(&start, opts, 0, ws),
+        Some((attempt, check, reached)) if check.success || !reached => (attempt, check),
+        Some((relaxed, ..)) => {
+            let capped =
+                SolveOptions { max_iterations: SECOND_PASS_ITERATIONS.min(opts.max_iterations), ..opts.clone() };
+            let second = full(&relaxed.q, if gives_way { &capped } else { opts }, relaxed.iterations, ws);
+            if second.1.success || !ctx.effort.last_chance {
+                second
+            } else {
+                full(&start, opts, second.0.iterations, ws)
             }
         }
-    }
-    Checked {
+    };
+    let checked = Checked {
         index,
         success: check.success,
         residual: check.residual,
@@ -170,9 +228,47 @@ fn run_start(ctx: Ctx<'_, '_>, q0: &[f64], method: Method, index: usize, ws: &mu
         errors: check.errors,
         base_pose: check.base,
         report: check.report,
-        repair_iterations,
+        repair_iterations: 0,
+        repaired: false,
         attempt,
+    };
+    if ctx.effort == Effort::GIVE_WAY { checked } else { repair(&ctx, checked, ws) }
+}
+
+/// Restores a failed start's supports and constraints: a failure may have traded them for the
+/// targets. A short descent on the hard part alone, from where it ended, so that a failure
+/// still leaves the feet where they were (not when the budget is spent: the repair would stop
+/// before its first step, after a pass for nothing). The strict hierarchy goes first; where it
+/// leaves something broken, damped least squares tries from its answer. The hierarchy alone
+/// can be stuck: a tracker frame that ended with the feet 2e-5 m off and its leg joints at the
+/// frame's speed bounds got a zero step from it (the blocked joints left no direction), so every
+/// following frame was held at the same posture and the tracker froze; damped least squares,
+/// whose damping keeps the other joints in the step, restored the feet in 3 iterations.
+fn repair(ctx: &Ctx<'_, '_>, mut c: Checked, ws: &mut Workspace) -> Checked {
+    let (problem, opts, cancel) = (ctx.problem, ctx.opts, ctx.cancel);
+    c.repaired = true;
+    if c.success || c.broken == 0.0 || cancel.check().is_some() {
+        return c;
     }
+    let hard = problem.hard_part();
+    let options = SolveOptions { max_iterations: REPAIR_ITERATIONS, ..opts.clone() };
+    let hard_ctx = Ctx { problem: &hard, opts: &options, cancel, effort: Effort::FULL };
+    let mut hard_ws = Workspace::new(&hard);
+    let rules: [&mut dyn StepRule; 2] = [&mut Hierarchical::default(), &mut Damped::new()];
+    for rule in rules {
+        if c.broken == 0.0 || cancel.check().is_some() {
+            break;
+        }
+        let fixed = descend(&hard_ctx, &c.attempt.q, &mut hard_ws, rule);
+        let check = verdict(problem, &fixed.q, opts.tolerance, ws);
+        if check.broken < c.broken {
+            c.repair_iterations += fixed.iterations;
+            c.attempt.q = fixed.q;
+            (c.success, c.residual, c.broken, c.errors, c.base_pose, c.report) =
+                (check.success, check.residual, check.broken, check.errors, check.base, check.report);
+        }
+    }
+    c
 }
 
 /// Runs `work` on the thread pool while this thread keeps asking `interrupt` (whose hook runs
@@ -227,19 +323,26 @@ fn resolve(method: Method, problem: &Problem<'_>) -> Method {
 /// Never an error for an unreachable goal: the [`Solution`] then has `success == false` and the
 /// best residual found. Errors only for bad options.
 pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<Solution> {
-    solve_from(problem, problem.q0(), opts, Instant::now())
+    solve_from(problem, problem.q0(), FirstStart::Any, opts, Instant::now())
 }
 
 /// [`solve`] from `q0` instead of the problem's own start (the planner warm-starts a step's
-/// problem at its last via point), with the clock started at `t0` (before the problem was
-/// built, so that building counts against the timeout and in [`Solution::time`]).
+/// problem at its last via point: [`FirstStart::Warm`]), with the clock started at `t0`
+/// (before the problem was built, so that building counts against the timeout and in
+/// [`Solution::time`]).
 ///
 /// With [`SolveOptions::minimal_motion`] the joints are freed stage by stage
 /// ([`chains::stages`]): each narrower stage is one start from `q0` (no restarts) with the other
 /// joints held, and its success is the answer; the widest stage runs with the whole options.
 /// The answer's `iterations` are those of the stage that gave it; `time` counts every stage.
-pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions, t0: Instant) -> Result<Solution> {
-    solve_staged(problem, q0, opts, t0).map(|(sol, _)| sol)
+pub(crate) fn solve_from(
+    problem: &Problem<'_>,
+    q0: &[f64],
+    first: FirstStart,
+    opts: &SolveOptions,
+    t0: Instant,
+) -> Result<Solution> {
+    solve_staged(problem, q0, first, opts, t0).map(|(sol, _)| sol)
 }
 
 /// [`solve_from`], and the joints its answer was free to move (`None`: every joint): the
@@ -248,6 +351,7 @@ pub(crate) fn solve_from(problem: &Problem<'_>, q0: &[f64], opts: &SolveOptions,
 pub(crate) fn solve_staged(
     problem: &Problem<'_>,
     q0: &[f64],
+    first: FirstStart,
     opts: &SolveOptions,
     t0: Instant,
 ) -> Result<(Solution, Option<Vec<bool>>)> {
@@ -256,20 +360,25 @@ pub(crate) fn solve_staged(
     let stages = if opts.minimal_motion { chains::stages(problem) } else { Vec::new() };
     if let Some((widest, narrower)) = stages.split_last() {
         let single = SolveOptions { restarts: 0, ..opts.clone() };
+        // Without supports a narrower stage is not the last chance: the wider stage after it
+        // gives way to random restarts, which take other routes. With supports its restarts
+        // perturb q0 and meet the same trap, so every stage keeps its last chance (Talos on
+        // both feet: 195 of 200 hand goals so, 191 when only the widest stage had it).
+        let effort = if problem.is_anchored() { Effort::FULL } else { Effort::NARROWER_STAGE };
         for free in narrower {
             let held = chains::restricted(problem.clone(), free, q0, None)?;
-            let sol = solve_in(&held, q0, &single, t0, Effort::FULL, &mut Workspace::new(&held))?;
+            let sol = solve_in(&held, q0, first, &single, t0, effort, &mut Workspace::new(&held))?;
             if sol.success {
                 return Ok((sol, Some(free.clone())));
             }
         }
         if widest.iter().any(|f| !f) {
             let held = chains::restricted(problem.clone(), widest, q0, None)?;
-            let sol = solve_in(&held, q0, opts, t0, Effort::FULL, &mut Workspace::new(&held))?;
+            let sol = solve_in(&held, q0, first, opts, t0, Effort::FULL, &mut Workspace::new(&held))?;
             return Ok((sol, Some(widest.clone())));
         }
     }
-    Ok((solve_in(problem, q0, opts, t0, Effort::FULL, &mut Workspace::new(problem))?, None))
+    Ok((solve_in(problem, q0, first, opts, t0, Effort::FULL, &mut Workspace::new(problem))?, None))
 }
 
 /// [`solve_from`] with `effort` (see [`Effort`]), start 0 and the serial restarts in `ws` (a
@@ -278,6 +387,7 @@ pub(crate) fn solve_staged(
 pub(crate) fn solve_in(
     problem: &Problem<'_>,
     q0: &[f64],
+    first: FirstStart,
     opts: &SolveOptions,
     t0: Instant,
     effort: Effort,
@@ -292,21 +402,35 @@ pub(crate) fn solve_in(
     let starts = opts.restarts.saturating_add(1);
     let first_success = AtomicUsize::new(usize::MAX);
     let ran = AtomicUsize::new(0);
-    let run = |index: usize, ws: &mut Workspace| -> Option<Checked> {
+    // The problem without its collision rows, built when a start first needs it.
+    let relaxed = OnceLock::new();
+    let relaxed = || {
+        let build = || problem.without_collisions().map(|p| (resolve(opts.method, &p), p));
+        relaxed.get_or_init(build).as_ref()
+    };
+    let run = |index: usize, ws: &mut Workspace, rws: &mut Option<Workspace>| -> Option<Checked> {
         let lowest = (opts.select == Select::First).then_some((&first_success, index));
         let cancel = Cancel { deadline, interrupt, first_success: lowest };
         if index > 0 && cancel.check().is_some() {
             return None;
         }
         ran.fetch_add(1, Ordering::Relaxed);
-        // A restart with more to come gives way early: the next start is as likely to succeed
-        // as this one's last iterations. Start 0 (the caller's q0) and the last start keep the
-        // full effort, and so do a tracker's frame and the methods whose steps do not correct
-        // every joint (one joint or chain at a time, their merit can fall by less than
-        // GIVE_WAY asks while converging).
-        let gives_way = effort == Effort::FULL && index > 0 && index + 1 < starts && whole_steps(method);
+        // A start with more to come gives way early: the next start is as likely to succeed as
+        // this one's last iterations. The last start keeps the full effort, and so do a
+        // tracker's frame and the methods whose steps do not correct every joint (one joint or
+        // chain at a time, their merit can fall by less than GIVE_WAY asks while converging).
+        // Start 0 gives way only when it is like the others (FirstStart::Any) and the problem
+        // has no supports: there the restarts are random draws over the limits, as good as any
+        // q0 (Panda, collision-free goals: 1.2x less CPU per success); with supports they are
+        // perturbations of q0, and on Talos on both feet start 0 giving way lost successes
+        // (146 of 150 hand targets -> 134) and cost more CPU (docs/benchmarks.md).
+        let start_0_gives_way = first == FirstStart::Any && !problem.is_anchored();
+        let gives_way =
+            effort == Effort::FULL && (index > 0 || start_0_gives_way) && index + 1 < starts && whole_steps(method);
         let effort = if gives_way { Effort::GIVE_WAY } else { effort };
-        let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws);
+        let deferred = (index > 0 || first == FirstStart::Any).then(relaxed).flatten();
+        let deferred = deferred.map(|(m, p)| (p, *m, rws.get_or_insert_with(|| Workspace::new(p))));
+        let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws, deferred);
         if c.success {
             first_success.fetch_min(index, Ordering::Relaxed);
         }
@@ -341,13 +465,14 @@ pub(crate) fn solve_in(
     // thread: between waves the budget and the first success are checked, so a huge
     // `restarts` costs nothing beyond the timeout. The answer is the lowest-index success
     // whichever path found it.
-    let mut best = run(0, ws);
+    let rws = &mut None;
+    let mut best = run(0, ws, rws);
     let mut next = 1usize;
     let done = |best: &Option<Checked>| best.as_ref().is_some_and(|b| b.success && opts.select == Select::First);
     // The next starts on this thread too, for up to SERIAL_BUDGET: most problems that start 0
     // misses fall to the first few restarts, which then cost no thread-pool wake-up.
     while next < starts && !done(&best) && t0.elapsed() < SERIAL_BUDGET && !stopped() {
-        if let Some(c) = run(next, ws) {
+        if let Some(c) = run(next, ws, rws) {
             best = Some(match best.take() {
                 Some(b) => pick(b, c),
                 None => c,
@@ -359,7 +484,8 @@ pub(crate) fn solve_in(
     while next < starts && !done(&best) && !stopped() {
         let end = next.saturating_add(wave).min(starts);
         let wave_of = || -> Vec<Checked> {
-            (next..end).into_par_iter().map_init(|| Workspace::new(problem), |ws, i| run(i, ws)).flatten().collect()
+            let workspaces = || (Workspace::new(problem), None);
+            (next..end).into_par_iter().map_init(workspaces, |(ws, rws), i| run(i, ws, rws)).flatten().collect()
         };
         let results = polling(interrupt, wave_of);
         for c in results {
@@ -371,7 +497,13 @@ pub(crate) fn solve_in(
         next = end;
         wave = (wave * 2).min(64 * rayon::current_num_threads().max(1));
     }
-    let best = best.expect("start 0 always runs");
+    let mut best = best.expect("start 0 always runs");
+    if !best.repaired {
+        // A start that gave way failed and no other did better: repaired now, within the
+        // budget left (the stop at the first success does not apply any more).
+        let cancel = Cancel { deadline, interrupt, first_success: None };
+        best = repair(&Ctx { problem, opts, cancel, effort: Effort::FULL }, best, ws);
+    }
     let mut status = best.attempt.status;
     if best.success {
         status = Status::Converged;
@@ -483,6 +615,6 @@ impl Spec {
     fn solve_from(&self, model: &Model, start: Option<&[f64]>) -> Result<Solution> {
         let t0 = Instant::now();
         let problem = self.build(model)?;
-        solve_from(&problem, start.unwrap_or(problem.q0()), &self.options, t0)
+        solve_from(&problem, start.unwrap_or(problem.q0()), FirstStart::Any, &self.options, t0)
     }
 }

@@ -591,6 +591,22 @@ impl<'m> Problem<'m> {
         p
     }
 
+    /// The same problem without its collision rows, or `None` when it has none: a start's
+    /// first pass (see `multi_start::run_start`), whose answer a fresh check of the whole problem
+    /// then accepts or not.
+    pub(crate) fn without_collisions(&self) -> Option<Problem<'m>> {
+        if self.collisions.is_empty() {
+            return None;
+        }
+        let is_collision =
+            |c: &Placed| self.collisions.iter().any(|k| std::ptr::addr_eq(Arc::as_ptr(&c.constraint), Arc::as_ptr(k)));
+        let mut p = self.clone();
+        p.constraints.retain(|c| !is_collision(c));
+        p.collisions.clear();
+        p.layout();
+        Some(p)
+    }
+
     /// The first priority group with an equation or constraint outside `tol` at `ev` (the last
     /// group when all are met).
     pub(crate) fn first_unmet_group(&self, ev: &Evaluation, tol: f64) -> usize {
