@@ -32,12 +32,39 @@ ones). Time is the wall clock around the solve call (mikp) or the iteration loop
 reset to the start posture (PlaCo); CPU time (``time.process_time``, all threads) is reported
 too, since mikp runs its restarts on several threads.
 
+With ``--self-collision M`` (e.g. 0.01) every solve must also keep every checked link pair at
+least ``M`` apart:
+
+* the pairs: mikp's ``Robot.collision_pairs`` (Talos loaded with example-robot-data's
+  ``talos.srdf``, whose ``disable_collisions`` pairs are exempt; the G1 has no SRDF, so mikp
+  samples its pairs), less the pairs that are never ``M`` apart in ``SC_SAMPLES`` random
+  configurations (uniform within the joint limits, seeded, the neutral one included) by the
+  check below: such a pair (two per robot, between links a single joint or none moves) makes
+  the task infeasible at every configuration. mikp is loaded again with an SRDF written to a
+  temporary file that disables those pairs too, and the script checks that its
+  ``collision_pairs`` is then exactly the kept list; ``--all-pairs`` keeps every pair;
+* mikp: ``constraints=[Stability(0.01), SelfCollision(M)]``;
+* PlaCo: its ``RobotWrapper`` loads the URDF's collision geometry (visuals are still stripped),
+  its mesh shapes are replaced by their convex hulls (the shapes mikp uses), the kept pairs are
+  loaded with ``load_collision_pairs`` from a temporary JSON file of link-name pairs (PlaCo
+  pairs every shape of one link with every shape of the other, as the check does; the script
+  checks that PlaCo's geometry pairs are the check's), and a hard
+  ``add_avoid_self_collisions_constraint()`` gets ``self_collisions_margin = M`` and
+  ``self_collisions_trigger = M + 0.05`` (mikp's default activation distance beyond the margin);
+* the check: Pinocchio's ``buildGeomFromUrdf`` (COLLISION) on the same URDF, every mesh
+  replaced by coal's convex hull of its vertices (``BVHModel.buildConvexHull``, qhull), boxes,
+  cylinders and spheres kept as coal primitives; ``computeDistances`` over every geometry pair
+  of the kept link pairs at the answer; a success needs every pair's distance
+  ``>= M - SC_SLACK``. (coal's ``buildConvexRepresentation`` is not used: it takes the mesh's
+  own triangles as the polytope and so answers wrong distances for non-convex meshes.)
+
 Usage (PlaCo 0.10.2 needs pin 3.8.0, so it gets its own virtual environment)::
 
     python3 -m venv /tmp/venv-placo
     /tmp/venv-placo/bin/pip install placo==0.10.2 example-robot-data numpy .
     /tmp/venv-placo/bin/python bench/stability_vs_placo.py            # about 20 s
     /tmp/venv-placo/bin/python bench/stability_vs_placo.py --targets 20   # a quick run
+    /tmp/venv-placo/bin/python bench/stability_vs_placo.py --self-collision 0.01
 
 Without ``placo`` installed the script measures mikp alone.
 """
@@ -46,10 +73,12 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import os
 import platform
 import re
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -80,6 +109,9 @@ BOX_LO = np.array([0.2, -0.4, -0.3])  # target offsets from the neutral hand pos
 BOX_HI = np.array([0.6, 0.4, 0.3])
 PLACO_HAND_TOL = 1e-6  # [m], PlaCo's loop stops when the hand is this close (mikp's tol)
 PLACO_STEP_TOL = 1e-9  # PlaCo's loop stops when max |dq| is below this
+SC_SLACK = 1e-5  # [m], with --self-collision M the check accepts pair distances >= M - SC_SLACK
+SC_ACTIVATION = 0.05  # [m], mikp's default SelfCollision activation; PlaCo's trigger is M + this
+SC_SAMPLES = 2000  # random configurations that find the pairs never M apart
 
 # Talos's soles have no collision primitives: a 0.2 m x 0.1 m rectangle centred on the sole frame.
 TALOS_SOLE = np.array([[sx * 0.1, sy * 0.05, 0.0] for sx in (1.0, -1.0) for sy in (1.0, -1.0)])
@@ -92,6 +124,7 @@ class RobotSpec:
     hand: str
     feet: tuple[str, str]
     contacts: np.ndarray | None  # (k, 3) in each foot frame; None: from the URDF's primitives
+    srdf: str | None = None  # relative to robots/; loaded by mikp with --self-collision
 
 
 ROBOTS = [
@@ -101,6 +134,7 @@ ROBOTS = [
         "gripper_left_base_link",
         ("left_sole_link", "right_sole_link"),
         TALOS_SOLE,
+        "talos_data/srdf/talos.srdf",
     ),
     RobotSpec(
         "Unitree G1 29-DoF",
@@ -157,10 +191,11 @@ def print_machine() -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def strip_geometry(xml: str) -> str:
-    """The URDF without <visual> and <collision> (Pinocchio and PlaCo would load the meshes)."""
+def strip_geometry(xml: str, keep_collision: bool = False) -> str:
+    """The URDF without <visual> and (unless ``keep_collision``) <collision>: Pinocchio and
+    PlaCo would load those meshes, for nothing when collisions are not checked."""
     xml = re.sub(r"<visual\b.*?</visual>", "", xml, flags=re.S)
-    return re.sub(r"<collision\b.*?</collision>", "", xml, flags=re.S)
+    return xml if keep_collision else re.sub(r"<collision\b.*?</collision>", "", xml, flags=re.S)
 
 
 def rpy_matrix(rpy: list[float]) -> np.ndarray:

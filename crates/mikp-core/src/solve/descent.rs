@@ -67,9 +67,10 @@ pub(crate) struct Effort {
     /// stalled.
     pub(crate) stall_window: usize,
     pub(crate) progress: f64,
-    /// Whether a start whose collision rows waited and whose second pass failed descends once
-    /// more from its start with every row (see `multi_start::run_start`): a start that is the
-    /// solve's last chance does; one with more starts or a wider stage after it does not.
+    /// Whether nothing follows the start (no more starts, no wider stage): such a start, when
+    /// its collision rows waited and its second pass failed, descends once more from its start
+    /// with every row, its second pass is not cut short, and its failure is repaired at once
+    /// (see `multi_start::run_start`); one with more to come leaves all three.
     pub(crate) last_chance: bool,
 }
 
@@ -91,6 +92,13 @@ impl Effort {
     /// iterations on average and the failures 62, of which 30 only wait; with the restarts
     /// giving way a success cost 1.4x less CPU, docs/benchmarks.md.)
     pub(crate) const GIVE_WAY: Effort = Effort { stall_window: GIVE_WAY_WINDOW, progress: 0.05, last_chance: false };
+
+    /// Start 0's when it gives way (see `multi_start::solve_in`): the caller's `q0` is at least
+    /// as good a start as a random one, so it waits longer, 8 iterations without a 1 % decrease.
+    /// From the mid-limit start, 1000 random goals per arm (5 ms budget): median 0.030 ms on
+    /// the Panda against 0.040 with [`Effort::GIVE_WAY`] and 0.029 with the full effort; UR5
+    /// 0.050, 0.053 and 0.071 ms (docs/benchmarks.md).
+    pub(crate) const FIRST_GIVES_WAY: Effort = Effort { stall_window: 8, progress: 0.01, ..Effort::GIVE_WAY };
 }
 
 /// Iterations without progress after which a restart that is not the last gives way.

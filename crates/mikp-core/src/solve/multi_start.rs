@@ -205,14 +205,13 @@ fn run_start(
         let check = verdict(problem, &attempt.q, opts.tolerance, ws);
         (attempt, check)
     };
-    let gives_way = ctx.effort == Effort::GIVE_WAY;
     let (attempt, check) = match first {
         None => full(&start, opts, 0, ws),
         Some((attempt, check, reached)) if check.success || !reached => (attempt, check),
         Some((relaxed, ..)) => {
             let capped =
                 SolveOptions { max_iterations: SECOND_PASS_ITERATIONS.min(opts.max_iterations), ..opts.clone() };
-            let second = full(&relaxed.q, if gives_way { &capped } else { opts }, relaxed.iterations, ws);
+            let second = full(&relaxed.q, if ctx.effort.last_chance { opts } else { &capped }, relaxed.iterations, ws);
             if second.1.success || !ctx.effort.last_chance {
                 second
             } else {
@@ -232,7 +231,7 @@ fn run_start(
         repaired: false,
         attempt,
     };
-    if ctx.effort == Effort::GIVE_WAY { checked } else { repair(&ctx, checked, ws) }
+    if ctx.effort.last_chance { repair(&ctx, checked, ws) } else { checked }
 }
 
 /// Restores a failed start's supports and constraints: a failure may have traded them for the
@@ -419,15 +418,20 @@ pub(crate) fn solve_in(
         // this one's last iterations. The last start keeps the full effort, and so do a
         // tracker's frame and the methods whose steps do not correct every joint (one joint or
         // chain at a time, their merit can fall by less than GIVE_WAY asks while converging).
-        // Start 0 gives way only when it is like the others (FirstStart::Any) and the problem
-        // has no supports: there the restarts are random draws over the limits, as good as any
-        // q0 (Panda, collision-free goals: 1.2x less CPU per success); with supports they are
-        // perturbations of q0, and on Talos on both feet start 0 giving way lost successes
-        // (146 of 150 hand targets -> 134) and cost more CPU (docs/benchmarks.md).
+        // Start 0 gives way (later: Effort::FIRST_GIVES_WAY) only when it is like the others
+        // (FirstStart::Any) and the problem has no supports: there the restarts are random
+        // draws over the limits (Panda, collision-free goals: 1.2x less CPU per success); with
+        // supports they are perturbations of q0, and on Talos on both feet start 0 giving way
+        // lost successes (146 of 150 hand targets -> 134) and cost more CPU
+        // (docs/benchmarks.md).
         let start_0_gives_way = first == FirstStart::Any && !problem.is_anchored();
         let gives_way =
             effort == Effort::FULL && (index > 0 || start_0_gives_way) && index + 1 < starts && whole_steps(method);
-        let effort = if gives_way { Effort::GIVE_WAY } else { effort };
+        let effort = match (gives_way, index) {
+            (false, _) => effort,
+            (true, 0) => Effort::FIRST_GIVES_WAY,
+            (true, _) => Effort::GIVE_WAY,
+        };
         let deferred = (index > 0 || first == FirstStart::Any).then(relaxed).flatten();
         let deferred = deferred.map(|(m, p)| (p, *m, rws.get_or_insert_with(|| Workspace::new(p))));
         let c = run_start(Ctx { problem, opts, cancel, effort }, q0, method, index, ws, deferred);
