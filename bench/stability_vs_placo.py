@@ -285,8 +285,192 @@ def signed_distance(point: np.ndarray, hull: np.ndarray) -> float:
     return float(line_dist) if inside else -seg_dist
 
 
+# --------------------------------------------------------------------------------------------
+# Self-collision (--self-collision): shapes, the pair list, the independent distance check
+# --------------------------------------------------------------------------------------------
+
+
+def coal_module():
+    """Pinocchio's collision library: coal, or hppfcl as it was called before pin 3.4."""
+    try:
+        import coal
+    except ImportError:
+        try:
+            import hppfcl as coal
+        except ImportError:
+            raise SystemExit("--self-collision needs Pinocchio with coal (pip install pin)") from None
+    return coal
+
+
+def package_dirs(rdir: Path) -> list[str]:
+    """Where ``package://`` mesh paths resolve: example-robot-data's URDFs name
+    ``package://example-robot-data/robots/...``, found under share/, two levels above robots/."""
+    return [str(rdir.parent.parent), str(rdir)]
+
+
+def to_convex_hulls(geometry_model) -> int:
+    """Replaces (in place) every mesh of a Pinocchio GeometryModel by its convex hull, the shape
+    mikp checks, and returns how many meshes there were; boxes, cylinders and spheres stay."""
+    coal = coal_module()
+    n = 0
+    for obj in geometry_model.geometryObjects:
+        shape = obj.geometry
+        if isinstance(shape, coal.BVHModelBase):
+            # qhull's hull of the (scaled) vertices. Not buildConvexRepresentation: it keeps the
+            # mesh's own triangles as the polytope, wrong for a non-convex mesh (off by cm here).
+            shape.buildConvexHull(False, "Qt")
+            obj.geometry = shape.convex
+            n += 1
+    return n
+
+
+def link_objects(model, geometry_model) -> dict[str, list[int]]:
+    """Link name -> indices of its geometry objects (Pinocchio keeps a frame per URDF link, also
+    for links it merges into their parent body through a fixed joint)."""
+    out: dict[str, list[int]] = {}
+    for k, obj in enumerate(geometry_model.geometryObjects):
+        out.setdefault(model.frames[obj.parentFrame].name, []).append(k)
+    return out
+
+
+class PairDistances:
+    """Pinocchio + coal distances of link pairs on the convex shapes: every geometry object of
+    one link against every one of the other (as PlaCo pairs them), a link pair's distance the
+    smallest of its geometry pairs'."""
+
+    def __init__(self, model, urdf: Path, dirs: list[str], pairs: list[tuple[str, str]]):
+        self.model, self.data = model, model.createData()
+        self.geom = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs)
+        self.meshes = to_convex_hulls(self.geom)
+        objects = link_objects(model, self.geom)
+        missing = sorted({link for pair in pairs for link in pair} - set(objects))
+        if missing:
+            raise SystemExit(f"{urdf.name}: Pinocchio loaded no collision shape on {missing}")
+        self.pairs = list(pairs)
+        owner = []  # geometry pair -> its link pair
+        for n, (a, b) in enumerate(self.pairs):
+            for i in objects[a]:
+                for j in objects[b]:
+                    self.geom.addCollisionPair(pin.CollisionPair(i, j))
+                    owner.append(n)
+        self.owner = np.array(owner, dtype=int)
+        self.gdata = self.geom.createData()
+
+    def geometry_pairs(self) -> set[frozenset[str]]:
+        """The geometry pairs, by geometry object name (to compare with PlaCo's)."""
+        names = [obj.name for obj in self.geom.geometryObjects]
+        return {frozenset((names[p.first], names[p.second])) for p in self.geom.collisionPairs}
+
+    def link_distances(self, qp: np.ndarray) -> np.ndarray:
+        """(len(pairs),) signed distances at Pinocchio configuration ``qp`` [m]."""
+        pin.computeDistances(self.model, self.data, self.geom, self.gdata, qp)
+        d = np.full(len(self.pairs), np.inf)
+        np.minimum.at(d, self.owner, [r.min_distance for r in self.gdata.distanceResults])
+        return d
+
+    def closest(self, qp: np.ndarray) -> tuple[float, tuple[str, str]]:
+        d = self.link_distances(qp)
+        k = int(np.argmin(d))
+        return float(d[k]), self.pairs[k]
+
+    def never_clear(self, configurations, margin: float) -> dict[tuple[str, str], float]:
+        """The pairs closer than ``margin`` at every Pinocchio configuration of the iterable,
+        with the largest distance each reached."""
+        best = np.full(len(self.pairs), -np.inf)
+        for qp in configurations:
+            best = np.maximum(best, self.link_distances(qp))
+        return {self.pairs[k]: float(best[k]) for k in np.flatnonzero(best < margin)}
+
+
+def random_configurations(robot: mikp.Robot, checker, n: int, seed: int):
+    """The neutral configuration, then n - 1 uniform within mikp's joint limits (a mimic leader's
+    narrowed by its followers'; unbounded joints within +-pi), as Pinocchio configurations."""
+    lo = np.clip(robot.lower, -np.pi, np.pi)
+    hi = np.clip(robot.upper, -np.pi, np.pi)
+    rng = np.random.default_rng(seed)
+    yield checker.from_mikp(robot.joint_names, robot.neutral(), np.eye(4))
+    for _ in range(n - 1):
+        yield checker.from_mikp(robot.joint_names, rng.uniform(lo, hi), np.eye(4))
+
+
+def with_temp_file(text: str, suffix: str, use):
+    """``use(path)`` of a temporary file holding ``text`` (outside the repository), then removed."""
+    fd, name = tempfile.mkstemp(suffix=suffix, prefix="stability_vs_placo-")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        return use(name)
+    finally:
+        os.unlink(name)
+
+
+def mikp_with_pairs(urdf: Path, srdf: Path | None, keep: list[tuple[str, str]]) -> mikp.Robot:
+    """mikp's robot whose ``collision_pairs`` are exactly ``keep``: the shipped SRDF (or an empty
+    one) plus a ``disable_collisions`` entry for every other pair mikp would check with it."""
+    base = srdf.read_text() if srdf else '<?xml version="1.0"?>\n<robot name="robot">\n</robot>\n'
+
+    def load(text: str) -> mikp.Robot:
+        return with_temp_file(text, ".srdf", lambda p: mikp.Robot.from_urdf(urdf, srdf=p))
+
+    wanted = {frozenset(p) for p in keep}
+    head, tag, tail = base.rpartition("</robot>")
+    extra: list[tuple[str, str]] = []
+    robot = load(base)
+    # an SRDF with no disable_collisions entry leaves mikp sampling its pairs, one with some does
+    # not (more candidates then): disable what is still extra until nothing is
+    for _ in range(4):
+        more = [p for p in robot.collision_pairs if frozenset(p) not in wanted]
+        if not more:
+            break
+        extra += more
+        lines = "".join(f'    <disable_collisions link1="{a}" link2="{b}" reason="Benchmark"/>\n' for a, b in extra)
+        robot = load(head + lines + tag + tail)
+    got = {frozenset(p) for p in robot.collision_pairs}
+    if got != wanted:
+        raise SystemExit(f"{urdf.name}: mikp checks {len(got)} pairs with the written SRDF, not the {len(wanted)} asked for")
+    return robot
+
+
+def setup_self_collision(spec: RobotSpec, rdir: Path, robot: mikp.Robot, checker, args) -> tuple[mikp.Robot, dict]:
+    """The pair list of the three parties, mikp's robot that checks exactly it, and the checker's
+    distance model (``checker.collision``)."""
+    margin = args.self_collision
+    urdf, srdf = rdir / spec.urdf, (rdir / spec.srdf if spec.srdf else None)
+    pairs = list(robot.collision_pairs)
+    dist = PairDistances(checker.model, urdf, package_dirs(rdir), pairs)
+    dropped = {}
+    if not args.all_pairs:
+        # a pair never `margin` apart makes SelfCollision(margin) infeasible everywhere
+        dropped = dist.never_clear(random_configurations(robot, checker, SC_SAMPLES, args.seed), margin)
+    if dropped:
+        keep = [p for p in pairs if p not in dropped]
+        robot = mikp_with_pairs(urdf, srdf, keep)
+        dist = PairDistances(checker.model, urdf, package_dirs(rdir), keep)
+    checker.collision, checker.sc_margin = dist, margin
+    # the start, and mikp's distances against coal's there (mikp bounds far pairs from below:
+    # compare those within its activation distance)
+    q0 = robot.neutral()
+    d0 = dist.link_distances(checker.from_mikp(robot.joint_names, q0, np.eye(4)))
+    mk0 = {frozenset((r.a, r.b)): r.distance for r in robot.distances(q0, base_pose=np.eye(4))}
+    near = [abs(mk0[frozenset(p)] - d0[k]) for k, p in enumerate(dist.pairs) if d0[k] < margin + SC_ACTIVATION]
+    k0 = int(np.argmin(d0))
+    info = dict(
+        source=f"`{Path(spec.srdf).name}`" if srdf else "no SRDF: mikp's sampled pairs",
+        candidates=len(pairs),
+        dropped=dropped,
+        pairs=dist.pairs,
+        geometry_pairs=len(dist.owner),
+        meshes=dist.meshes,
+        start_closest=(float(d0[k0]), dist.pairs[k0]),
+        start_below=int(np.sum(d0 < margin)),
+        start_agree=(max(near) if near else 0.0, len(near)),
+    )
+    return robot, info
+
+
 class Checker:
-    """Pinocchio free-flyer model of the URDF; checks a configuration against the task."""
+    """Pinocchio free-flyer model of the URDF; checks a configuration against the task (and,
+    once ``collision`` is set, the self-distances: see :func:`setup_self_collision`)."""
 
     def __init__(self, xml: str, spec: RobotSpec, contacts: np.ndarray, mimic: dict):
         self.model = pin.buildModelFromXML(strip_geometry(xml), pin.JointModelFreeFlyer())
@@ -297,6 +481,8 @@ class Checker:
         self.hand_id = self.model.getFrameId(spec.hand, pin.BODY)
         self.feet_ids = [self.model.getFrameId(f, pin.BODY) for f in spec.feet]
         self.feet_start: list[pin.SE3] = []
+        self.collision: PairDistances | None = None
+        self.sc_margin = 0.0
 
     def q_index(self, joint: str) -> int:
         return self.model.joints[self.model.getJointId(joint)].idx_q
@@ -337,7 +523,12 @@ class Checker:
         lo, hi = self.model.lowerPositionLimit[7:], self.model.upperPositionLimit[7:]
         limit_excess = float(max(0.0, np.max(lo - qp[7:]), np.max(qp[7:] - hi)))
         ok = hand <= POS_TOL and foot_pos <= POS_TOL and foot_rot <= ROT_TOL and margin >= MARGIN - MARGIN_SLACK
-        return dict(ok=ok, hand=hand, foot_pos=foot_pos, foot_rot=foot_rot, margin=margin, limit_excess=limit_excess)
+        out = dict(ok=ok, hand=hand, foot_pos=foot_pos, foot_rot=foot_rot, margin=margin, limit_excess=limit_excess)
+        if self.collision is not None:
+            out["self_dist"], out["self_pair"] = self.collision.closest(qp)
+            out["self_ok"] = out["self_dist"] >= self.sc_margin - SC_SLACK
+            out["ok"] = ok and out["self_ok"]
+        return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -354,10 +545,14 @@ class Outcome:
 
 
 class MikpSide:
-    def __init__(self, robot: mikp.Robot, spec: RobotSpec, supports, q0, restarts: int, checker: Checker):
+    def __init__(
+        self, robot: mikp.Robot, spec: RobotSpec, supports, q0, restarts: int, checker: Checker, sc_margin: float | None = None
+    ):
         self.robot, self.spec, self.supports, self.q0 = robot, spec, supports, q0
         self.restarts, self.checker = restarts, checker
         self.constraints = [mikp.Stability(MARGIN)]
+        if sc_margin is not None:
+            self.constraints.append(mikp.SelfCollision(sc_margin))
 
     def solve(self, target: np.ndarray, restarts: int | None = None, seed: int = 0) -> Outcome:
         goal = [mikp.Target(self.spec.hand, target)]
@@ -380,15 +575,44 @@ class MikpSide:
             start=sol.start_index,
             iterations=sol.iterations,
             reported_time=sol.time,
+            min_distance=sol.min_distance,
         )
         return Outcome(wall, cpu, self.checker.check(qp, target), info)
 
 
 class PlacoSide:
     def __init__(
-        self, xml: str, spec: RobotSpec, names: list[str], q0: np.ndarray, hull_ccw, mimic, checker, max_iter, step_limit
+        self,
+        xml: str,
+        spec: RobotSpec,
+        names: list[str],
+        q0: np.ndarray,
+        hull_ccw,
+        mimic,
+        checker,
+        max_iter,
+        step_limit,
+        sc_package_dir: str | None = None,
     ):
-        self.robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, strip_geometry(xml))
+        """With ``sc_package_dir`` (``--self-collision``): the collision geometry too, its meshes
+        found under that directory, and the checker's pairs and margin."""
+        sc = checker.collision if sc_package_dir is not None else None
+        if sc is None:
+            self.robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, strip_geometry(xml))
+        else:
+            # ignore_collisions: no pairs yet (else PlaCo pairs every two shapes); ours come below
+            self.robot = placo.RobotWrapper(sc_package_dir, placo.Flags.ignore_collisions, strip_geometry(xml, True))
+            self.meshes = to_convex_hulls(self.robot.collision_model)  # mikp's and the check's shapes
+            pairs_json = json.dumps([list(p) for p in sc.pairs])
+            with_temp_file(pairs_json, ".json", self.robot.load_collision_pairs)
+            model = self.robot.collision_model
+            names_g = [obj.name for obj in model.geometryObjects]
+            placo_pairs = {frozenset((names_g[p.first], names_g[p.second])) for p in model.collisionPairs}
+            if placo_pairs != sc.geometry_pairs() or self.meshes != sc.meshes:
+                raise SystemExit(
+                    f"{spec.label}: PlaCo checks {len(placo_pairs)} geometry pairs ({self.meshes} hulls), "
+                    f"the check {len(sc.geometry_pairs())} ({sc.meshes})"
+                )
         for name, v in zip(names, q0):
             self.robot.set_joint(name, float(v))
         for follower, (leader, mult, off) in mimic.items():
@@ -414,6 +638,12 @@ class PlacoSide:
         clockwise = [np.array(v, dtype=float) for v in hull_ccw[::-1]]
         self.com = self.solver.add_com_polygon_constraint(clockwise, MARGIN)
         self.com.configure("com_polygon", "hard")
+        if sc is not None:
+            self.avoid = self.solver.add_avoid_self_collisions_constraint()
+            self.avoid.self_collisions_margin = checker.sc_margin
+            # pairs closer than this get a row, as mikp measures those within its activation
+            self.avoid.self_collisions_trigger = checker.sc_margin + SC_ACTIVATION
+            self.avoid.configure("self_collisions", "hard")
         self.q0 = self.robot.state.q.copy()
         self.spec, self.checker, self.max_iter = spec, checker, max_iter
         # map PlaCo's q to the checker's q by joint name
@@ -472,7 +702,9 @@ def run_robot(spec: RobotSpec, rdir: Path, args) -> dict:
     xml = path.read_text()
     root = ET.fromstring(xml)
     mimic = mimic_joints(root)
-    robot = mikp.Robot.from_urdf(path)
+    sc_on = args.self_collision is not None
+    # with --self-collision, the pairs come from the shipped SRDF where there is one
+    robot = mikp.Robot.from_urdf(path, srdf=rdir / spec.srdf) if sc_on and spec.srdf else mikp.Robot.from_urdf(path)
     q0 = robot.neutral()
     names = robot.joint_names
     if spec.contacts is None:
@@ -488,6 +720,9 @@ def run_robot(spec: RobotSpec, rdir: Path, args) -> dict:
 
     checker = Checker(xml, spec, contacts, mimic)
     checker.set_start(checker.from_mikp(names, q0, np.eye(4)))
+    sc_info = None
+    if sc_on:
+        robot, sc_info = setup_self_collision(spec, rdir, robot, checker, args)
     hull = checker.hull_start
     # the task is the same for both: mikp's own polygon must be this script's hull
     mikp_hull = robot.support_polygon(q0, supports)
@@ -504,10 +739,21 @@ def run_robot(spec: RobotSpec, rdir: Path, args) -> dict:
     rng = np.random.default_rng(args.seed)
     targets = [hand0 + rng.uniform(BOX_LO, BOX_HI) for _ in range(args.targets)]
 
-    ms_side = MikpSide(robot, spec, supports, q0, args.restarts, checker)
+    ms_side = MikpSide(robot, spec, supports, q0, args.restarts, checker, args.self_collision)
     pl_side = None
     if placo is not None:
-        pl_side = PlacoSide(xml, spec, names, q0, hull, mimic, checker, args.placo_max_iter, args.placo_step_limit)
+        pl_side = PlacoSide(
+            xml,
+            spec,
+            names,
+            q0,
+            hull,
+            mimic,
+            checker,
+            args.placo_max_iter,
+            args.placo_step_limit,
+            package_dirs(rdir)[0] if sc_on else None,  # PlaCo takes one directory
+        )
         # same start: PlaCo's feet and hand where the checker puts them
         pl_side.robot.update_kinematics()
         for foot, start in zip(spec.feet, checker.feet_start):
@@ -555,10 +801,11 @@ def run_robot(spec: RobotSpec, rdir: Path, args) -> dict:
         mikp=mk,
         placo=pl,
         retry=retry,
+        sc=sc_info,
     )
 
 
-def summary_row(label: str, lib: str, outs: list[Outcome]) -> str:
+def summary_row(label: str, lib: str, outs: list[Outcome], self_distance: bool = False) -> str:
     n = len(outs)
     ok = [o for o in outs if o.check["ok"]]
     margins = [o.check["margin"] for o in outs]
@@ -569,6 +816,71 @@ def summary_row(label: str, lib: str, outs: list[Outcome]) -> str:
         f"| {label} | {lib} | {len(ok)}/{n} ({100 * len(ok) / n:.0f}%) | {mm(pct(margins, 50))} | "
         f"{mm(pct([o.check['margin'] for o in ok], 50))} | {ms(pct(walls, 50))} | {ms(pct(walls, 95))} | "
         f"{ms(pct(ok_walls, 50))} | {ms(pct(cpus, 50))} |"
+        + (f" {mm(pct([o.check['self_dist'] for o in outs], 50))} |" if self_distance else "")
+    )
+
+
+def ratio(a: float, b: float) -> str:
+    return f"{a / b:.2f}" if np.isfinite(a) and np.isfinite(b) and b > 0 else "–"
+
+
+def ratio_row(r: dict) -> str:
+    """mikp's median over PlaCo's, of the wall time (all answers, successes) and the CPU time."""
+    mk, pl = r["mikp"], r["placo"]
+
+    def med(outs, key, only_ok=False):
+        return pct([getattr(o, key) for o in outs if o.check["ok"] or not only_ok], 50)
+
+    return (
+        f"| {r['spec'].label} | {ratio(med(mk, 'wall'), med(pl, 'wall'))} | "
+        f"{ratio(med(mk, 'wall', True), med(pl, 'wall', True))} | {ratio(med(mk, 'cpu'), med(pl, 'cpu'))} |"
+    )
+
+
+def print_sc_agreement(mk: list[Outcome], margin: float) -> None:
+    """mikp's own smallest distance (``Solution.min_distance``) against the check's, every answer."""
+    diffs = [abs(o.info["min_distance"] - o.check["self_dist"]) for o in mk if o.info["min_distance"] is not None]
+    if not diffs:
+        return
+    worst = max(range(len(mk)), key=lambda i: abs(mk[i].info["min_distance"] - mk[i].check["self_dist"]))
+    claims = sum(1 for o in mk if o.info["min_distance"] >= margin - SC_SLACK and not o.check["self_ok"])
+    w = mk[worst]
+    print(
+        f"- mikp `Solution.min_distance` vs the checked closest pair, every answer: max |difference| "
+        f"{max(diffs):.1e} m (target {worst}: mikp {w.info['min_distance'] * 1e3:.3f} mm, coal "
+        f"{w.check['self_dist'] * 1e3:.3f} mm, `{w.check['self_pair'][0]}`-`{w.check['self_pair'][1]}`); "
+        f"mikp clear but the check not: {claims}"
+    )
+
+
+def print_close_pairs(lib: str, checks: list[dict]) -> None:
+    """Which pairs were too close in the failures, the most frequent first."""
+    counts: dict[tuple[str, str], int] = {}
+    for x in checks:
+        if not x["self_ok"]:
+            counts[x["self_pair"]] = counts.get(x["self_pair"], 0) + 1
+    if counts:
+        top = sorted(counts.items(), key=lambda kv: -kv[1])[:4]
+        print(f"- {lib} closest pair in the failures with a pair too close: " + ", ".join(f"`{a}`-`{b}` {n}" for (a, b), n in top))
+
+
+def print_sc_setup(r: dict, margin: float) -> None:
+    sc = r["sc"]
+    dropped = ", ".join(f"`{a}`-`{b}` (at most {d * 1e3:.1f} mm)" for (a, b), d in sc["dropped"].items())
+    d0, (a0, b0) = sc["start_closest"]
+    agree, n_near = sc["start_agree"]
+    print(
+        f"- {r['spec'].label} self-collision: {sc['candidates']} link pairs from mikp's `collision_pairs` "
+        f"({sc['source']}); "
+        + (
+            f"dropped {len(sc['dropped'])} never {margin * 1e3:g} mm apart in {SC_SAMPLES} random configurations: {dropped}; "
+            if sc["dropped"]
+            else "none dropped; "
+        )
+        + f"{len(sc['pairs'])} checked by all three ({sc['geometry_pairs']} geometry pairs, {sc['meshes']} meshes as "
+        f"convex hulls); at the start the closest is `{a0}`-`{b0}` at {d0 * 1e3:.1f} mm, {sc['start_below']} pairs "
+        f"closer than the margin; there mikp's `distances` and coal's differ by at most {agree:.1e} m on the "
+        f"{n_near} pairs closer than {(margin + SC_ACTIVATION) * 1e3:g} mm"
     )
 
 
@@ -591,15 +903,33 @@ def main() -> None:
         default=64,
         help="re-solve mikp's failures with this many restarts and seed 1 (0: skip; default 64)",
     )
+    ap.add_argument(
+        "--self-collision",
+        type=float,
+        metavar="MARGIN",
+        help="also keep every checked link pair MARGIN [m] apart (mikp's SelfCollision, PlaCo's "
+        "avoid-self-collisions constraint, checked with Pinocchio + coal on convex hulls); default off",
+    )
+    ap.add_argument(
+        "--all-pairs",
+        action="store_true",
+        help=f"with --self-collision: keep the pairs never MARGIN apart in {SC_SAMPLES} random configurations "
+        "(the task is then infeasible everywhere)",
+    )
     ap.add_argument("--robots-dir", help="example-robot-data's robots/ directory")
     ap.add_argument("--verbose", action="store_true", help="print every failure")
     args = ap.parse_args()
+    sc_on = args.self_collision is not None
+    if args.all_pairs and not sc_on:
+        ap.error("--all-pairs needs --self-collision")
+    if sc_on and not args.self_collision > 0:
+        ap.error("--self-collision needs a positive margin")
 
     rdir = robots_dir(args.robots_dir)
     if rdir is None:
         sys.exit("example-robot-data's robots/ directory not found (pip install example-robot-data or --robots-dir)")
 
-    print("# mikp vs PlaCo: whole-body reaching with static stability\n")
+    print("# mikp vs PlaCo: whole-body reaching with static stability" + (" and self-collision" if sc_on else "") + "\n")
     print_machine()
     if placo is None:
         print("- placo not installed: mikp alone")
@@ -611,7 +941,15 @@ def main() -> None:
     )
     print(
         f"- check (Pinocchio): hand <= {POS_TOL:g} m, feet <= {POS_TOL:g} m / {ROT_TOL:g} rad, "
-        f"GCoM margin >= {MARGIN:g} - {MARGIN_SLACK:g} m\n"
+        f"GCoM margin >= {MARGIN:g} - {MARGIN_SLACK:g} m"
+        + (
+            f", every checked link pair >= {args.self_collision:g} - {SC_SLACK:g} m apart (coal; meshes as convex "
+            f"hulls, primitives exact); PlaCo: hard self-collision constraint, margin {args.self_collision:g} m, "
+            f"trigger {args.self_collision + SC_ACTIVATION:g} m"
+            if sc_on
+            else ""
+        )
+        + "\n"
     )
 
     busy0 = cpu_jiffies()
@@ -635,19 +973,31 @@ def main() -> None:
             f"neutral hand at ({', '.join(f'{v:.3f}' for v in r['hand0'])})"
             + (f"; PlaCo masks {len(r['masked'])} gripper joints" if r["masked"] else "")
         )
+    if sc_on:
+        for r in results:
+            print_sc_setup(r, args.self_collision)
     print()
 
     print("## Results\n")
     print(
         "| robot | library | success | median margin, all [mm] | median margin, successes [mm] | "
         "median time [ms] | p95 time [ms] | median time, successes [ms] | median CPU time [ms] |"
+        + (" median closest pair [mm] |" if sc_on else "")
     )
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|" + ("---:|" if sc_on else ""))
     for r in results:
-        print(summary_row(r["spec"].label, f"mikp (restarts={args.restarts})", r["mikp"]))
+        print(summary_row(r["spec"].label, f"mikp (restarts={args.restarts})", r["mikp"], sc_on))
         if r["placo"]:
-            print(summary_row(r["spec"].label, "PlaCo", r["placo"]))
+            print(summary_row(r["spec"].label, "PlaCo", r["placo"], sc_on))
     print()
+    if sc_on and any(r["placo"] for r in results):
+        print("Ratio of medians, mikp / PlaCo:\n")
+        print("| robot | time | time, successes | CPU time |")
+        print("|---|---:|---:|---:|")
+        for r in results:
+            if r["placo"]:
+                print(ratio_row(r))
+        print()
 
     print("## Outcomes\n")
     for r in results:
@@ -683,10 +1033,16 @@ def main() -> None:
                 f"its own `Solution.time` median {np.median([o.info['reported_time'] for o in ok_m]) * 1e3:.2f} ms; "
                 f"max |Solution.margin - checked margin| {max(abs(o.info['margin'] - o.check['margin']) for o in ok_m):.1e} m"
             )
+        if sc_on:
+            print_sc_agreement(mk, args.self_collision)
         for lib, outs in (("mikp", mk), ("PlaCo", pl)):
             bad = [o for o in outs if not o.check["ok"]]
             if bad:
                 c = [o.check for o in bad]
+
+                def placed(x):  # hand and feet where they must be
+                    return x["hand"] <= POS_TOL and x["foot_pos"] <= POS_TOL and x["foot_rot"] <= ROT_TOL
+
                 print(
                     f"- {lib} failures: {len(bad)}, time median {np.median([o.wall for o in bad]) * 1e3:.1f} ms; "
                     f"hand off (> {POS_TOL:g} m): {sum(x['hand'] > POS_TOL for x in c)}, "
@@ -694,8 +1050,17 @@ def main() -> None:
                     f"(max {max(x['foot_pos'] for x in c) * 1e3:.1f} mm / {max(x['foot_rot'] for x in c):.3f} rad), "
                     f"margin short: {sum(x['margin'] < MARGIN - MARGIN_SLACK for x in c)} "
                     f"(negative: {sum(x['margin'] < 0 for x in c)}), "
-                    f"only the margin short: {sum(x['hand'] <= POS_TOL and x['foot_pos'] <= POS_TOL and x['foot_rot'] <= ROT_TOL for x in c)}"
+                    f"only the margin short: {sum(placed(x) and x.get('self_ok', True) for x in c)}"
+                    + (
+                        f", a pair too close: {sum(not x['self_ok'] for x in c)} "
+                        f"(closest {min(x['self_dist'] for x in c) * 1e3:.2f} mm), only a pair too close: "
+                        f"{sum(placed(x) and x['margin'] >= MARGIN - MARGIN_SLACK and not x['self_ok'] for x in c)}"
+                        if sc_on
+                        else ""
+                    )
                 )
+                if sc_on:
+                    print_close_pairs(lib, c)
         # disagreements between mikp's verdict and the check
         for i, o in enumerate(mk):
             if o.info["success"] != o.check["ok"]:
@@ -704,6 +1069,12 @@ def main() -> None:
                     f"- **mikp verdict differs from the check** on target {i} {np.round(r['targets'][i], 6).tolist()}: "
                     f"success={o.info['success']}, check hand {c['hand']:.2e} m, feet {c['foot_pos']:.2e} m / "
                     f"{c['foot_rot']:.2e} rad, margin {c['margin']:.6f} (mikp {o.info['margin']})"
+                    + (
+                        f", closest pair `{c['self_pair'][0]}`-`{c['self_pair'][1]}` {c['self_dist']:.6f} "
+                        f"(mikp {o.info['min_distance']})"
+                        if sc_on
+                        else ""
+                    )
                 )
             if o.check["limit_excess"] > LIMIT_SLACK:
                 print(f"- mikp target {i}: a joint {o.check['limit_excess']:.2e} outside its limits")
@@ -719,6 +1090,7 @@ def main() -> None:
                 f"- mikp failures in detail: hand error median {np.median(hand):.3f} m "
                 f"(min {min(hand):.2e}, max {max(hand):.3f}); residual median {np.median(res):.3f}; "
                 f"checked margin median {np.median(marg) * 1e3:.2f} mm (min {min(marg) * 1e3:.2f}, max {max(marg) * 1e3:.2f})"
+                + (f"; closest pair median {np.median([o.check['self_dist'] for _, o in fails]) * 1e3:.2f} mm" if sc_on else "")
             )
             near = [i for i, o in fails if o.check["hand"] < 0.01]
             if near:
@@ -739,6 +1111,7 @@ def main() -> None:
                     f"residual {o.info['residual']:.3e}, hand {o.check['hand']:.3e} m, feet {o.check['foot_pos'] * 1e3:.1f} mm / "
                     f"{o.check['foot_rot']:.3f} rad, margin {o.check['margin'] * 1e3:.2f} mm "
                     f"(Solution.margin {o.info['margin'] * 1e3:.2f}), start {o.info['start']}, {o.wall * 1e3:.1f} ms"
+                    + (f", closest pair {o.check['self_dist'] * 1e3:.2f} mm" if sc_on else "")
                     + (f" | PlaCo {p.info['status']} ok={p.check['ok']} hand {p.check['hand']:.2e}" if p else "")
                 )
         print()

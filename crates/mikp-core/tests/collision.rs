@@ -2,10 +2,12 @@
 //! the answer is clear of the collision by a fresh measurement, or `success == false`; never a
 //! success in collision.
 
+mod common;
+
 use mikp_core::KinematicsData;
 use mikp_core::Model;
 use mikp_core::math::Pose;
-use mikp_core::problem::{Clearance, ConstraintSpec, Spec, Target};
+use mikp_core::problem::{Clearance, ConstraintSpec, SolveOptions, Spec, Target};
 
 const MARGIN: f64 = 0.005;
 
@@ -55,4 +57,40 @@ fn a_start_in_self_collision_climbs_out_or_fails() {
     let sol = Spec::new(vec![inside]).q0(q0).constraint(cons).solve(&nao).unwrap();
     assert!(!sol.success);
     assert!(sol.min_distance.is_some());
+}
+
+/// Goals of the right gripper whose answer from the same single start without the constraint
+/// passes through the body: with `SelfCollision` a start first descends without its rows and
+/// keeps that answer only when a fresh check finds it clear, otherwise goes on with every row.
+/// Every success is clear by a fresh measurement, most goals still succeed, and a batch gives
+/// the same answers.
+#[test]
+fn an_answer_found_without_the_collision_rows_counts_only_when_clear() {
+    let nao = mikp_core::models::nao();
+    let mut rng = common::Rng::new(11);
+    let single = SolveOptions::default().with_restarts(0);
+    let mut goals = Vec::new();
+    while goals.len() < 12 {
+        let q = rng.configuration(&nao);
+        if clearance(&nao, &q) < 0.02 {
+            continue;
+        }
+        let goal = gripper(&nao, &q);
+        let plain = Spec::new(vec![goal.clone()]).options(single.clone()).solve(&nao).unwrap();
+        if plain.success && clearance(&nao, &plain.q) < MARGIN {
+            goals.push(goal);
+        }
+    }
+    let spec = Spec::new(Vec::new()).constraint(ConstraintSpec::SelfCollision(Clearance::new(MARGIN))).options(single);
+    let lists: Vec<Vec<Target>> = goals.iter().map(|g| vec![g.clone()]).collect();
+    let batch = spec.solve_batch(&nao, &lists).unwrap();
+    for (targets, b) in lists.iter().zip(&batch) {
+        let one = Spec { targets: targets.clone(), ..spec.clone() }.solve(&nao).unwrap();
+        assert_eq!(one.q, b.q, "a batch answers as the single solves do");
+        if b.success {
+            assert!(clearance(&nao, &b.q) >= MARGIN - 1e-6, "a success in collision");
+        }
+    }
+    let successes = batch.iter().filter(|s| s.success).count();
+    assert!(successes >= goals.len() / 2, "{successes} of {}", goals.len());
 }
