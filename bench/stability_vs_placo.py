@@ -38,11 +38,11 @@ least ``M`` apart:
 * the pairs: mikp's ``Robot.collision_pairs`` (Talos loaded with example-robot-data's
   ``talos.srdf``, whose ``disable_collisions`` pairs are exempt; the G1 has no SRDF, so mikp
   samples its pairs), less the pairs that are never ``M`` apart in ``SC_SAMPLES`` random
-  configurations (uniform within the joint limits, seeded, the neutral one included) by the
-  check below: such a pair (two per robot, between links a single joint or none moves) makes
-  the task infeasible at every configuration. mikp is loaded again with an SRDF written to a
-  temporary file that disables those pairs too, and the script checks that its
-  ``collision_pairs`` is then exactly the kept list; ``--all-pairs`` keeps every pair;
+  configurations (uniform within the joint limits, ``--seed``, the neutral one included) by the
+  check below: such a pair (here two per robot, each between links whose relative pose one
+  joint sets) makes the task infeasible at every configuration. mikp is loaded again with an
+  SRDF written to a temporary file that disables those pairs too, and the script checks that
+  its ``collision_pairs`` is then exactly the kept list; ``--all-pairs`` keeps every pair;
 * mikp: ``constraints=[Stability(0.01), SelfCollision(M)]``;
 * PlaCo: its ``RobotWrapper`` loads the URDF's collision geometry (visuals are still stripped),
   its mesh shapes are replaced by their convex hulls (the shapes mikp uses), the kept pairs are
@@ -50,7 +50,9 @@ least ``M`` apart:
   pairs every shape of one link with every shape of the other, as the check does; the script
   checks that PlaCo's geometry pairs are the check's), and a hard
   ``add_avoid_self_collisions_constraint()`` gets ``self_collisions_margin = M`` and
-  ``self_collisions_trigger = M + 0.05`` (mikp's default activation distance beyond the margin);
+  ``self_collisions_trigger = M + 0.05`` (mikp's default activation distance beyond the margin).
+  PlaCo's grippers stay masked (see above), so PlaCo keeps them at their neutral opening while
+  mikp may move them;
 * the check: Pinocchio's ``buildGeomFromUrdf`` (COLLISION) on the same URDF, every mesh
   replaced by coal's convex hull of its vertices (``BVHModel.buildConvexHull``, qhull), boxes,
   cylinders and spheres kept as coal primitives; ``computeDistances`` over every geometry pair
@@ -427,7 +429,7 @@ def mikp_with_pairs(urdf: Path, srdf: Path | None, keep: list[tuple[str, str]]) 
         robot = load(head + lines + tag + tail)
     got = {frozenset(p) for p in robot.collision_pairs}
     if got != wanted:
-        raise SystemExit(f"{urdf.name}: mikp checks {len(got)} pairs with the written SRDF, not the {len(wanted)} asked for")
+        raise SystemExit(f"{urdf.name}: with the written SRDF mikp checks {len(got)} pairs, not the {len(wanted)} asked")
     return robot
 
 
@@ -447,12 +449,10 @@ def setup_self_collision(spec: RobotSpec, rdir: Path, robot: mikp.Robot, checker
         robot = mikp_with_pairs(urdf, srdf, keep)
         dist = PairDistances(checker.model, urdf, package_dirs(rdir), keep)
     checker.collision, checker.sc_margin = dist, margin
-    # the start, and mikp's distances against coal's there (mikp bounds far pairs from below:
-    # compare those within its activation distance)
+    # the start, and mikp's distances against coal's there: the same shapes, so the same numbers
     q0 = robot.neutral()
     d0 = dist.link_distances(checker.from_mikp(robot.joint_names, q0, np.eye(4)))
     mk0 = {frozenset((r.a, r.b)): r.distance for r in robot.distances(q0, base_pose=np.eye(4))}
-    near = [abs(mk0[frozenset(p)] - d0[k]) for k, p in enumerate(dist.pairs) if d0[k] < margin + SC_ACTIVATION]
     k0 = int(np.argmin(d0))
     info = dict(
         source=f"`{Path(spec.srdf).name}`" if srdf else "no SRDF: mikp's sampled pairs",
@@ -463,7 +463,7 @@ def setup_self_collision(spec: RobotSpec, rdir: Path, robot: mikp.Robot, checker
         meshes=dist.meshes,
         start_closest=(float(d0[k0]), dist.pairs[k0]),
         start_below=int(np.sum(d0 < margin)),
-        start_agree=(max(near) if near else 0.0, len(near)),
+        start_agree=max(abs(mk0[frozenset(p)] - d0[k]) for k, p in enumerate(dist.pairs)),
     )
     return robot, info
 
@@ -546,7 +546,14 @@ class Outcome:
 
 class MikpSide:
     def __init__(
-        self, robot: mikp.Robot, spec: RobotSpec, supports, q0, restarts: int, checker: Checker, sc_margin: float | None = None
+        self,
+        robot: mikp.Robot,
+        spec: RobotSpec,
+        supports,
+        q0,
+        restarts: int,
+        checker: Checker,
+        sc_margin: float | None = None,
     ):
         self.robot, self.spec, self.supports, self.q0 = robot, spec, supports, q0
         self.restarts, self.checker = restarts, checker
@@ -644,11 +651,28 @@ class PlacoSide:
             # pairs closer than this get a row, as mikp measures those within its activation
             self.avoid.self_collisions_trigger = checker.sc_margin + SC_ACTIVATION
             self.avoid.configure("self_collisions", "hard")
+            got = (self.avoid.self_collisions_margin, self.avoid.self_collisions_trigger)
+            if got != (checker.sc_margin, checker.sc_margin + SC_ACTIVATION):
+                raise SystemExit(f"{spec.label}: PlaCo's self-collision margin and trigger are {got}")
         self.q0 = self.robot.state.q.copy()
         self.spec, self.checker, self.max_iter = spec, checker, max_iter
         # map PlaCo's q to the checker's q by joint name
         pm, cm = self.robot.model, checker.model
         self.index = [(cm.joints[j].idx_q, pm.joints[pm.getJointId(cm.names[j])].idx_q, cm.joints[j].nq) for j in range(1, cm.njoints)]
+        self.sc_agree = self.start_agreement() if sc is not None else None
+
+    def start_agreement(self) -> float:
+        """Largest difference between PlaCo's geometry-pair distances and the check's at the start."""
+        sc = self.checker.collision
+        sc.link_distances(self.to_checker(self.q0))
+        names = [obj.name for obj in sc.geom.geometryObjects]
+        ours = {
+            frozenset((names[p.first], names[p.second])): r.min_distance
+            for p, r in zip(sc.geom.collisionPairs, sc.gdata.distanceResults)
+        }
+        placo_names = [obj.name for obj in self.robot.collision_model.geometryObjects]
+        theirs = {frozenset((placo_names[d.objA], placo_names[d.objB])): d.min_distance for d in self.robot.distances()}
+        return max(abs(d - ours[k]) for k, d in theirs.items())
 
     def to_checker(self, q: np.ndarray) -> np.ndarray:
         qp = pin.neutral(self.checker.model)
@@ -796,6 +820,7 @@ def run_robot(spec: RobotSpec, rdir: Path, args) -> dict:
         margin0=margin0,
         mass=(mass_urdf, mass_pin, robot.total_mass),
         masked=pl_side.masked if pl_side else [],
+        placo_sc_agree=pl_side.sc_agree if pl_side else None,
         hand0=hand0,
         targets=targets,
         mikp=mk,
@@ -861,26 +886,32 @@ def print_close_pairs(lib: str, checks: list[dict]) -> None:
             counts[x["self_pair"]] = counts.get(x["self_pair"], 0) + 1
     if counts:
         top = sorted(counts.items(), key=lambda kv: -kv[1])[:4]
-        print(f"- {lib} closest pair in the failures with a pair too close: " + ", ".join(f"`{a}`-`{b}` {n}" for (a, b), n in top))
+        listed = ", ".join(f"`{a}`-`{b}` {n}" for (a, b), n in top)
+        print(f"- {lib} closest pair in the failures with a pair too close: {listed}")
 
 
 def print_sc_setup(r: dict, margin: float) -> None:
     sc = r["sc"]
     dropped = ", ".join(f"`{a}`-`{b}` (at most {d * 1e3:.1f} mm)" for (a, b), d in sc["dropped"].items())
     d0, (a0, b0) = sc["start_closest"]
-    agree, n_near = sc["start_agree"]
     print(
         f"- {r['spec'].label} self-collision: {sc['candidates']} link pairs from mikp's `collision_pairs` "
         f"({sc['source']}); "
         + (
-            f"dropped {len(sc['dropped'])} never {margin * 1e3:g} mm apart in {SC_SAMPLES} random configurations: {dropped}; "
+            f"dropped {len(sc['dropped'])} never {margin * 1e3:g} mm apart in {SC_SAMPLES} random configurations: "
+            f"{dropped}; "
             if sc["dropped"]
             else "none dropped; "
         )
         + f"{len(sc['pairs'])} checked by all three ({sc['geometry_pairs']} geometry pairs, {sc['meshes']} meshes as "
         f"convex hulls); at the start the closest is `{a0}`-`{b0}` at {d0 * 1e3:.1f} mm, {sc['start_below']} pairs "
-        f"closer than the margin; there mikp's `distances` and coal's differ by at most {agree:.1e} m on the "
-        f"{n_near} pairs closer than {(margin + SC_ACTIVATION) * 1e3:g} mm"
+        f"closer than the margin; there mikp's `distances` and coal's differ by at most {sc['start_agree']:.1e} m "
+        f"on every pair"
+        + (
+            f", PlaCo's `distances` and coal's by at most {r['placo_sc_agree']:.1e} m on every geometry pair"
+            if r["placo_sc_agree"] is not None
+            else ""
+        )
     )
 
 
@@ -929,7 +960,8 @@ def main() -> None:
     if rdir is None:
         sys.exit("example-robot-data's robots/ directory not found (pip install example-robot-data or --robots-dir)")
 
-    print("# mikp vs PlaCo: whole-body reaching with static stability" + (" and self-collision" if sc_on else "") + "\n")
+    title = "# mikp vs PlaCo: whole-body reaching with static stability"
+    print(title + (" and self-collision" if sc_on else "") + "\n")
     print_machine()
     if placo is None:
         print("- placo not installed: mikp alone")

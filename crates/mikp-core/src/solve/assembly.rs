@@ -183,7 +183,7 @@ impl Problem<'_> {
 
     /// The kinematics of `q` in `data`, with the root where the problem puts it: moved so that
     /// the anchoring support sits at its world pose, or at the given base pose.
-    fn place(&self, q: &[f64], data: &mut crate::kinematics::KinematicsData) {
+    pub(crate) fn place(&self, q: &[f64], data: &mut crate::kinematics::KinematicsData) {
         match &self.anchor {
             // Root at the origin first, then moved so that the anchor sits at its world pose.
             Some(anchor) => {

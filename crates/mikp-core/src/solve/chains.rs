@@ -20,6 +20,7 @@
 use super::problem::Problem;
 use crate::constraints::ConstraintKind;
 use crate::error::Result;
+use crate::kinematics::KinematicsData;
 use crate::model::{Coordinate, Model};
 
 /// Marks in `free` the coordinates of the joints on the tree path between links `a` and `b`
@@ -39,15 +40,18 @@ fn mark_path(model: &Model, a: usize, b: usize, free: &mut [bool]) {
     }
 }
 
-/// The joint sets of the stages, narrowest first, each strictly wider than the one before;
-/// the last is every coordinate, or the first when nothing outside it enters any row.
-pub(crate) fn stages(problem: &Problem<'_>) -> Vec<Vec<bool>> {
+/// The joint sets of the stages from `q0`, narrowest first, each strictly wider than the one
+/// before; the last is every coordinate, or the first when nothing outside it enters any row.
+/// Every stage also frees the joints between the parties of the pairs closer than their margin
+/// at `q0` ([`mark_colliding`]).
+pub(crate) fn stages(problem: &Problem<'_>, q0: &[f64]) -> Vec<Vec<bool>> {
     let model = problem.model;
     let mut free = vec![false; model.dof()];
     let targets: Vec<usize> = problem.target_links().collect();
     for &t in &targets {
         mark_path(model, model.root(), t, &mut free);
     }
+    mark_colliding(problem, q0, &mut free);
     let mut out = vec![free.clone()];
     let hard_constraints = problem.constraints.iter().any(|c| c.constraint.kind() != ConstraintKind::Objective);
     let Some(anchor) = problem.anchor() else {
@@ -62,6 +66,33 @@ pub(crate) fn stages(problem: &Problem<'_>) -> Vec<Vec<bool>> {
     out.push(free);
     out.push(vec![true; model.dof()]);
     dedup(out)
+}
+
+/// Marks in `free` the coordinates of the joints between the parties of every pair the
+/// problem's collision constraints check that is closer than its margin at `q0` (for two links
+/// the tree path between them; for a link and an obstacle the path from the anchoring support,
+/// or the root without one, to the link): a stage without them cannot move the pair apart.
+/// (Talos from its neutral posture has its grippers 6.5 cm deep in its thighs: the arm's stage
+/// of a hand goal, which could not free the other gripper, spent 90 % of a 69 ms solve.)
+fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
+    let model = problem.model;
+    if problem.collisions().is_empty() {
+        return;
+    }
+    let world = problem.anchor().map_or(model.root(), |a| a.link);
+    let mut data = KinematicsData::new(model);
+    problem.place(q0, &mut data);
+    for c in problem.collisions() {
+        let parties = c.row_links();
+        let rows: Vec<usize> = (0..parties.len()).collect();
+        let mut d = vec![c.margin; parties.len()];
+        c.row_distances(&data.link_poses, c.margin, &rows, &mut d);
+        for (&(a, b), &distance) in parties.iter().zip(&d) {
+            if distance < c.margin {
+                mark_path(model, a, b.unwrap_or(world), free);
+            }
+        }
+    }
 }
 
 /// Drops every set equal to the one before it.
@@ -102,7 +133,8 @@ mod tests {
         let nao = crate::models::nao();
         let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.1, -0.1, 0.15))])
             .supports(vec![Support::new("l_sole"), Support::new("r_sole")]);
-        let stages = stages(&spec.build(&nao).unwrap());
+        let problem = spec.build(&nao).unwrap();
+        let stages = stages(&problem, problem.q0());
         assert_eq!(stages.len(), 3);
         let arm = names(&nao, &stages[0]);
         assert!(
@@ -117,10 +149,33 @@ mod tests {
     }
 
     #[test]
+    fn a_pair_in_collision_at_q0_frees_the_joints_between_its_links() {
+        use crate::problem::{Clearance, ConstraintSpec};
+        let nao = crate::models::nao();
+        // The right forearm folded into the torso (tests/collision.rs), the other joints at 0.
+        let mut q0: Vec<f64> = nao.lower().iter().zip(nao.upper()).map(|(lo, hi)| 0.0f64.clamp(*lo, *hi)).collect();
+        for (joint, v) in [("RShoulderPitch", 2.0), ("RShoulderRoll", 0.2), ("RElbowYaw", 0.7), ("RElbowRoll", 1.4)] {
+            q0[nao.joint_names().iter().position(|n| *n == joint).unwrap()] = v;
+        }
+        let spec = Spec::new(vec![Target::position("l_gripper", Vector3::new(0.1, 0.1, 0.15))])
+            .constraint(ConstraintSpec::SelfCollision(Clearance::new(0.005)));
+        let problem = spec.clone().q0(q0.clone()).build(&nao).unwrap();
+        let first = names(&nao, &stages(&problem, &q0)[0]);
+        assert!(first.contains(&"LShoulderPitch".to_string()), "{first:?}");
+        assert!(first.contains(&"RElbowRoll".to_string()), "the right arm frees its forearm: {first:?}");
+        assert!(!first.iter().any(|n| n.contains("Knee")), "{first:?}");
+        let stand = nao.posture("stand").unwrap().to_vec();
+        let problem = spec.q0(stand.clone()).build(&nao).unwrap();
+        let first = names(&nao, &stages(&problem, &stand)[0]);
+        assert!(!first.iter().any(|n| n.starts_with('R')), "clear at q0: the left arm alone: {first:?}");
+    }
+
+    #[test]
     fn a_fixed_base_problem_without_constraints_has_one_stage() {
         let nao = crate::models::nao();
         let spec = Spec::new(vec![Target::position("r_gripper", Vector3::new(0.1, -0.1, 0.15))]);
-        let stages = stages(&spec.build(&nao).unwrap());
+        let problem = spec.build(&nao).unwrap();
+        let stages = stages(&problem, problem.q0());
         assert_eq!(stages.len(), 1);
         assert!(stages[0].iter().any(|&f| !f));
     }

@@ -63,6 +63,14 @@ struct Checked {
     repaired: bool,
 }
 
+impl Checked {
+    /// Replaces the check's findings with `v`'s (of the same attempt's configuration).
+    fn take(&mut self, v: Verdict) {
+        (self.success, self.residual, self.broken, self.errors, self.base_pose, self.report) =
+            (v.success, v.residual, v.broken, v.errors, v.base, v.report);
+    }
+}
+
 /// What the fresh check of a configuration says, read out of the workspace it ran in.
 struct Verdict {
     success: bool,
@@ -194,8 +202,17 @@ fn run_start(
     let start = start_point(&ctx, search, q0, method, index, ws);
     let first = deferred.map(|(relaxed, relaxed_method, rws)| {
         let attempt = methods::run(relaxed_method, &Ctx { problem: relaxed, ..ctx }, &start, rws);
-        let reached = verdict(relaxed, &attempt.q, opts.tolerance, rws).success;
-        let check = verdict(problem, &attempt.q, opts.tolerance, ws);
+        let relaxed_check = verdict(relaxed, &attempt.q, opts.tolerance, rws);
+        let reached = relaxed_check.success;
+        // Missing the targets without the collision rows, the start fails whatever they say:
+        // when more is to come their check waits, with the repair, for the end of the solve,
+        // where the answer gets it if it is this failure (a collision check per start was a
+        // fifth of a collision-free Panda solve's time).
+        let check = if reached || ctx.effort.last_chance {
+            verdict(problem, &attempt.q, opts.tolerance, ws)
+        } else {
+            relaxed_check
+        };
         (attempt, check, reached)
     });
     // A descent with every row from `from`, its iterations added to `spent`.
@@ -263,8 +280,7 @@ fn repair(ctx: &Ctx<'_, '_>, mut c: Checked, ws: &mut Workspace) -> Checked {
         if check.broken < c.broken {
             c.repair_iterations += fixed.iterations;
             c.attempt.q = fixed.q;
-            (c.success, c.residual, c.broken, c.errors, c.base_pose, c.report) =
-                (check.success, check.residual, check.broken, check.errors, check.base, check.report);
+            c.take(check);
         }
     }
     c
@@ -356,7 +372,7 @@ pub(crate) fn solve_staged(
 ) -> Result<(Solution, Option<Vec<bool>>)> {
     opts.validate()?;
     problem.model.check_configuration(q0)?;
-    let stages = if opts.minimal_motion { chains::stages(problem) } else { Vec::new() };
+    let stages = if opts.minimal_motion { chains::stages(problem, q0) } else { Vec::new() };
     if let Some((widest, narrower)) = stages.split_last() {
         let single = SolveOptions { restarts: 0, ..opts.clone() };
         // Without supports a narrower stage is not the last chance: the wider stage after it
@@ -502,9 +518,11 @@ pub(crate) fn solve_in(
         wave = (wave * 2).min(64 * rayon::current_num_threads().max(1));
     }
     let mut best = best.expect("start 0 always runs");
-    if !best.repaired {
-        // A start that gave way failed and no other did better: repaired now, within the
-        // budget left (the stop at the first success does not apply any more).
+    if !best.repaired && !best.success {
+        // A start that gave way failed and no other did better: checked with every row (it
+        // may carry the check without its collision rows) and repaired now, within the budget
+        // left (the stop at the first success does not apply any more).
+        best.take(verdict(problem, &best.attempt.q, opts.tolerance, ws));
         let cancel = Cancel { deadline, interrupt, first_success: None };
         best = repair(&Ctx { problem, opts, cancel, effort: Effort::FULL }, best, ws);
     }
