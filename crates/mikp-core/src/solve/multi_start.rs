@@ -182,13 +182,14 @@ type Deferred<'a, 'm> = (&'a Problem<'m>, Method, &'a mut Workspace);
 /// collision-free answer, docs/benchmarks.md); one that misses the targets even without the
 /// collision rows is this start's failure (every row only narrows the problem). A start that
 /// is the solve's last chance ([`Effort::last_chance`]) and whose second pass fails descends a
-/// third time, from the start with every row, as it did before the first pass existed: a hand answer found through the torso
-/// can be stuck there (Talos on both feet, 7 of 200 hand goals that only the descent that
-/// never entered the torso reached).
+/// third time, from the start with every row, as it did before the first pass existed: a hand
+/// answer found through the torso can be stuck there (Talos on both feet, 7 of 200 hand goals
+/// that only the descent that never entered the torso reached).
 ///
-/// A failure is repaired (see [`repair`]) unless the start gives way to more starts: one of
-/// those usually succeeds, and the repair, a descent with every hard row, cost more than the
-/// start itself; [`solve_in`] repairs its answer if it is such a failure after all.
+/// A failure is repaired (see [`repair`]) only when the start is the last chance: otherwise
+/// a later start usually succeeds, and the repair, a descent with every hard row, cost more
+/// than the start itself; [`solve_in`] checks and repairs its answer if it is such a failure
+/// after all.
 fn run_start(
     ctx: Ctx<'_, '_>,
     q0: &[f64],
