@@ -80,7 +80,7 @@ impl CollisionConstraint {
     }
 
     /// The measured pairs closer than `cutoff` at the world link poses, with their row.
-    fn proximities(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> Vec<(usize, Proximity)> {
+    pub(crate) fn proximities(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> Vec<(usize, Proximity)> {
         match &self.checked {
             Checked::SelfPairs => self.collision.self_distances(link_poses, cutoff),
             Checked::Obstacles { obstacles, links, floor_exempt } => {

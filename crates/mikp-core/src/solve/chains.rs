@@ -18,6 +18,7 @@
 //! clamp, its blocked-joint logic, its repair and its restarts keep them.
 
 use super::problem::Problem;
+use crate::collision::Party;
 use crate::constraints::ConstraintKind;
 use crate::error::Result;
 use crate::kinematics::KinematicsData;
@@ -83,13 +84,13 @@ fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
     let mut data = KinematicsData::new(model);
     problem.place(q0, &mut data);
     for c in problem.collisions() {
-        let parties = c.row_links();
-        let rows: Vec<usize> = (0..parties.len()).collect();
-        let mut d = vec![c.margin; parties.len()];
-        c.row_distances(&data.link_poses, c.margin, &rows, &mut d);
-        for (&(a, b), &distance) in parties.iter().zip(&d) {
-            if distance < c.margin {
-                mark_path(model, a, b.unwrap_or(world), free);
+        for (_, p) in c.proximities(&data.link_poses, c.margin) {
+            if p.distance < c.margin {
+                let b = match p.b {
+                    Party::Link(b) => b,
+                    Party::Obstacle(_) => world,
+                };
+                mark_path(model, p.a, b, free);
             }
         }
     }

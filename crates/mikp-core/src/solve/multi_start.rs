@@ -7,9 +7,10 @@
 //!
 //! With collision constraints a start first descends without their rows (a collision check
 //! costs ten times the rest of an iteration, docs/benchmarks.md) and keeps that answer when the
-//! fresh check of the whole problem, collisions included, accepts it; otherwise it descends
-//! again from the same start with every row (see [`run_start`]). A warm start 0 (a planner's via
-//! point, a tracker's frame: [`FirstStart::Warm`]) has every row from the first iteration.
+//! fresh check of the whole problem, collisions included, accepts it; otherwise it goes on from
+//! that answer with every row, and the solve's last chance once more from its start (see
+//! [`run_start`]). A warm start 0 (a planner's via point, a tracker's frame:
+//! [`FirstStart::Warm`]) has every row from the first iteration.
 
 use super::chains;
 use super::descent::{Attempt, Cancel, Ctx, Effort, StepRule, descend};
