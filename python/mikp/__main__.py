@@ -431,7 +431,8 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--mu", type=float, help=f"friction coefficient of the friction model (default {stab['mu']})")
     clearance = mikp._mikp.defaults()["SelfCollision"]["margin"]
     solve.add_argument("--self-collision", type=float, nargs="?", const=clearance, metavar="MARGIN",
-                       help=f"keep every checked link pair this far apart [m] (default {clearance})")
+                       help=f"keep every checked link pair this far apart [m] (default {clearance}); a pair never "
+                            "that far apart (Robot.collision_pair_reach) only from touching")
     solve.add_argument("--tol", type=float, default=core["tol"], help=f"tolerance [m, rad] (default {core['tol']})")
     solve.add_argument("--max-iter", type=int, default=core["max_iter"], metavar="N",
                        help=f"iterations per start (default {core['max_iter']})")

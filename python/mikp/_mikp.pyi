@@ -315,6 +315,11 @@ class SelfCollision:
     requires every pair's margin by a fresh check (within ``tol``), and
     :attr:`Solution.min_distance` reports the smallest distance.
 
+    A pair whose links are never ``margin`` apart (its :attr:`Robot.collision_pair_reach` is
+    below the margin: a tight fit by design, such as G1's hip pitch links in the pelvis cover)
+    keeps margin 0 instead: its links must not touch. Without that, no posture could keep the
+    margin; ``min_distance`` may then be below ``margin`` in a successful solution.
+
     Args:
         margin: Required distance [m].
         activation: Distance beyond the margin within which pairs are measured [m].
@@ -781,6 +786,15 @@ class Robot:
         without an SRDF, the pairs in collision at the neutral configuration, at every one or
         at none of 2000 random configurations (a fixed seed, as the MoveIt setup assistant
         samples) are skipped. Mesh shapes are their convex hull."""
+    @property
+    def collision_pair_reach(self) -> list[float]:
+        """How far apart each pair of :attr:`collision_pairs` can get [m], in the same order: the
+        largest distance of its links over the neutral and 2000 random configurations (the
+        sampling's seed), up to 0.1 m (a pair found that far apart stops being measured).
+
+        :class:`SelfCollision` keeps a pair below its margin (a tight fit by design, such as
+        G1's hip pitch links turning inside the pelvis cover, never 4 mm from it) from touching
+        (margin 0) instead. Found on first use (0.2 s for G1) and kept."""
     def distances(
         self, q: npt.ArrayLike, base_pose: npt.ArrayLike | None = None, obstacles: Obstacle | Sequence[Obstacle] | None = None
     ) -> list[PairDistance]:

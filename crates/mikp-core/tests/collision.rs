@@ -94,3 +94,73 @@ fn an_answer_found_without_the_collision_rows_counts_only_when_clear() {
     let successes = batch.iter().filter(|s| s.success).count();
     assert!(successes >= goals.len() / 2, "{successes} of {}", goals.len());
 }
+
+/// Whether every checked pair at `q` keeps `fraction` of its margin under `SelfCollision(margin)`
+/// (a fresh measurement): `margin`, or not touching for a pair never `margin` apart.
+fn keeps(nao: &Model, q: &[f64], margin: f64, fraction: f64) -> bool {
+    let mut data = KinematicsData::new(nao);
+    data.update(nao, q, &Pose::identity()).unwrap();
+    let reach = nao.pair_reach();
+    nao.collision().self_distances(&data.link_poses, f64::INFINITY).iter().all(|(k, p)| {
+        let floor = if reach[*k] < margin { 0.0 } else { fraction * margin };
+        p.distance >= floor - 1e-9
+    })
+}
+
+/// The NAO's thighs, side by side at the hips, are never more than 3 cm apart: with a 3.5 cm
+/// margin (which no posture could keep for them) they keep from touching instead, and every
+/// other pair keeps 3.5 cm, through `solve`, `solve_batch`, a plan and the tracker.
+#[test]
+fn a_margin_a_pair_never_reaches_keeps_that_pair_from_touching() {
+    use mikp_core::planning::{PlanOptions, Step, plan};
+    use mikp_core::tracking::{Tracker, frame_options};
+    let nao = mikp_core::models::nao();
+    let margin = 0.035;
+    let pairs = nao.collision().pairs();
+    let thighs = (nao.link_id("LThigh").unwrap(), nao.link_id("RThigh").unwrap());
+    let tight: Vec<_> = pairs.iter().zip(nao.pair_reach()).filter(|(_, r)| **r < margin).map(|(p, _)| *p).collect();
+    assert_eq!(tight, [(thighs.0.min(thighs.1), thighs.0.max(thighs.1))]);
+    // Right-gripper goals drawn in from the zero posture (arms stretched forward).
+    let q0 = vec![0.0; nao.dof()];
+    let spec = Spec::new(Vec::new()).constraint(ConstraintSpec::SelfCollision(Clearance::new(margin))).q0(q0.clone());
+    let hand = gripper(&nao, &q0);
+    let mut rng = common::Rng::new(5);
+    let lists: Vec<Vec<Target>> = (0..10)
+        .map(|_| {
+            let offset =
+                nalgebra::Vector3::new(rng.range(-0.06, -0.01), rng.range(-0.03, 0.03), rng.range(-0.03, 0.03));
+            vec![Target::position("r_gripper", hand.pose.translation.vector + offset)]
+        })
+        .collect();
+    let batch = spec.solve_batch(&nao, &lists).unwrap();
+    let mut successes = 0;
+    for (targets, b) in lists.iter().zip(&batch) {
+        let one = Spec { targets: targets.clone(), ..spec.clone() }.solve(&nao).unwrap();
+        assert_eq!(one.q, b.q, "a batch answers as the single solves do");
+        if b.success {
+            successes += 1;
+            assert!(keeps(&nao, &b.q, margin, 1.0), "a success closer than its margins");
+        }
+    }
+    assert!(successes >= 8, "{successes} of {}", lists.len());
+    // A plan from a clear answer to the next goal: clear at every dense instant (half the margins
+    // between via points, as certified).
+    let start = batch.iter().find(|s| s.success).unwrap().q.clone();
+    let opts = PlanOptions { constraints: spec.constraints.clone(), ..PlanOptions::default() };
+    let step = Step { targets: lists[1].clone(), supports: Vec::new() };
+    let p = plan(&nao, &start, &Pose::identity(), &[step], &opts, &mut |_, _| {}).unwrap();
+    assert!(p.success);
+    let (qs, _) = p.dense(&nao, 400).unwrap();
+    assert!(qs.chunks(nao.dof()).all(|q| keeps(&nao, q, margin, 0.5)), "a plan instant closer than half its margins");
+    // The tracker from there, its gripper goal drawn 2 cm in over 20 frames (forward, the
+    // stretched arm would need more than its speed limits allow per frame).
+    let tracking = Spec { q0: Some(start.clone()), options: frame_options(), ..spec.clone() };
+    let mut tracker = Tracker::new(std::sync::Arc::new(nao.clone()), &tracking, 0.01).unwrap();
+    let from = gripper(&nao, &start).pose.translation.vector;
+    for i in 0..20 {
+        let goal = from + nalgebra::Vector3::new(-0.001 * i as f64, 0.0, 0.0);
+        let sol = tracker.update(&[Target::position("r_gripper", goal)]).unwrap();
+        assert!(sol.success, "frame {i}");
+        assert!(keeps(&nao, &sol.q, margin, 1.0), "frame {i} closer than its margins");
+    }
+}

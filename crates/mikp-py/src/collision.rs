@@ -179,6 +179,11 @@ fn clearance_of(margin: f64, activation: f64, priority: Option<IntArg>) -> PyRes
 /// requires every pair's margin by a fresh check (within ``tol``), and
 /// :attr:`Solution.min_distance` reports the smallest distance.
 ///
+/// A pair whose links are never ``margin`` apart (its :attr:`Robot.collision_pair_reach` is
+/// below the margin: a tight fit by design, such as G1's hip pitch links in the pelvis cover)
+/// keeps margin 0 instead: its links must not touch. Without that, no posture could keep the
+/// margin; ``min_distance`` may then be below ``margin`` in a successful solution.
+///
 /// Args:
 ///     margin: Required distance [m].
 ///     activation: Distance beyond the margin within which pairs are measured [m].

@@ -437,6 +437,18 @@ impl PyRobot {
         self.model.collision().pairs().iter().map(|&(a, b)| (links[a].name.clone(), links[b].name.clone())).collect()
     }
 
+    /// How far apart each pair of :attr:`collision_pairs` can get [m], in the same order: the
+    /// largest distance of its links over the neutral and 2000 random configurations (the
+    /// sampling's seed), up to 0.1 m (a pair found that far apart stops being measured).
+    ///
+    /// :class:`SelfCollision` keeps a pair below its margin (a tight fit by design, such as
+    /// G1's hip pitch links turning inside the pelvis cover, never 4 mm from it) from touching
+    /// (margin 0) instead. Found on first use (0.2 s for G1) and kept.
+    #[getter]
+    fn collision_pair_reach(&self) -> Vec<f64> {
+        self.model.pair_reach().to_vec()
+    }
+
     /// Signed distances at ``q``, one record per checked pair: every pair of
     /// :attr:`collision_pairs`, then every link with a collision shape against every
     /// obstacle (a half-space too: here no link is a support). A link of several shapes

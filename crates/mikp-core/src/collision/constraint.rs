@@ -5,6 +5,12 @@
 //! to `x` (zero for an obstacle). A pair farther than `margin + activation` is not measured
 //! (the broad phase drops it): its row reads `activation` with a zero Jacobian, so far pairs
 //! cost nothing, as in a velocity damper.
+//!
+//! A self-collision pair whose links are never `margin` apart over the sampled configurations
+//! ([`Model::pair_reach`]: a tight fit by design, such as G1's hip inside its pelvis cover)
+//! gets the margin 0 instead: its links must not touch, since no posture keeps them `margin`
+//! apart. An active row is held a little beyond its margin, never beyond halfway to the
+//! farthest its pair gets ([`CollisionConstraint::hold`](Constraint::hold)).
 
 use super::{CollisionModel, Obstacle, Party, Proximity};
 use crate::constraints::{Constraint, ConstraintInput, ConstraintKind};
@@ -13,11 +19,15 @@ use crate::model::Model;
 use nalgebra::{Matrix6xX, Point3};
 use std::sync::Arc;
 
+/// How far beyond its margin an active row is held \[m\] (half the activation band).
+const HOLD: f64 = 2e-3;
+
 /// What a [`CollisionConstraint`] checks.
 #[derive(Debug, Clone)]
 enum Checked {
-    /// The model's self-collision pairs.
-    SelfPairs,
+    /// The model's self-collision pairs, with each pair's margin (the asked one, or 0 for the
+    /// pairs that never reach it) and hold ([`Constraint::hold`]).
+    SelfPairs { margins: Arc<[f64]>, holds: Arc<[f64]> },
     /// Every link with a shape against every obstacle (half-spaces not against `floor_exempt`).
     Obstacles { obstacles: Arc<[Obstacle]>, links: Vec<usize>, floor_exempt: Vec<usize> },
 }
@@ -27,8 +37,8 @@ enum Checked {
 pub struct CollisionConstraint {
     collision: Arc<CollisionModel>,
     checked: Checked,
-    /// Required signed distance of every pair \[m\].
-    pub margin: f64,
+    /// Required signed distance of every pair \[m\] (see [`CollisionConstraint::row_margin`]).
+    margin: f64,
     /// Pairs farther than `margin + activation` \[m\] are not measured.
     pub activation: f64,
     /// Priority level.
@@ -39,11 +49,17 @@ pub struct CollisionConstraint {
 }
 
 impl CollisionConstraint {
-    /// Self-collision rows over `model`'s checked pairs ([`CollisionModel::pairs`]).
+    /// Self-collision rows over `model`'s checked pairs ([`CollisionModel::pairs`]): every
+    /// pair keeps `margin`, except a pair never `margin` apart over the sampled configurations
+    /// ([`Model::pair_reach`]), which keeps 0 (see the module docs).
     pub fn self_collision(model: &Model, margin: f64, activation: f64, priority: i64, anchor: Option<usize>) -> Self {
+        let reach = model.pair_reach();
+        let margins: Arc<[f64]> =
+            reach.iter().map(|&r| if r < margin && margin > 0.0 { 0.0 } else { margin }).collect();
+        let holds = reach.iter().zip(margins.iter()).map(|(&r, &m)| HOLD.min(0.5 * (r - m)).max(0.0)).collect();
         CollisionConstraint {
             collision: model.collision().clone(),
-            checked: Checked::SelfPairs,
+            checked: Checked::SelfPairs { margins, holds },
             margin,
             activation,
             priority,
@@ -74,15 +90,25 @@ impl CollisionConstraint {
         }
     }
 
-    /// The distance every pair must keep \[m\] (`d_ij(q) >= margin`).
+    /// The distance asked of every pair \[m\] (`d_ij(q) >= margin`; see
+    /// [`CollisionConstraint::row_margin`] for the pairs that cannot keep it).
     pub fn margin(&self) -> f64 {
         self.margin
+    }
+
+    /// The distance row `row` must keep \[m\]: the margin, or 0 for a self-collision pair
+    /// never `margin` apart (see the module docs).
+    pub fn row_margin(&self, row: usize) -> f64 {
+        match &self.checked {
+            Checked::SelfPairs { margins, .. } => margins[row],
+            Checked::Obstacles { .. } => self.margin,
+        }
     }
 
     /// The measured pairs closer than `cutoff` at the world link poses, with their row.
     pub(crate) fn proximities(&self, link_poses: &[nalgebra::Isometry3<f64>], cutoff: f64) -> Vec<(usize, Proximity)> {
         match &self.checked {
-            Checked::SelfPairs => self.collision.self_distances(link_poses, cutoff),
+            Checked::SelfPairs { .. } => self.collision.self_distances(link_poses, cutoff),
             Checked::Obstacles { obstacles, links, floor_exempt } => {
                 let per_link = obstacles.len();
                 self.collision
@@ -100,7 +126,7 @@ impl CollisionConstraint {
     /// Each row's parties: a self-collision row's two links, an obstacle row's link and `None`.
     pub(crate) fn row_links(&self) -> Vec<(usize, Option<usize>)> {
         match &self.checked {
-            Checked::SelfPairs => self.collision.pairs().iter().map(|&(a, b)| (a, Some(b))).collect(),
+            Checked::SelfPairs { .. } => self.collision.pairs().iter().map(|&(a, b)| (a, Some(b))).collect(),
             Checked::Obstacles { obstacles, links, .. } => {
                 links.iter().flat_map(|&l| std::iter::repeat_n((l, None), obstacles.len())).collect()
             }
@@ -118,7 +144,7 @@ impl CollisionConstraint {
         out: &mut [f64],
     ) {
         let found = match &self.checked {
-            Checked::SelfPairs => {
+            Checked::SelfPairs { .. } => {
                 rows.iter().for_each(|&r| out[r] = cutoff);
                 self.collision.pair_distances(link_poses, rows.iter().copied(), cutoff)
             }
@@ -181,7 +207,7 @@ impl CollisionConstraint {
 impl Constraint for CollisionConstraint {
     fn name(&self) -> &str {
         match self.checked {
-            Checked::SelfPairs => "self-collision",
+            Checked::SelfPairs { .. } => "self-collision",
             Checked::Obstacles { .. } => "collision",
         }
     }
@@ -193,13 +219,23 @@ impl Constraint for CollisionConstraint {
     }
     fn dim(&self) -> usize {
         match &self.checked {
-            Checked::SelfPairs => self.collision.pairs().len(),
+            Checked::SelfPairs { .. } => self.collision.pairs().len(),
             Checked::Obstacles { obstacles, links, .. } => links.len() * obstacles.len(),
         }
     }
-    /// Active within 4 mm of the margin, held 2 mm beyond it.
+    /// Active within 4 mm of the margin.
     fn activation(&self) -> f64 {
-        4e-3
+        2.0 * HOLD
+    }
+    /// Held 2 mm beyond the margin, or halfway to the farthest a self-collision pair gets
+    /// ([`Model::pair_reach`]): G1's wrist roll and yaw links, never more than 10.05 mm apart,
+    /// held 2 mm beyond a 1 cm margin would pull the wrist against what it cannot reach at every
+    /// step (a plan of G1 with a 1 cm margin found no via point).
+    fn hold(&self, row: usize) -> f64 {
+        match &self.checked {
+            Checked::SelfPairs { holds, .. } => holds[row],
+            Checked::Obstacles { .. } => HOLD,
+        }
     }
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
         value.fill(self.activation);
@@ -207,7 +243,7 @@ impl Constraint for CollisionConstraint {
         let n = input.q.len();
         let mut buffer = Matrix6xX::zeros(n);
         for (r, p) in self.proximities(&input.data.link_poses, self.margin + self.activation) {
-            value[r] = p.distance - self.margin;
+            value[r] = p.distance - self.row_margin(r);
             let row = &mut jacobian[r * n..(r + 1) * n];
             // d' = n . (v_b(p_b) - v_a(p_a)); an obstacle does not move.
             self.add_point_jacobian(input, p.a, &p.point_a, &(-p.normal), &mut buffer, row);

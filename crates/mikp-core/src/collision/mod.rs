@@ -177,6 +177,8 @@ pub struct CollisionModel {
     link_bodies: Vec<Range<usize>>,
     /// The link pairs checked for self-collision (`a < b`).
     pairs: Vec<(usize, usize)>,
+    /// How far apart each pair can get ([`pairs::pair_reach`]), found on first use.
+    reach: std::sync::OnceLock<Vec<f64>>,
 }
 
 impl std::fmt::Debug for CollisionModel {
@@ -204,7 +206,7 @@ impl CollisionModel {
             }
             link_bodies.push(start..bodies.len());
         }
-        let mut cm = CollisionModel { bodies, link_bodies, pairs: Vec::new() };
+        let mut cm = CollisionModel { bodies, link_bodies, pairs: Vec::new(), reach: Default::default() };
         cm.pairs = pairs::checked_pairs(model, &cm);
         cm
     }
@@ -412,6 +414,22 @@ impl Model {
     /// sampling of a model without SRDF takes a moment).
     pub fn collision(&self) -> &std::sync::Arc<CollisionModel> {
         self.collision_cache().get_or_init(|| std::sync::Arc::new(CollisionModel::new(self)))
+    }
+
+    /// For every checked self-collision pair ([`CollisionModel::pairs`]), the largest distance
+    /// of its links found over sampled configurations (those of [`pairs`]), up to
+    /// [`pairs::REACH_CAP`] \[m\]: a pair below a margin is never that far apart. Found on
+    /// first use (0.2 s for G1, whose tight pairs are measured at every sample) and kept.
+    ///
+    /// ```
+    /// let nao = mikp_core::models::nao();
+    /// let reach = nao.pair_reach();
+    /// assert_eq!(reach.len(), nao.collision().pairs().len());
+    /// assert!(reach.iter().all(|&r| r <= mikp_core::collision::pairs::REACH_CAP));
+    /// ```
+    pub fn pair_reach(&self) -> &[f64] {
+        let cm = self.collision();
+        cm.reach.get_or_init(|| pairs::pair_reach(self, cm))
     }
 }
 

@@ -80,6 +80,12 @@ pub trait Constraint: fmt::Debug + Send + Sync {
     fn activation(&self) -> f64 {
         1e-4
     }
+    /// For inequalities: the value row `row` is held at while active, and below which it is
+    /// active; half of [`Constraint::activation`] unless a row cannot get that far.
+    fn hold(&self, row: usize) -> f64 {
+        let _ = row;
+        0.5 * self.activation()
+    }
     /// Writes `C(q)` (`dim` values) and `dC/dq` (`dim x dof`, row-major).
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]);
     /// How far the constraint is from holding at `input`, given its rows `value` there (0 when

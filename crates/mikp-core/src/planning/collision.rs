@@ -12,10 +12,11 @@
 //! (two links that do not move one relative to the other, as a hand's fingers while the arm
 //! moves) keeps its distance and is measured once.
 //!
-//! Each collision constraint `c` of margin `m_c` is certified to keep every row's
-//! `D_r(s) >= f m_c` at every instant, `f` = [`MARGIN_FRACTION`] (the via points, solved with
+//! Every row `r` of margin `m_r` (its constraint's margin, or 0 for a self-collision pair that
+//! never gets that far apart, [`CollisionConstraint::row_margin`]) is certified to keep
+//! `D_r(s) >= f m_r` at every instant, `f` = [`MARGIN_FRACTION`] (the via points, solved with
 //! the constraint, keep the whole margin; between them the path may cut into it by at most
-//! half). A slack `g_r = D_r(s) - f m_c > 0` measured at `s` stays above `g_r / 2` up to
+//! half). A slack `g_r = D_r(s) - f m_r > 0` measured at `s` stays above `g_r / 2` up to
 //! `s + g_r / (2 L_r)`; the next instant checked is the nearest of these over the rows.
 //! Between two checked instants `s_i < s_{i+1}`, `D_r` is at least
 //! `max(d_i - L_r (s - s_i), d_{i+1} - L_r (s_{i+1} - s))`, whose smallest value
@@ -85,7 +86,11 @@ pub(crate) fn certify_clear(
         })
         .collect();
     let moving: Vec<Vec<usize>> = rates.iter().map(|r| (0..r.len()).filter(|&i| r[i] > 0.0).collect()).collect();
-    let floors: Vec<f64> = collisions.iter().map(|c| MARGIN_FRACTION * c.margin().max(0.0)).collect();
+    let floors: Vec<Vec<f64>> = collisions
+        .iter()
+        .zip(&rates)
+        .map(|(c, r)| (0..r.len()).map(|row| MARGIN_FRACTION * c.row_margin(row).max(0.0)).collect())
+        .collect();
     let mut q = vec![0.0; model.dof()];
     let mut measure = |s: f64, rows: &[Vec<usize>], out: &mut [Vec<f64>]| {
         path.sample_into(s, &mut q);
@@ -99,7 +104,7 @@ pub(crate) fn certify_clear(
     let mut here: Vec<Vec<f64>> = rates.iter().map(|r| vec![CUTOFF; r.len()]).collect();
     measure(0.0, &all, &mut here);
     let mut min_distance = here.iter().flatten().copied().fold(f64::INFINITY, f64::min);
-    if here.iter().zip(&floors).any(|(d, f)| d.iter().any(|d| !(d - f > 0.0))) {
+    if here.iter().zip(&floors).any(|(d, f)| d.iter().zip(f).any(|(d, f)| !(d - f > 0.0))) {
         return Clear { ok: false, min_distance };
     }
     let mut next = here.clone();
@@ -109,7 +114,7 @@ pub(crate) fn certify_clear(
         let mut step = f64::INFINITY;
         for (c, rows) in moving.iter().enumerate() {
             for &r in rows {
-                step = step.min((here[c][r] - floors[c]) / (2.0 * rates[c][r]));
+                step = step.min((here[c][r] - floors[c][r]) / (2.0 * rates[c][r]));
             }
         }
         if s >= 1.0 || step == f64::INFINITY {
@@ -121,7 +126,7 @@ pub(crate) fn certify_clear(
             for &r in rows {
                 let (a, b) = (here[c][r], next[c][r]);
                 min_distance = min_distance.min(0.5 * (a + b - rates[c][r] * (s_next - s)));
-                if !(b - floors[c] > 0.0) {
+                if !(b - floors[c][r] > 0.0) {
                     return Clear { ok: false, min_distance };
                 }
             }

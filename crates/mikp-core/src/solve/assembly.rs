@@ -154,8 +154,8 @@ impl Problem<'_> {
                 let (e, active) = match c.kind() {
                     ConstraintKind::Equality | ConstraintKind::Objective => (-value[i], true),
                     ConstraintKind::Inequality => {
-                        let band = c.activation();
-                        if value[i] < 0.5 * band { (0.5 * band - value[i], true) } else { (0.0, false) }
+                        let hold = c.hold(i);
+                        if value[i] < hold { (hold - value[i], true) } else { (0.0, false) }
                     }
                 };
                 let r = placed.row + i;
@@ -167,12 +167,7 @@ impl Problem<'_> {
                         ev.jacobian[(r, col)] = if active { rows[i * n + col] } else { 0.0 };
                     }
                     if !active {
-                        ev.pending.push(Pending {
-                            row: r,
-                            value: value[i],
-                            hold: 0.5 * c.activation(),
-                            group: placed.group,
-                        });
+                        ev.pending.push(Pending { row: r, value: value[i], hold: c.hold(i), group: placed.group });
                         ev.pending_rows.extend_from_slice(&rows[i * n..(i + 1) * n]);
                     }
                 }

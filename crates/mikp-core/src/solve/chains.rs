@@ -84,8 +84,8 @@ fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
     let mut data = KinematicsData::new(model);
     problem.place(q0, &mut data);
     for c in problem.collisions() {
-        for (_, p) in c.proximities(&data.link_poses, c.margin) {
-            if p.distance < c.margin {
+        for (r, p) in c.proximities(&data.link_poses, c.margin()) {
+            if p.distance < c.row_margin(r) {
                 let b = match p.b {
                     Party::Link(b) => b,
                     Party::Obstacle(_) => world,
