@@ -22,7 +22,8 @@ use crate::collision::Party;
 use crate::constraints::ConstraintKind;
 use crate::error::Result;
 use crate::kinematics::KinematicsData;
-use crate::model::{Coordinate, Model};
+use crate::model::{Coordinate, JointKind, Model};
+use nalgebra::Point3;
 
 /// Marks in `free` the coordinates of the joints on the tree path between links `a` and `b`
 /// (a mimic joint marks its leader's coordinate).
@@ -94,6 +95,57 @@ fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
             }
         }
     }
+}
+
+/// Whether some position target of `problem` lies beyond what the joints in `free` can reach
+/// from `q0`, the others held: then a stage of them cannot succeed and is not tried. Along the
+/// tree path from the anchoring support (or the root) to the target link, the joints before
+/// the first free one are held, so its origin is fixed in the world; every joint origin is
+/// rigid in both links it joins (a revolute axis passes through it), so the target point stays
+/// within the sum of the distances between the origins that follow (and a prismatic joint's
+/// travel) of that origin, by the triangle inequality. A necessary condition only: a target
+/// inside the bound may still be out of the stage's reach. (G1 on both feet, hand goals
+/// 0.2-0.6 m ahead: 25 of the 52 goals that need the legs lie beyond the arm's and waist's
+/// bound, and their arm stage, which failed after about 30 iterations and a repair, is skipped.)
+pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], q0: &[f64], tolerance: f64) -> bool {
+    let model = problem.model;
+    let from = problem.anchor().map_or(model.root(), |a| a.link);
+    let mut data = KinematicsData::new(model);
+    problem.place(q0, &mut data);
+    problem.position_targets().any(|(link, offset, goal)| {
+        let point = data.link_poses[link] * offset;
+        // The joints on the path, in order from `from`: up to the common ancestor, then down.
+        let top = model.common_ancestor(from, link);
+        let up = std::iter::successors(Some(from), |&l| model.parent_link(l)).take_while(|&l| l != top);
+        let mut down: Vec<usize> =
+            std::iter::successors(Some(link), |&l| model.parent_link(l)).take_while(|&l| l != top).collect();
+        down.reverse();
+        // Each joint by its child link, whose origin is the joint's origin.
+        let path: Vec<usize> = up.chain(down).collect();
+        let is_free = |child: usize| {
+            let joint = &model.joints()[model.links()[child].parent_joint.expect("below the common ancestor")];
+            match joint.coordinate {
+                Coordinate::Index(i) | Coordinate::Mimic { index: i, .. } => free[i],
+                Coordinate::None => false,
+            }
+        };
+        let origin = |child: usize| Point3::from(data.link_poses[child].translation.vector);
+        let Some(first) = path.iter().position(|&c| is_free(c)) else {
+            return (point - goal).norm() > tolerance; // nothing on the way moves
+        };
+        let mut bound = 0.0;
+        let mut last = origin(path[first]);
+        for &child in &path[first..] {
+            let joint = &model.joints()[model.links()[child].parent_joint.expect("below the common ancestor")];
+            if joint.kind == JointKind::Prismatic && is_free(child) {
+                bound += joint.limits.upper - joint.limits.lower;
+            }
+            bound += (origin(child) - last).norm();
+            last = origin(child);
+        }
+        bound += (point - last).norm();
+        (goal - origin(path[first])).norm() > bound + tolerance
+    })
 }
 
 /// Drops every set equal to the one before it.
@@ -179,5 +231,42 @@ mod tests {
         let stages = stages(&problem, problem.q0());
         assert_eq!(stages.len(), 1);
         assert!(stages[0].iter().any(|&f| !f));
+    }
+
+    /// A point the arm's stage reaches (the gripper at a configuration that moves only the
+    /// arm's joints) is never declared beyond its reach; a goal 30 cm ahead is, for the arm's
+    /// stage but not for every joint; a goal the held joints already put the gripper on is not.
+    #[test]
+    fn a_stage_is_beyond_reach_only_of_points_it_cannot_reach() {
+        let nao = crate::models::nao();
+        let feet = vec![Support::new("l_sole"), Support::new("r_sole")];
+        let q0 = nao.neutral();
+        let problem_for = |goal: Vector3<f64>| {
+            Spec::new(vec![Target::position("r_gripper", goal)])
+                .supports(feet.clone())
+                .q0(q0.clone())
+                .build(&nao)
+                .unwrap()
+        };
+        let gripper = |q: &[f64]| {
+            let mut data = KinematicsData::new(&nao);
+            data.update(&nao, q, &crate::math::Pose::identity()).unwrap();
+            data.link_poses[nao.link_id("r_gripper").unwrap()].translation.vector
+        };
+        let arm = stages(&problem_for(gripper(&q0)), &q0)[0].clone();
+        let mut rng = crate::solve::rng::Stream::new(3, 0);
+        for _ in 0..300 {
+            let random = rng.configuration(nao.lower(), nao.upper());
+            let q: Vec<f64> = q0.iter().zip(&random).zip(&arm).map(|((&a, &b), &f)| if f { b } else { a }).collect();
+            // The feet stay where q0 puts them: the base does not move with the arm.
+            let problem = problem_for(gripper(&q));
+            assert!(!beyond_reach(&problem, &arm, &q0, 1e-6), "a point the arm reaches: {q:?}");
+        }
+        let far = problem_for(gripper(&q0) + Vector3::new(0.3, 0.0, 0.0));
+        assert!(beyond_reach(&far, &arm, &q0, 1e-6));
+        assert!(!beyond_reach(&far, &vec![true; nao.dof()], &q0, 1e-6), "the legs add reach");
+        let none = vec![false; nao.dof()];
+        assert!(!beyond_reach(&problem_for(gripper(&q0)), &none, &q0, 1e-6), "already there");
+        assert!(beyond_reach(&problem_for(gripper(&q0) + Vector3::new(0.0, 0.0, 1e-3)), &none, &q0, 1e-6));
     }
 }

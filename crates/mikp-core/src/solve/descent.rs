@@ -58,9 +58,11 @@ pub(crate) struct Ctx<'a, 'm> {
     pub(crate) effort: Effort,
 }
 
-/// How long a start goes on without progress. Every solve uses [`Effort::FULL`] but a tracker
-/// frame, which starts at the previous answer inside a small box: a frame out of reach stops
-/// as soon as its steps stop shrinking the merit, and the next frame resumes from its answer.
+/// How long a start goes on without progress, and whether anything follows it. A solve's last
+/// start has [`Effort::FULL`]; a start with more to come (a restart, a narrower stage of
+/// minimal motion) gives way sooner, and so does a tracker frame, which starts at the previous
+/// answer inside a small box: a frame out of reach stops as soon as its steps stop shrinking
+/// the merit, and the next frame resumes from its answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Effort {
     /// Iterations without a relative merit decrease of `progress` after which a start has
@@ -84,6 +86,14 @@ impl Effort {
     /// a third pass there cost 7 % more CPU per success and 0.5 % of the successes under a 5 ms
     /// budget.)
     pub(crate) const NARROWER_STAGE: Effort = Effort { last_chance: false, ..Effort::FULL };
+
+    /// A narrower stage's single start under minimal motion with supports: it keeps its last
+    /// chance (see `multi_start::solve_staged`) but gives way as start 0 does
+    /// ([`Effort::FIRST_GIVES_WAY`]): a wider stage follows. (G1 on both feet with
+    /// `Stability(0.01)`, 100 hand goals 0.2-0.6 m ahead, 52 of whose 72 answers need the legs:
+    /// median 0.52 ms with the full effort, 0.33 ms so, the same successes; Talos 88-89 % of 200
+    /// hand goals with self-collision either way, docs/benchmarks.md.)
+    pub(crate) const SUPPORTED_NARROWER_STAGE: Effort = Effort { last_chance: true, ..Effort::FIRST_GIVES_WAY };
 
     /// A restart's when more starts follow it: it gives way to the next start once
     /// [`GIVE_WAY_WINDOW`] iterations pass without a relative merit decrease of 5%, where

@@ -380,9 +380,11 @@ pub(crate) fn solve_staged(
         // Without supports a narrower stage is not the last chance: the wider stage after it
         // gives way to random restarts, which take other routes. With supports its restarts
         // perturb q0 and meet the same trap, so every stage keeps its last chance (Talos on
-        // both feet: 195 of 200 hand goals so, 191 when only the widest stage had it).
-        let effort = if problem.is_anchored() { Effort::FULL } else { Effort::NARROWER_STAGE };
-        for free in narrower {
+        // both feet: 195 of 200 hand goals so, 191 when only the widest stage had it), but
+        // gives way sooner ([`Effort::SUPPORTED_NARROWER_STAGE`]). A stage whose joints cannot
+        // reach a target ([`chains::beyond_reach`]) is not tried.
+        let effort = if problem.is_anchored() { Effort::SUPPORTED_NARROWER_STAGE } else { Effort::NARROWER_STAGE };
+        for free in narrower.iter().filter(|free| !chains::beyond_reach(problem, free, q0, opts.tolerance)) {
             let held = chains::restricted(problem.clone(), free, q0, None)?;
             let sol = solve_in(&held, q0, first, &single, t0, effort, &mut Workspace::new(&held))?;
             if sol.success {

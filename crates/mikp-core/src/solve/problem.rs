@@ -21,7 +21,7 @@ use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
 use crate::stability::{PlacedSupport, StabilityConstraint, SupportPolygon};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use std::sync::Arc;
 
 /// One pose equation of the problem, resolved against the model.
@@ -509,6 +509,15 @@ impl<'m> Problem<'m> {
     /// The links of the targets, in the spec's order.
     pub(crate) fn target_links(&self) -> impl Iterator<Item = usize> + '_ {
         self.equations.iter().filter(|e| matches!(e.origin, EquationOf::Target(_))).map(|e| e.link)
+    }
+
+    /// The targets that ask for a whole position: their link, their point in the link frame
+    /// and the world goal of that point.
+    pub(crate) fn position_targets(&self) -> impl Iterator<Item = (usize, Point3<f64>, Point3<f64>)> + '_ {
+        self.equations
+            .iter()
+            .filter(|e| matches!(e.origin, EquationOf::Target(_)) && e.mask.0[..3].iter().all(|&m| m))
+            .map(|e| (e.link, Point3::from(e.offset.translation.vector), Point3::from(e.goal.translation.vector)))
     }
 
     /// The links of the supports after the anchor (those with a loop-closure equation).
