@@ -19,8 +19,12 @@ use crate::model::Model;
 use nalgebra::{Matrix6xX, Point3};
 use std::sync::Arc;
 
-/// How far beyond its margin an active row is held \[m\] (half the activation band).
-const HOLD: f64 = 2e-3;
+/// How far beyond its margin an active row is held \[m\] (half the activation band). 1 mm,
+/// against 2 mm before: alternated runs with each gave Talos on both feet with 1 cm
+/// self-collision 90-91.5 % of 200 hand goals against 88-89 % (p95 time 66 against 170 ms in
+/// the PlaCo comparison), and 468 against 462 of 480 NAO tracker frames along the margins of
+/// 2-4 cm (docs/benchmarks.md): a row held farther pulls the joints against the targets.
+const HOLD: f64 = 1e-3;
 
 /// What a [`CollisionConstraint`] checks.
 #[derive(Debug, Clone)]
@@ -223,14 +227,14 @@ impl Constraint for CollisionConstraint {
             Checked::Obstacles { obstacles, links, .. } => links.len() * obstacles.len(),
         }
     }
-    /// Active within 4 mm of the margin.
+    /// Active within 2 mm of the margin.
     fn activation(&self) -> f64 {
         2.0 * HOLD
     }
-    /// Held 2 mm beyond the margin, or halfway to the farthest a self-collision pair gets
+    /// Held 1 mm beyond the margin, or halfway to the farthest a self-collision pair gets
     /// ([`Model::pair_reach`]): G1's wrist roll and yaw links, never more than 10.05 mm apart,
-    /// held 2 mm beyond a 1 cm margin would pull the wrist against what it cannot reach at every
-    /// step (a plan of G1 with a 1 cm margin found no via point).
+    /// held 2 mm beyond a 1 cm margin (as every row was) pulled the wrist against what it cannot
+    /// reach at every step (a plan of G1 with a 1 cm margin found no via point).
     fn hold(&self, row: usize) -> f64 {
         match &self.checked {
             Checked::SelfPairs { holds, .. } => holds[row],

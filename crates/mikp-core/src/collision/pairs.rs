@@ -137,7 +137,8 @@ mod tests {
     use crate::collision::CollisionConstraint;
 
     /// A 10 cm cube on the base, and a plate on a slider whose travel (-3 to 2 mm) leaves it
-    /// between 2 mm inside the cube and 3 mm from it (1 mm at the neutral 0): a tight pair, never more than 3 mm apart.
+    /// between 2 mm inside the cube and 3 mm from it (1 mm at the neutral 0): a tight pair,
+    /// never more than 3 mm apart.
     /// The slider's own shape, 1 m up, makes it the plate's nearest shaped ancestor: the plate is
     /// neither adjacent nor rigidly fixed to the base.
     const TIGHT: &str = r#"<robot name="tight">
