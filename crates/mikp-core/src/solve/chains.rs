@@ -82,8 +82,7 @@ fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
         return;
     }
     let world = problem.anchor().map_or(model.root(), |a| a.link);
-    let mut data = KinematicsData::new(model);
-    problem.place(q0, &mut data);
+    let data = placed(problem, q0);
     for c in problem.collisions() {
         for (r, p) in c.proximities(&data.link_poses, c.margin()) {
             if p.distance < c.row_margin(r) {
@@ -107,11 +106,13 @@ fn mark_colliding(problem: &Problem<'_>, q0: &[f64], free: &mut [bool]) {
 /// inside the bound may still be out of the stage's reach. (G1 on both feet, hand goals
 /// 0.2-0.6 m ahead: 25 of the 52 goals that need the legs lie beyond the arm's and waist's
 /// bound, and their arm stage, which failed after about 30 iterations and a repair, is skipped.)
-pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], q0: &[f64], tolerance: f64) -> bool {
+/// `data` holds the link poses at `q0` ([`placed`]), shared by every stage of a solve.
+pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], data: &KinematicsData, tolerance: f64) -> bool {
     let model = problem.model;
     let from = problem.anchor().map_or(model.root(), |a| a.link);
-    let mut data = KinematicsData::new(model);
-    problem.place(q0, &mut data);
+    // Each joint on a path by its child link, whose origin is the joint's origin.
+    let joint_of =
+        |child: usize| &model.joints()[model.links()[child].parent_joint.expect("below the common ancestor")];
     problem.position_targets().any(|(link, offset, goal)| {
         let point = data.link_poses[link] * offset;
         // The joints on the path, in order from `from`: up to the common ancestor, then down.
@@ -120,14 +121,10 @@ pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], q0: &[f64], tol
         let mut down: Vec<usize> =
             std::iter::successors(Some(link), |&l| model.parent_link(l)).take_while(|&l| l != top).collect();
         down.reverse();
-        // Each joint by its child link, whose origin is the joint's origin.
         let path: Vec<usize> = up.chain(down).collect();
-        let is_free = |child: usize| {
-            let joint = &model.joints()[model.links()[child].parent_joint.expect("below the common ancestor")];
-            match joint.coordinate {
-                Coordinate::Index(i) | Coordinate::Mimic { index: i, .. } => free[i],
-                Coordinate::None => false,
-            }
+        let is_free = |child: usize| match joint_of(child).coordinate {
+            Coordinate::Index(i) | Coordinate::Mimic { index: i, .. } => free[i],
+            Coordinate::None => false,
         };
         let origin = |child: usize| Point3::from(data.link_poses[child].translation.vector);
         let Some(first) = path.iter().position(|&c| is_free(c)) else {
@@ -136,7 +133,7 @@ pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], q0: &[f64], tol
         let mut bound = 0.0;
         let mut last = origin(path[first]);
         for &child in &path[first..] {
-            let joint = &model.joints()[model.links()[child].parent_joint.expect("below the common ancestor")];
+            let joint = joint_of(child);
             if joint.kind == JointKind::Prismatic && is_free(child) {
                 bound += joint.limits.upper - joint.limits.lower;
             }
@@ -146,6 +143,14 @@ pub(crate) fn beyond_reach(problem: &Problem<'_>, free: &[bool], q0: &[f64], tol
         bound += (point - last).norm();
         (goal - origin(path[first])).norm() > bound + tolerance
     })
+}
+
+/// The link poses of `problem` at `q0` (the root placed by the anchoring support or the base
+/// pose).
+pub(crate) fn placed(problem: &Problem<'_>, q0: &[f64]) -> KinematicsData {
+    let mut data = KinematicsData::new(problem.model);
+    problem.place(q0, &mut data);
+    data
 }
 
 /// Drops every set equal to the one before it.
@@ -260,13 +265,16 @@ mod tests {
             let q: Vec<f64> = q0.iter().zip(&random).zip(&arm).map(|((&a, &b), &f)| if f { b } else { a }).collect();
             // The feet stay where q0 puts them: the base does not move with the arm.
             let problem = problem_for(gripper(&q));
-            assert!(!beyond_reach(&problem, &arm, &q0, 1e-6), "a point the arm reaches: {q:?}");
+            assert!(!beyond_reach(&problem, &arm, &placed(&problem, &q0), 1e-6), "a point the arm reaches: {q:?}");
         }
         let far = problem_for(gripper(&q0) + Vector3::new(0.3, 0.0, 0.0));
-        assert!(beyond_reach(&far, &arm, &q0, 1e-6));
-        assert!(!beyond_reach(&far, &vec![true; nao.dof()], &q0, 1e-6), "the legs add reach");
+        let at = |problem: &Problem<'_>| placed(problem, &q0);
+        assert!(beyond_reach(&far, &arm, &at(&far), 1e-6));
+        assert!(!beyond_reach(&far, &vec![true; nao.dof()], &at(&far), 1e-6), "the legs add reach");
         let none = vec![false; nao.dof()];
-        assert!(!beyond_reach(&problem_for(gripper(&q0)), &none, &q0, 1e-6), "already there");
-        assert!(beyond_reach(&problem_for(gripper(&q0) + Vector3::new(0.0, 0.0, 1e-3)), &none, &q0, 1e-6));
+        let there = problem_for(gripper(&q0));
+        assert!(!beyond_reach(&there, &none, &at(&there), 1e-6), "already there");
+        let above = problem_for(gripper(&q0) + Vector3::new(0.0, 0.0, 1e-3));
+        assert!(beyond_reach(&above, &none, &at(&above), 1e-6));
     }
 }

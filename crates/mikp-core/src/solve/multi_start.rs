@@ -384,7 +384,12 @@ pub(crate) fn solve_staged(
         // gives way sooner ([`Effort::SUPPORTED_NARROWER_STAGE`]). A stage whose joints cannot
         // reach a target ([`chains::beyond_reach`]) is not tried.
         let effort = if problem.is_anchored() { Effort::SUPPORTED_NARROWER_STAGE } else { Effort::NARROWER_STAGE };
-        for free in narrower.iter().filter(|free| !chains::beyond_reach(problem, free, q0, opts.tolerance)) {
+        // The link poses at q0, placed once for every stage's reach test.
+        let at_q0 = std::cell::OnceCell::new();
+        let reachable = |free: &&Vec<bool>| {
+            !chains::beyond_reach(problem, free, at_q0.get_or_init(|| chains::placed(problem, q0)), opts.tolerance)
+        };
+        for free in narrower.iter().filter(reachable) {
             let held = chains::restricted(problem.clone(), free, q0, None)?;
             let sol = solve_in(&held, q0, first, &single, t0, effort, &mut Workspace::new(&held))?;
             if sol.success {
