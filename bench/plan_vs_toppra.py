@@ -7,8 +7,10 @@ and path). The path mikp times is handed to toppra as a cubic spline through 400
 configurations (sampled evenly in time and parameterised by their cumulative joint-space
 distance), with the plan's limits, on a grid of 1000 points; where mikp's path stops (a
 piece of the spline replaced by its linear segment, see docs/planning.md) toppra times each
-section between stops from rest to rest. toppra times that path a second time with the ZMP
-as well: the cart-table ZMP ``margin`` inside the hull of the supports' contact points, the
+section between stops from rest to rest. toppra times the path of the plan with the ZMP (the
+same as the ``zmp=False`` plan's, or the CoM-aware one the planner keeps when the ZMP slows
+the motion, docs/planning.md step 6) with the ZMP as well: the cart-table ZMP ``margin``
+inside the hull of the supports' contact points, the
 CoM from mikp's forward kinematics with the root placed by the first support, its path
 derivatives by central differences (the oracle of the ZMP-constrained duration). Reported:
 durations (mikp without the ZMP against toppra's, mikp with the ZMP against toppra's with it,
@@ -212,6 +214,15 @@ def toppra_duration(plan: mikp.Plan, zmp: ZmpConstraint | None = None) -> tuple[
     return total, elapsed
 
 
+def same_path(zmp_plan: mikp.Plan, free: mikp.Plan) -> str:
+    """Which via points the plan with the ZMP kept: the ``zmp=False`` plan's (the nearest IK
+    answers) or the CoM-aware ones, with its numbers of via points and stops."""
+    same = len(zmp_plan.waypoints) == len(free.waypoints) and all(
+        np.array_equal(a, b) for a, b in zip(zmp_plan.waypoints, free.waypoints)
+    )
+    return f"{'nearest' if same else 'CoM-aware'} {len(zmp_plan.waypoints)}/{len(zmp_plan.stops)}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3, help="timings are the best of this many runs")
@@ -221,7 +232,7 @@ def main() -> None:
     head = (
         f"{'plan':<18} {'via':>4} {'stops':>5} {'mikp no ZMP [s]':>15} {'toppra [s]':>10} {'ratio':>6} "
         f"{'mikp ZMP [s]':>12} {'toppra ZMP [s]':>14} {'ratio':>6} {'bound [s]':>9} {'old law [s]':>11} "
-        f"{'mikp plan [ms]':>14} {'no ZMP':>7} {'geometry':>8} {'toppra [ms]':>11} {'ZMP':>6}"
+        f"{'mikp plan [ms]':>14} {'no ZMP':>7} {'geometry':>8} {'toppra [ms]':>11} {'ZMP':>6} {'ZMP path (via/stops)':>20}"
     )
     print(head)
     for name, robot, q0, steps, margin in cases(robots_dir(args.robots)):
@@ -245,7 +256,7 @@ def main() -> None:
             clock["geometry"].append(t3 - t2)
             duration, elapsed = toppra_duration(free)
             clock["toppra"].append(elapsed)
-            duration_zmp, elapsed = toppra_duration(free, zmp)
+            duration_zmp, elapsed = toppra_duration(zmp_plan, zmp)
             clock["toppra_zmp"].append(elapsed)
         old = robot.plan(q0, steps, timing="min_jerk_segments", interpolation="linear", **kw)  # type: ignore[arg-type]
         ms = {k: min(v) * 1e3 for k, v in clock.items()}
@@ -253,7 +264,7 @@ def main() -> None:
             f"{name:<18} {len(free.waypoints):>4} {len(free.stops):>5} {free.duration:>15.3f} {duration:>10.3f} "
             f"{free.duration / duration:>6.3f} {zmp_plan.duration:>12.3f} {duration_zmp:>14.3f} "
             f"{zmp_plan.duration / duration_zmp:>6.3f} {lipm_bound(zmp_plan, support, margin):>9.3f} {old.duration:>11.3f} {ms['zmp']:>14.0f} {ms['free']:>7.0f} "
-            f"{ms['geometry']:>8.0f} {ms['toppra']:>11.0f} {ms['toppra_zmp']:>6.0f}",
+            f"{ms['geometry']:>8.0f} {ms['toppra']:>11.0f} {ms['toppra_zmp']:>6.0f} {same_path(zmp_plan, free):>20}",
             flush=True,
         )
         assert free.success and zmp_plan.success, (free, zmp_plan)

@@ -244,6 +244,26 @@ mod nao_plans {
         assert!(p.times.windows(2).all(|w| w[1] > w[0]));
     }
 
+    /// The stand-to-sit's nearest via points lean the GCoM onto the margin and the ZMP slows
+    /// its motion 1.4x; the planner keeps the CoM-aware via points instead, whose motion the ZMP
+    /// barely slows, with the ZMP margin kept at every checked instant.
+    #[test]
+    fn the_zmp_keeps_its_room_on_the_com_aware_path() {
+        let nao = models::nao();
+        let q0 = stand();
+        let opts = PlanOptions {
+            constraints: vec![ConstraintSpec::Stability(Stability::new(0.01))],
+            ..PlanOptions::default()
+        };
+        let step = [torso_step(&nao, &q0, -0.09, -0.05)];
+        let with_zmp = plan(&nao, &q0, &Pose::identity(), &step, &opts, &mut |_, _| {}).unwrap();
+        let free =
+            plan(&nao, &q0, &Pose::identity(), &step, &PlanOptions { zmp: false, ..opts }, &mut |_, _| {}).unwrap();
+        assert!(with_zmp.success && free.success);
+        assert!(with_zmp.duration() <= 1.2 * free.duration(), "{} s vs {} s", with_zmp.duration(), free.duration());
+        assert!(with_zmp.metrics.min_zmp_margin.unwrap() >= 0.01 - 1e-9);
+    }
+
     #[test]
     fn a_safe_transition_needs_no_via_point_and_a_far_reach_does() {
         let nao = models::nao();

@@ -5,10 +5,11 @@ mod common;
 
 use common::{Rng, fk};
 use mikp_core::math::Pose;
-use mikp_core::problem::{Spec, Support, Target};
-use mikp_core::solve::Problem;
-use mikp_core::{models, stability};
+use mikp_core::problem::{ConstraintSpec, Spec, Support, Target};
+use mikp_core::solve::{Evaluation, Problem};
+use mikp_core::{KinematicsData, models, stability};
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 #[test]
 fn stability_rows_match_finite_differences_on_a_floating_base() {
@@ -27,18 +28,56 @@ fn stability_rows_match_finite_differences_on_a_floating_base() {
         let q = rng.configuration(&nao);
         let ev = problem.evaluate_at(&q).unwrap();
         let first = problem.rows() - stability_rows(&problem);
-        let h = 1e-6;
-        for c in 0..nao.dof() {
-            let (mut qp, mut qm) = (q.clone(), q.clone());
-            qp[c] += h;
-            qm[c] -= h;
-            let (ep, em) = (problem.evaluate_at(&qp).unwrap(), problem.evaluate_at(&qm).unwrap());
-            for r in first..problem.rows() {
-                let fd = -(ep.e[r] - em.e[r]) / (2.0 * h);
-                let j = ev.jacobian[(r, c)];
-                assert!((fd - j).abs() < 1e-6, "row {r}, joint {c}: {j} vs finite differences {fd}");
-            }
+        assert_jacobian_rows(&problem, &q, &ev, first);
+    }
+}
+
+/// The Jacobian rows `first..` of `problem` at `q` against central differences of the residual
+/// (`e = -C` for active rows and objectives).
+fn assert_jacobian_rows(problem: &Problem<'_>, q: &[f64], at_q: &Evaluation, first: usize) {
+    let h = 1e-6;
+    for c in 0..q.len() {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[c] += h;
+        qm[c] -= h;
+        let (ep, em) = (problem.evaluate_at(&qp).unwrap(), problem.evaluate_at(&qm).unwrap());
+        for r in first..problem.rows() {
+            let fd = -(ep.e[r] - em.e[r]) / (2.0 * h);
+            let j = at_q.jacobian[(r, c)];
+            assert!((fd - j).abs() < 1e-6, "row {r}, joint {c}: {j} vs finite differences {fd}");
         }
+    }
+}
+
+#[test]
+fn com_centring_rows_match_finite_differences_and_the_direct_gcom() {
+    let nao = models::nao();
+    let mut rng = Rng::new(11);
+    let supports = [Support::new("l_sole"), Support::new("r_sole")];
+    let targets = [Target::position("r_gripper", Vector3::zeros())];
+    for _ in 0..5 {
+        let q0 = rng.configuration(&nao);
+        let plain = Spec::from_parts(&targets, &supports, &q0, &Pose::identity()).build(&nao).unwrap();
+        let polygon = plain.support_polygon(-Vector3::z()).unwrap();
+        let centre = nalgebra::Vector2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
+        let weight = 10.0;
+        let term = stability::ComCentring::new(polygon.clone(), centre, weight);
+        let problem = Spec::from_parts(&targets, &supports, &q0, &Pose::identity())
+            .constraint(ConstraintSpec::Custom(Arc::new(term)))
+            .build(&nao)
+            .unwrap();
+        let q = rng.configuration(&nao);
+        let ev = problem.evaluate_at(&q).unwrap();
+        let first = problem.rows() - 2;
+        // The rows are `sqrt(w) (GCoM - centre)`, their residual the negative.
+        let mut data = KinematicsData::new(&nao);
+        data.update(&nao, &q, &problem.base_pose_at(&q)).unwrap();
+        let gcom = polygon.project(&data.com(&nao).unwrap());
+        for k in 0..2 {
+            let direct = -weight.sqrt() * (gcom[k] - centre[k]);
+            assert!((ev.e[first + k] - direct).abs() < 1e-12, "row {k}: {} vs {direct}", ev.e[first + k]);
+        }
+        assert_jacobian_rows(&problem, &q, &ev, first);
     }
 }
 

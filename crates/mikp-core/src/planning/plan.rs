@@ -48,7 +48,9 @@ use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, SolveOptions, Spec, Support, Target};
 use crate::solve::{FirstStart, Problem, solve_from, solve_staged};
-use nalgebra::{Point3, Vector3};
+use crate::stability::{ComCentring, SupportPolygon};
+use nalgebra::{Point3, Vector2, Vector3};
+use std::sync::Arc;
 
 pub use super::trajectory::Segment;
 
@@ -66,8 +68,17 @@ pub const EXPORT_PERIOD: f64 = 0.001;
 pub const ZMP_ROOM: f64 = 0.003;
 
 /// The fraction of a step's way up to which via points are first asked for [`ZMP_ROOM`] and
-/// [`LIMIT_ROOM`].
+/// [`LIMIT_ROOM`] (and, in the CoM-aware search, keep their GCoM near its start).
 const ROOM_UNTIL: f64 = 0.9;
+
+/// Weight of the CoM-aware search's [`ComCentring`] term (the GCoM in metres against the
+/// targets' and supports' equations, which come first): 10 draws it back in a few tens of
+/// iterations on the NAO and Talos (measured with 1, 10 and 100 in `docs/benchmarks.md`).
+const CENTRING_WEIGHT: f64 = 10.0;
+
+/// How much longer than without it the ZMP must make a motion for the planner to search for
+/// a CoM-aware path as well.
+const CENTRING_TRIGGER: f64 = 1.1;
 
 /// Room \[rad or m\] the planner first asks the IK answers of via points of a plan with
 /// stability (as for [`ZMP_ROOM`]) to keep from the joint limits, on every joint whose range is wider than four
@@ -689,7 +700,7 @@ pub fn plan(
     // A plan keeps the limits at every instant: it cannot start outside them.
     model.check_within_limits(q0, "q0")?;
     opts.validate()?;
-    let acceleration = opts.acceleration_limits(model)?;
+    let acceleration_limits = opts.acceleration_limits(model)?;
     let jerk_link = opts.jerk_link.as_deref().map(|l| model.link_id(l)).transpose()?;
     let mut checker = Checker { model, bounds: SpeedBounds::new(model), opts, data: KinematicsData::new(model) };
     let mut out = Plan {
@@ -702,134 +713,57 @@ pub fn plan(
         stable: opts.stability().is_some(),
         steps_reached: 0,
         velocity_limits: model.velocity_limits(),
-        acceleration_limits: acceleration,
+        acceleration_limits,
         frames: Vec::new(),
     };
-    let (mut q, mut base) = (q0.to_vec(), *base_pose);
-    let mut step_vias: Vec<Vec<Vec<f64>>> = Vec::new();
-    // The via points' solves: one stage, on the joints the goal's stage left free ([`bounded`]).
-    let via = PlanOptions { solve: SolveOptions { minimal_motion: false, ..opts.solve.clone() }, ..opts.clone() };
-    let roomy = via.with_room();
-    let roomy_limits = limits_with_room(model);
-    // The IK attempts of a via point, most room first: with stability, for the ZMP and from the
-    // joint limits, then from the joint limits alone; last (first and only without stability:
-    // the step's goal is then its solve) none.
-    let attempts: Vec<(&PlanOptions, bool)> =
-        roomy.iter().flat_map(|r| [(r, true), (&via, true)]).chain([(&via, false)]).collect();
-    for (k, step) in steps.iter().enumerate() {
-        let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
-        // The goal by minimal motion's stages; the via points of the step keep the joints its
-        // stage held where they are, so that they do not switch between stages on the way.
-        let (goal, free) = solve_goal(&problem, &q, opts)?;
-        if !goal.success {
-            out.success = false;
-            break;
-        }
-        let mut data = KinematicsData::new(model);
-        data.update(model, &q, &base)?;
-        let line = step.targets.first().map(|t| {
-            let link = model.link_id(&t.link).expect("checked by the problem");
-            let point = Point3::from(t.offset.translation.vector);
-            (link, point, data.link_poses[link] * point, Point3::from(t.pose.translation.vector))
-        });
-        let frame = StepFrame {
-            anchor: problem.anchor().copied(),
-            collisions: problem.collisions().to_vec(),
-            base,
-            polygon: problem.stability().map(|s| s.polygon.clone()),
-            line,
-            loops: step
-                .supports
-                .iter()
-                .skip(1)
-                .map(|s| {
-                    let link = model.link_id(&s.link).expect("checked by the problem");
-                    let point = Point3::from(s.offset.translation.vector);
-                    (link, point, data.link_poses[link] * point)
-                })
-                .collect(),
-        };
-        // Algorithm 13: the farthest reachable, certified point along the line, repeatedly.
-        let mut vias = vec![q.clone()];
-        let mut done = 0.0f64;
-        let mut current = q.clone();
-        let mut reached = false;
-        while vias.len() <= opts.max_via_points.saturating_add(1) {
-            // The goal as seen from here: the IK answer warm-started at the current via point
-            // (a redundant robot has many; the nearest keeps the last segment short), with room
-            // for the ZMP and from the joint limits first.
-            for &(o, room) in &attempts {
-                let p = o.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
-                let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
-                let near = solve_step(&p, &current, o)?;
-                let finish = if near.success { near.q } else { goal.q.clone() };
-                if checker.certify_segment(&frame, &current, &finish).ok {
-                    vias.push(finish);
-                    reached = true;
-                    break;
-                }
-            }
-            if reached {
-                break;
-            }
-            let mut next = None;
-            for halving in 1..=10 {
-                let lambda = done + (1.0 - done) * 0.5f64.powi(halving);
-                let targets: Vec<Target> =
-                    step.targets.iter().map(|t| toward(model, t, &frame, &current, lambda)).collect();
-                // Supports at the step's start, the solve warm-started at the last via point,
-                // with room for the ZMP and from the joint limits first, except on the last
-                // tenth of the way (the goal may have none: the way to it would never end).
-                for &(o, room) in attempts.iter().filter(|(_, room)| !room || lambda <= ROOM_UNTIL) {
-                    let p = o.step_spec(targets.clone(), &step.supports, &q, &base).build(model)?;
-                    let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
-                    let sol = solve_step(&p, &current, o)?;
-                    if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
-                        next = Some((lambda, sol.q));
-                        break;
-                    }
-                }
-                if next.is_some() {
-                    break;
-                }
-            }
-            let Some((lambda, qv)) = next else { break };
-            vias.push(qv.clone());
-            current = qv;
-            done = lambda;
-        }
-        if !reached {
-            out.success = false;
-            out.stable = false;
-            break;
-        }
-        if let Some((_, _, a, b)) = frame.line {
-            out.metrics.distance += (b - a).norm();
-        }
-        q = vias.last().expect("the goal was pushed").clone();
-        base = frame.base_at(model, &q, &mut checker.data);
-        out.frames.push(frame);
-        step_vias.push(vias);
-        out.steps_reached = k + 1;
-        progress(k + 1, steps.len());
-    }
+    let mut vias = search(&mut checker, q0, base_pose, steps, false, progress)?;
     // The jerk point: on `jerk_link` (the first target's point when it is on that link, else
     // the origin), by default the first step's first target point.
-    let first = out.frames.first().and_then(|f| f.line).map(|(l, p, _, _)| (l, p));
+    let first = vias.frames.first().and_then(|f| f.line).map(|(l, p, _, _)| (l, p));
     let jerk_point = match jerk_link {
         Some(l) => Some((l, first.filter(|f| f.0 == l).map_or(Point3::origin(), |f| f.1))),
         None => first,
     };
-    let timer = Timer {
-        model,
-        frames: &out.frames,
-        velocity: out.velocity_limits.clone(),
-        acceleration: out.acceleration_limits.clone(),
-        margin: opts.stability().map(|s| s.0).filter(|_| opts.zmp),
-    };
+    let margin = opts.stability().map(|s| s.0).filter(|_| opts.zmp);
     let mut data = KinematicsData::new(model);
-    let paths = geometry(&mut checker, &out.frames, &step_vias, steps, KNOT_FAMILY[0], jerk_point)?;
-    let mut segments = time_paths(&timer, paths, opts, &mut data)?;
+    let paths = geometry(&mut checker, &vias.frames, &vias.points, steps, KNOT_FAMILY[0], jerk_point)?;
+    let mut segments =
+        time_paths(&Timer::new(model, &vias.frames, &out.acceleration_limits, margin), paths.clone(), opts, &mut data)?;
+    // A CoM-aware path: when the ZMP lengthens the motion by more than `CENTRING_TRIGGER`, the
+    // via points are searched again with their GCoM kept near its start (see `search`), and
+    // the faster of the two timed motions is kept (both are certified the same way).
+    if margin.is_some() && vias.complete && opts.timing == Timing::Optimal {
+        let with_zmp: f64 = segments.iter().map(|s| s.duration).sum();
+        let free = time_paths(
+            &Timer { margin: None, ..Timer::new(model, &vias.frames, &out.acceleration_limits, margin) },
+            paths,
+            opts,
+            &mut data,
+        )?;
+        if with_zmp > CENTRING_TRIGGER * free.iter().map(|s| s.duration).sum::<f64>() {
+            let centred = search(&mut checker, q0, base_pose, steps, true, &mut |_, _| {})?;
+            if centred.complete {
+                let paths =
+                    geometry(&mut checker, &centred.frames, &centred.points, steps, KNOT_FAMILY[0], jerk_point)?;
+                let timed = time_paths(
+                    &Timer::new(model, &centred.frames, &out.acceleration_limits, margin),
+                    paths,
+                    opts,
+                    &mut data,
+                )?;
+                if timed.iter().map(|s| s.duration).sum::<f64>() < with_zmp {
+                    (vias, segments) = (centred, timed);
+                }
+            }
+        }
+    }
+    out.success = vias.complete;
+    out.stable &= vias.complete;
+    out.steps_reached = vias.frames.len();
+    out.metrics.distance = vias.distance;
+    out.frames = vias.frames;
+    let step_vias = vias.points;
+    let timer = Timer::new(model, &out.frames, &out.acceleration_limits, margin);
     // speed and duration: one uniform stretch of the whole motion.
     let total: f64 = segments.iter().map(|s| s.duration).sum();
     let factor = match opts.duration {
@@ -968,6 +902,168 @@ pub fn plan(
         || (out.metrics.max_velocity_ratio <= 1.0 + 1e-9 && out.metrics.max_acceleration_ratio <= 1.0 + 1e-9 && zmp_ok);
     out.success &= out.metrics.feasible && (opts.stability().is_none() || out.stable) && timed;
     Ok(out)
+}
+
+/// The via points of a plan's steps (Algorithm 13) and the frames their pieces are checked in.
+struct Vias {
+    /// One frame per step reached.
+    frames: Vec<StepFrame>,
+    /// Per step reached: its via points, from its start to its goal.
+    points: Vec<Vec<Vec<f64>>>,
+    /// Every step was reached.
+    complete: bool,
+    /// Sum over the steps reached of the first target's start-to-goal distance \[m\] (Eq. 7.1).
+    distance: f64,
+}
+
+/// Algorithm 13 for every step in turn from `q0`: the farthest reachable, certified point
+/// along the first target's line, repeatedly, until the step's goal. With `centring` (and
+/// stability), the IK solves of the via points up to [`ROOM_UNTIL`] of the way (and of the goal
+/// as seen from them) also draw the GCoM to where it was at the step's start ([`ComCentring`]
+/// with [`CENTRING_WEIGHT`]), every halving of the way asked first with room from the joint
+/// limits and only then without; beyond [`ROOM_UNTIL`] they are the nearest answers, so that
+/// the way into a goal that needs the GCoM elsewhere stays continuous (the term's optimum
+/// jumps where the room from the limits ends).
+fn search(
+    checker: &mut Checker<'_>,
+    q0: &[f64],
+    base_pose: &Pose,
+    steps: &[Step],
+    centring: bool,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vias> {
+    let (model, opts) = (checker.model, checker.opts);
+    let (mut q, mut base) = (q0.to_vec(), *base_pose);
+    let mut out = Vias { frames: Vec::new(), points: Vec::new(), complete: true, distance: 0.0 };
+    // The via points' solves: one stage, on the joints the goal's stage left free ([`bounded`]).
+    let via = PlanOptions { solve: SolveOptions { minimal_motion: false, ..opts.solve.clone() }, ..opts.clone() };
+    let roomy = via.with_room();
+    let roomy_limits = limits_with_room(model);
+    // The IK attempts of a via point, most room first: with stability, for the ZMP and from the
+    // joint limits, then from the joint limits alone; last (first and only without stability:
+    // the step's goal is then its solve) none.
+    let attempts: Vec<(&PlanOptions, bool)> =
+        roomy.iter().flat_map(|r| [(r, true), (&via, true)]).chain([(&via, false)]).collect();
+    for (k, step) in steps.iter().enumerate() {
+        let problem = opts.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
+        // The goal by minimal motion's stages; the via points of the step keep the joints its
+        // stage held where they are, so that they do not switch between stages on the way.
+        let (goal, free) = solve_goal(&problem, &q, opts)?;
+        if !goal.success {
+            out.complete = false;
+            break;
+        }
+        let mut data = KinematicsData::new(model);
+        data.update(model, &q, &base)?;
+        // With `centring`, the via points' GCoM is drawn to where it is at the step's start.
+        let centre = match (centring, problem.stability()) {
+            (true, Some(s)) => data.com(model).map(|c| (s.polygon.clone(), s.polygon.project(&c))),
+            _ => None,
+        };
+        let line = step.targets.first().map(|t| {
+            let link = model.link_id(&t.link).expect("checked by the problem");
+            let point = Point3::from(t.offset.translation.vector);
+            (link, point, data.link_poses[link] * point, Point3::from(t.pose.translation.vector))
+        });
+        let frame = StepFrame {
+            anchor: problem.anchor().copied(),
+            collisions: problem.collisions().to_vec(),
+            base,
+            polygon: problem.stability().map(|s| s.polygon.clone()),
+            line,
+            loops: step
+                .supports
+                .iter()
+                .skip(1)
+                .map(|s| {
+                    let link = model.link_id(&s.link).expect("checked by the problem");
+                    let point = Point3::from(s.offset.translation.vector);
+                    (link, point, data.link_poses[link] * point)
+                })
+                .collect(),
+        };
+        // Algorithm 13: the farthest reachable, certified point along the line, repeatedly.
+        let mut vias = vec![q.clone()];
+        let mut done = 0.0f64;
+        let mut current = q.clone();
+        let mut reached = false;
+        while vias.len() <= opts.max_via_points.saturating_add(1) {
+            // The goal as seen from here: the IK answer warm-started at the current via point
+            // (a redundant robot has many; the nearest keeps the last segment short), with room
+            // for the ZMP and from the joint limits first.
+            for &(o, room) in &attempts {
+                let p = o.step_spec(step.targets.clone(), &step.supports, &q, &base).build(model)?;
+                let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
+                let p = centred(p, centre.as_ref().filter(|_| done <= ROOM_UNTIL))?;
+                let near = solve_step(&p, &current, o)?;
+                let finish = if near.success { near.q } else { goal.q.clone() };
+                if checker.certify_segment(&frame, &current, &finish).ok {
+                    vias.push(finish);
+                    reached = true;
+                    break;
+                }
+            }
+            if reached {
+                break;
+            }
+            let mut next = None;
+            // The CoM-aware search asks every halving for room from the joint limits before any
+            // without: its term pushes joints onto the bounds it is given, and the spline through
+            // via points on the limits themselves overshoots them.
+            let passes: &[Option<bool>] = if centre.is_some() { &[Some(true), Some(false)] } else { &[None] };
+            'halvings: for &pass in passes {
+                for halving in 1..=10 {
+                    let lambda = done + (1.0 - done) * 0.5f64.powi(halving);
+                    let targets: Vec<Target> =
+                        step.targets.iter().map(|t| toward(model, t, &frame, &current, lambda)).collect();
+                    // Supports at the step's start, the solve warm-started at the last via point,
+                    // with room for the ZMP and from the joint limits first, except on the last
+                    // tenth of the way (the goal may have none: the way to it would never end).
+                    let within = lambda <= ROOM_UNTIL;
+                    let tried =
+                        attempts.iter().filter(|(_, room)| (!room || within) && pass.is_none_or(|p| p == *room));
+                    for &(o, room) in tried {
+                        let p = o.step_spec(targets.clone(), &step.supports, &q, &base).build(model)?;
+                        let p = bounded(p, room.then_some(&roomy_limits), free.as_deref(), &q)?;
+                        let p = centred(p, centre.as_ref().filter(|_| within))?;
+                        let sol = solve_step(&p, &current, o)?;
+                        if sol.success && checker.certify_segment(&frame, &current, &sol.q).ok {
+                            next = Some((lambda, sol.q));
+                            break 'halvings;
+                        }
+                    }
+                }
+            }
+            let Some((lambda, qv)) = next else { break };
+            vias.push(qv.clone());
+            current = qv;
+            done = lambda;
+        }
+        if !reached {
+            out.complete = false;
+            break;
+        }
+        if let Some((_, _, a, b)) = frame.line {
+            out.distance += (b - a).norm();
+        }
+        q = vias.last().expect("the goal was pushed").clone();
+        base = frame.base_at(model, &q, &mut checker.data);
+        out.frames.push(frame);
+        out.points.push(vias);
+        progress(k + 1, steps.len());
+    }
+    Ok(out)
+}
+
+/// `problem` with the GCoM drawn to `centre` (the polygon and the point in its plane
+/// coordinates) when given.
+fn centred<'m>(problem: Problem<'m>, centre: Option<&(SupportPolygon, Vector2<f64>)>) -> Result<Problem<'m>> {
+    match centre {
+        Some((polygon, point)) => {
+            problem.with_constraint(Arc::new(ComCentring::new(polygon.clone(), *point, CENTRING_WEIGHT)))
+        }
+        None => Ok(problem),
+    }
 }
 
 /// Each of `paths` (with the step of each of its pieces) as a segment with its time law: the

@@ -208,6 +208,14 @@ pub(crate) struct Timer<'a> {
     pub(crate) margin: Option<f64>,
 }
 
+impl<'a> Timer<'a> {
+    /// The timer of a plan's `frames` under the model's velocity limits, `acceleration` and
+    /// the ZMP `margin`.
+    pub(crate) fn new(model: &'a Model, frames: &'a [StepFrame], acceleration: &[f64], margin: Option<f64>) -> Self {
+        Timer { model, frames, velocity: model.velocity_limits(), acceleration: acceleration.to_vec(), margin }
+    }
+}
+
 /// The CoM and its first two derivatives along the path at `s` (world frame).
 struct ComAlong {
     c: Vector3<f64>,

@@ -454,7 +454,7 @@ impl<'m> Problem<'m> {
 
     /// Adds a constraint or optimisation term (seed section 6.1), after
     /// [`Constraint::validate`] accepts it for this model.
-    fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Result<Self> {
+    pub(crate) fn with_constraint(mut self, constraint: Arc<dyn Constraint>) -> Result<Self> {
         constraint.validate(self.model)?;
         self.constraints.push(Placed { constraint, group: 0, row: 0 });
         self.layout();

@@ -11,12 +11,14 @@
 //!   per direction by the small warm-started simplex of `simplex`), as a [`SupportPolygon`].
 //! - [`StabilityConstraint`]: `margin(q) >= m` as linearisable half-plane rows for the solvers.
 
+mod centring;
 mod constraint;
 pub mod contacts;
 pub mod equilibrium;
 mod polygon;
 mod simplex;
 
+pub use centring::ComCentring;
 pub use constraint::StabilityConstraint;
 pub use equilibrium::{EmptyRegion, FrictionContact, equilibrium_region};
 pub use polygon::{MAX_CONTACT_COORDINATE, PolygonShape, SupportPolygon, plane_axes};
