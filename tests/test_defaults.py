@@ -25,6 +25,7 @@ CALLABLES = [
     ("Stability", "__new__", ["Stability"]),
     ("JointChange", "__new__", ["JointChange"]),
     ("Posture", "__new__", ["Posture"]),
+    ("ComCentring", "__new__", ["ComCentring"]),
     ("SelfCollision", "__new__", ["SelfCollision"]),
     ("Collision", "__new__", ["Collision"]),
     ("Robot", "decomposed_collision", ["decomposed_collision"]),

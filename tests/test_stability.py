@@ -248,3 +248,67 @@ def test_a_failed_stable_solve_still_keeps_the_feet_and_the_margin(nao: mikp.Rob
     for foot in ("l_sole", "r_sole"):
         np.testing.assert_allclose(after[foot], before[foot], atol=1e-6)
     assert nao_margin_independent(nao, sol.q, sol.base_pose) >= 0.01 - 1e-6
+
+
+def polygon_centroid(points: np.ndarray) -> np.ndarray:
+    """The area centroid of the convex hull of ``points`` (x, y), by the shoelace formula."""
+    p = hull(points)
+    q = np.roll(p, -1, axis=0)
+    cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
+    return np.sum((p + q) * cross[:, None], axis=0) / (3.0 * np.sum(cross))
+
+
+def test_com_centring_draws_the_gcom_to_the_centroid_or_a_point_through_every_entry_point(nao: mikp.Robot) -> None:
+    """``ComCentring`` keeps the target, the feet and the margin (checked with fresh FK) and
+    moves the GCoM towards the soles' centroid (computed here from the contact points), or
+    towards a given point; ``solve_batch``, ``plan``, the tracker and ``velocity_step`` take it."""
+    q0 = nao.postures["stand"]
+    hand = nao.link_pose(q0, "r_gripper")[:3, 3] + np.array([0.12, 0.0, -0.05])
+    target = [mikp.Target("r_gripper", hand)]
+    poses = nao.fk(q0)
+    soles = np.vstack([nao.contact_points(s) @ poses[s][:3, :3].T + poses[s][:3, 3] for s in ("l_sole", "r_sole")])
+    centroid = polygon_centroid(soles[:, :2])
+    stable = mikp.Stability(0.01)
+    plain = nao.solve(target, supports=FEET, q0=q0, constraints=[stable])
+    for point, term in ((centroid, mikp.ComCentring()), (centroid + [0.02, 0.03], mikp.ComCentring(centroid + [0.02, 0.03]))):
+        sol = nao.solve(target, supports=FEET, q0=q0, constraints=[stable, term], minimal_motion=False)
+        assert sol.success
+        after = nao.fk(sol.q, base_pose=sol.base_pose)
+        assert np.linalg.norm(after["r_gripper"][:3, 3] - hand) < 1e-5
+        for foot in ("l_sole", "r_sole"):
+            np.testing.assert_allclose(after[foot], poses[foot], atol=1e-6)
+        assert nao_margin_independent(nao, sol.q, sol.base_pose) >= 0.01 - 1e-6
+        gcom = lambda s: nao.com(s.q, base_pose=s.base_pose)[:2]  # noqa: E731
+        assert np.linalg.norm(gcom(sol) - point) < 0.5 * np.linalg.norm(gcom(plain) - point), (gcom(sol), gcom(plain), point)
+        [batch] = nao.solve_batch([target], supports=FEET, q0=q0, constraints=[stable, term], minimal_motion=False)
+        np.testing.assert_array_equal(batch.q, sol.q)
+    term = mikp.ComCentring()
+    plan = nao.plan(q0, [mikp.Step(target, FEET)], constraints=[stable, term])
+    assert plan.success and plan.stable
+    tracker = nao.tracker(supports=FEET, constraints=[stable, term], q0=q0)
+    frame = tracker.update([mikp.Target("r_gripper", nao.link_pose(q0, "r_gripper")[:3, 3] + [0.005, 0.0, 0.0])])
+    assert frame.success
+    qd, twist = nao.velocity_step(q0, target, 0.01, supports=FEET, constraints=[stable, term])
+    assert np.all(np.isfinite(qd)) and np.all(np.isfinite(twist))
+
+
+def test_com_centring_errors_and_pickling(nao: mikp.Robot) -> None:
+    import pickle
+
+    with pytest.raises(ValueError, match="needs supports"):
+        nao.solve([mikp.Target("r_gripper", [0.1, -0.1, 0.1])], constraints=mikp.ComCentring())
+    # With a point it needs no supports: the CoM's x, y are drawn to it.
+    q0 = nao.postures["stand"]
+    reach = [mikp.Target("r_gripper", nao.link_pose(q0, "r_gripper")[:3, 3] + [0.03, 0.0, 0.02])]
+    sol = nao.solve(reach, q0=q0, constraints=[mikp.ComCentring([0.0, 0.0])], minimal_motion=False)
+    assert sol.success
+    for bad in ([np.nan, 0.0], [1.0, 2.0, 3.0], "far"):
+        with pytest.raises((ValueError, TypeError)):
+            mikp.ComCentring(bad)  # type: ignore[arg-type]
+    for weight in (0.0, -1.0, np.inf, np.nan):
+        with pytest.raises(ValueError, match="weight"):
+            mikp.ComCentring(weight=weight)
+    for term in (mikp.ComCentring(), mikp.ComCentring([0.01, -0.02], 3.0, priority=7)):
+        back = pickle.loads(pickle.dumps(term))
+        assert repr(back) == repr(term) and back.priority == term.priority and back.weight == term.weight
+    assert mikp.ComCentring().point is None and mikp._mikp.defaults()["ComCentring"]["weight"] == mikp.ComCentring().weight

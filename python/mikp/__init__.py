@@ -20,6 +20,7 @@ from mikp import _pickle, batch, interop, maps, models
 from mikp._mikp import (
     METHODS,
     Collision,
+    ComCentring,
     JointChange,
     Obstacle,
     PairDistance,
@@ -41,6 +42,7 @@ _pickle.register()
 
 __all__ = [
     "Collision",
+    "ComCentring",
     "JointChange",
     "METHODS",
     "MikpError",

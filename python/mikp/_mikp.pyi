@@ -29,7 +29,7 @@ _Method: TypeAlias = Literal[
     "damped",
 ]
 _Select: TypeAlias = Literal["first", "min_change", "min_residual"]
-_ConstraintSpec: TypeAlias = "Stability | JointChange | Posture | SelfCollision | Collision"
+_ConstraintSpec: TypeAlias = "Stability | JointChange | Posture | ComCentring | SelfCollision | Collision"
 # A support: a Support, or a link name (``"l_sole"`` is ``Support("l_sole")``).
 _SupportSpec: TypeAlias = "Support | str"
 _MaskSpec: TypeAlias = Literal["position", "orientation", "full", "pose"] | Sequence[bool]
@@ -242,6 +242,53 @@ class Posture:
     def __new__(cls, q: npt.ArrayLike, weight: float = 1e-3, *, priority: int = 1000000) -> Posture: ...
     @property
     def q(self) -> _FloatArray: ...
+    @property
+    def weight(self) -> float: ...
+    @property
+    def priority(self) -> int: ...
+
+@final
+class ComCentring:
+    """Optimisation term ``argmin w |GCoM(q) - point|^2 / 2``: the ground-projected centre of
+    mass (on the plane normal to ``(0, 0, -1)``) drawn to ``point``, the world ``(x, y)`` of a
+    ground point, by default the centroid of the supports' polygon at ``q0`` (a CoM task, as
+    in Pink, mink or PlaCo, on the GCoM). Lowest priority by default, like :class:`Posture`:
+    it only uses the freedom the targets and supports leave, so that with :class:`Stability`
+    the answer keeps its margin and moves the GCoM as far towards ``point`` as it can. A weight
+    of 10 pulls the GCoM (in metres) back in a few tens of iterations. With minimal motion (the
+    default) only the joints of the stage that answers serve it, and a narrower stage may
+    answer before it moved the GCoM at all: pass ``minimal_motion=False`` to let the whole
+    body serve it.
+
+    Args:
+        point: The world ``(x, y)`` the GCoM is drawn to, or ``None`` (the default) for the
+            centroid of the supports' polygon (the problem then needs supports).
+        weight: The term's weight ``w > 0``.
+        priority: Priority level (default 1000000, after every target).
+
+    Raises:
+        ValueError: a non-finite point or a weight that is not positive and finite; at the
+            solve, no point and no supports.
+
+    Example:
+        >>> import mikp
+        >>> nao = mikp.models.nao()
+        >>> feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+        >>> hand = nao.link_pose(nao.postures["stand"], "r_gripper")[:3, 3] + [0.12, 0.0, -0.05]
+        >>> q0 = nao.postures["stand"]
+        >>> plain = nao.solve(mikp.Target("r_gripper", hand), supports=feet, q0=q0,
+        ...                   constraints=[mikp.Stability(0.01)])
+        >>> centred = nao.solve(mikp.Target("r_gripper", hand), supports=feet, q0=q0,
+        ...                     constraints=[mikp.Stability(0.01), mikp.ComCentring()],
+        ...                     minimal_motion=False)
+        >>> centred.success and centred.margin > plain.margin
+        True
+    """
+
+    def __new__(cls, point: npt.ArrayLike | None = None, weight: float = 10.0, *, priority: int = 1000000) -> ComCentring: ...
+    @property
+    def point(self) -> _FloatArray | None:
+        """The world ``(x, y)`` the GCoM is drawn to, or ``None`` for the supports' centroid."""
     @property
     def weight(self) -> float: ...
     @property
@@ -1321,7 +1368,7 @@ def defaults() -> dict[str, dict[str, object]]:
     """The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
     ``"tracker"``, ``"frame"`` (the solve options of :meth:`Robot.tracker` and
-    :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``, ``"ComCentring"``): keyword -> value. The
     defaults are defined once, in the Rust core; these stubs show the same values."""
 
 def _internal_error_for_tests(in_thread: bool = False) -> None:

@@ -62,6 +62,10 @@ def _posture(c: _mikp.Posture) -> tuple[Any, ...]:
     return _call, (_mikp.Posture, (c.q, c.weight), dict(priority=c.priority))
 
 
+def _com_centring(c: _mikp.ComCentring) -> tuple[Any, ...]:
+    return _call, (_mikp.ComCentring, (c.point, c.weight), dict(priority=c.priority))
+
+
 def _self_collision(c: _mikp.SelfCollision) -> tuple[Any, ...]:
     return _call, (_mikp.SelfCollision, (c.margin,), dict(activation=c.activation, priority=c.priority))
 
@@ -95,6 +99,7 @@ def register() -> None:
         _mikp.Stability: _stability,
         _mikp.JointChange: _joint_change,
         _mikp.Posture: _posture,
+        _mikp.ComCentring: _com_centring,
         _mikp.SelfCollision: _self_collision,
         _mikp.Collision: _collision,
         _mikp.Obstacle: _obstacle,

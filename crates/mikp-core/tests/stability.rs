@@ -61,7 +61,7 @@ fn com_centring_rows_match_finite_differences_and_the_direct_gcom() {
         let polygon = plain.support_polygon(-Vector3::z()).unwrap();
         let centre = nalgebra::Vector2::new(rng.range(-0.1, 0.1), rng.range(-0.1, 0.1));
         let weight = 10.0;
-        let term = stability::ComCentring::new(polygon.clone(), centre, weight);
+        let term = stability::ComCentring::new(&polygon, centre, weight);
         let problem = Spec::from_parts(&targets, &supports, &q0, &Pose::identity())
             .constraint(ConstraintSpec::Custom(Arc::new(term)))
             .build(&nao)
@@ -79,6 +79,33 @@ fn com_centring_rows_match_finite_differences_and_the_direct_gcom() {
         }
         assert_jacobian_rows(&problem, &q, &ev, first);
     }
+}
+
+/// `ConstraintSpec::ComCentring` through a spec: the answer keeps its target and margin and
+/// takes the GCoM farther inside than without it; without a point and without supports it is
+/// an error.
+#[test]
+fn com_centring_through_a_spec_keeps_the_margin_and_moves_the_gcom_inside() {
+    use mikp_core::problem::{Objective, SolveOptions, Stability};
+    let nao = models::nao();
+    let q0 = nao.posture("stand").unwrap().to_vec();
+    let mut data = KinematicsData::new(&nao);
+    data.update(&nao, &q0, &Pose::identity()).unwrap();
+    let hand = data.link_poses[nao.link_id("r_gripper").unwrap()].translation.vector + Vector3::new(0.12, 0.0, -0.05);
+    let spec = Spec::new(vec![Target::position("r_gripper", hand)])
+        .supports(vec![Support::new("l_sole"), Support::new("r_sole")])
+        .q0(q0)
+        .options(SolveOptions { minimal_motion: false, ..SolveOptions::default() })
+        .constraint(ConstraintSpec::Stability(Stability::new(0.01)));
+    let plain = spec.solve(&nao).unwrap();
+    let objective = Objective { weight: stability::ComCentring::DEFAULT_WEIGHT, ..Objective::default() };
+    let centred = spec.clone().constraint(ConstraintSpec::ComCentring { point: None, objective }).solve(&nao).unwrap();
+    assert!(plain.success && centred.success);
+    assert!(centred.margin.unwrap() > plain.margin.unwrap() + 0.02, "{:?} vs {:?}", centred.margin, plain.margin);
+    let alone = Spec::new(vec![Target::position("r_gripper", hand)])
+        .constraint(ConstraintSpec::ComCentring { point: None, objective })
+        .solve(&nao);
+    assert!(matches!(alone, Err(mikp_core::Error::BadArgument { .. })), "{alone:?}");
 }
 
 /// Rows of the stability constraint: the last rows of the problem (one per hull edge).

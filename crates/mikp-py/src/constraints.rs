@@ -1,4 +1,4 @@
-//! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`: the core's constraint specifications
+//! `mikp.Stability`, `mikp.JointChange`, `mikp.Posture`, `mikp.ComCentring`: the core's constraint specifications
 //! ([`ConstraintSpec`]) as Python values, passed as `constraints=[...]`.
 
 use crate::collision::{PyCollision, PySelfCollision};
@@ -6,6 +6,7 @@ use crate::convert::{IntArg, array_to_py, matrix_rows, vector};
 use crate::errors::PyMikpError;
 use mikp_core::constraints::OBJECTIVE_PRIORITY;
 use mikp_core::problem::{ConstraintSpec, Objective, Stability, StabilityModel};
+use mikp_core::stability::ComCentring;
 use nalgebra::Vector3;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -202,6 +203,83 @@ impl PyPosture {
     }
 }
 
+/// Optimisation term ``argmin w |GCoM(q) - point|^2 / 2``: the ground-projected centre of
+/// mass (on the plane normal to ``(0, 0, -1)``) drawn to ``point``, the world ``(x, y)`` of a
+/// ground point, by default the centroid of the supports' polygon at ``q0`` (a CoM task, as
+/// in Pink, mink or PlaCo, on the GCoM). Lowest priority by default, like :class:`Posture`:
+/// it only uses the freedom the targets and supports leave, so that with :class:`Stability`
+/// the answer keeps its margin and moves the GCoM as far towards ``point`` as it can. A weight
+/// of 10 pulls the GCoM (in metres) back in a few tens of iterations. With minimal motion (the
+/// default) only the joints of the stage that answers serve it, and a narrower stage may
+/// answer before it moved the GCoM at all: pass ``minimal_motion=False`` to let the whole
+/// body serve it.
+///
+/// Args:
+///     point: The world ``(x, y)`` the GCoM is drawn to, or ``None`` (the default) for the
+///         centroid of the supports' polygon (the problem then needs supports).
+///     weight: The term's weight ``w > 0``.
+///     priority: Priority level (default 1000000, after every target).
+///
+/// Raises:
+///     ValueError: a non-finite point or a weight that is not positive and finite; at the
+///         solve, no point and no supports.
+///
+/// Example:
+///     >>> import mikp
+///     >>> nao = mikp.models.nao()
+///     >>> feet = [mikp.Support("l_sole"), mikp.Support("r_sole")]
+///     >>> hand = nao.link_pose(nao.postures["stand"], "r_gripper")[:3, 3] + [0.12, 0.0, -0.05]
+///     >>> q0 = nao.postures["stand"]
+///     >>> plain = nao.solve(mikp.Target("r_gripper", hand), supports=feet, q0=q0,
+///     ...                   constraints=[mikp.Stability(0.01)])
+///     >>> centred = nao.solve(mikp.Target("r_gripper", hand), supports=feet, q0=q0,
+///     ...                     constraints=[mikp.Stability(0.01), mikp.ComCentring()],
+///     ...                     minimal_motion=False)
+///     >>> centred.success and centred.margin > plain.margin
+///     True
+#[pyclass(frozen, module = "mikp._mikp", name = "ComCentring")]
+#[derive(Clone)]
+pub(crate) struct PyComCentring {
+    point: Option<[f64; 2]>,
+    inner: Objective,
+}
+
+#[pymethods]
+impl PyComCentring {
+    #[new]
+    #[pyo3(text_signature = "(point=None, weight=10.0, *, priority=1000000)")]
+    #[pyo3(signature = (point=None, weight=ComCentring::DEFAULT_WEIGHT, *, priority=OBJECTIVE))]
+    fn new(point: Option<&Bound<'_, PyAny>>, weight: f64, priority: IntArg) -> PyResult<Self> {
+        let point = point.filter(|p| !p.is_none()).map(|p| vector(p, 2, "point")).transpose()?.map(|v| [v[0], v[1]]);
+        let inner = objective_of(weight, priority)?;
+        ConstraintSpec::ComCentring { point, objective: inner }.validate().map_err(PyMikpError::from)?;
+        Ok(PyComCentring { point, inner })
+    }
+
+    /// The world ``(x, y)`` the GCoM is drawn to, or ``None`` for the supports' centroid.
+    #[getter]
+    fn point<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        self.point.map(|p| array_to_py(py, p.to_vec(), &[2]))
+    }
+
+    #[getter]
+    fn weight(&self) -> f64 {
+        self.inner.weight
+    }
+
+    #[getter]
+    fn priority(&self) -> i64 {
+        self.inner.priority
+    }
+
+    fn __repr__(&self) -> String {
+        match self.point {
+            Some([x, y]) => format!("ComCentring(point=[{x:?}, {y:?}], weight={:?})", self.inner.weight),
+            None => format!("ComCentring(weight={:?})", self.inner.weight),
+        }
+    }
+}
+
 /// The `constraints=` argument: one constraint object or a sequence of them.
 pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ConstraintSpec>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Vec::new()) };
@@ -212,13 +290,15 @@ pub(crate) fn specs_of(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Constrain
             Ok(ConstraintSpec::JointChange(s.get().inner))
         } else if let Ok(s) = item.cast::<PyPosture>() {
             Ok(ConstraintSpec::Posture { q: s.get().posture.clone(), objective: s.get().inner })
+        } else if let Ok(s) = item.cast::<PyComCentring>() {
+            Ok(ConstraintSpec::ComCentring { point: s.get().point, objective: s.get().inner })
         } else if let Ok(s) = item.cast::<PySelfCollision>() {
             Ok(s.get().spec())
         } else if let Ok(s) = item.cast::<PyCollision>() {
             Ok(s.get().spec())
         } else {
             Err(PyTypeError::new_err(
-                "constraints must hold mikp.Stability, mikp.JointChange, mikp.Posture, mikp.SelfCollision or mikp.Collision objects",
+                "constraints must hold mikp.Stability, mikp.JointChange, mikp.Posture, mikp.ComCentring, mikp.SelfCollision or mikp.Collision objects",
             ))
         }
     };

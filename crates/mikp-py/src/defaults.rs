@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// `{"solve": {...}, "plan": {...}, "export": {...}, "Target": {...}, "Stability": {...},
-/// "JointChange": {...}, "Posture": {...}, "SelfCollision": {...}, "Collision": {...},
+/// "JointChange": {...}, "Posture": {...}, "ComCentring": {...}, "SelfCollision": {...}, "Collision": {...},
 /// "decomposed_collision": {...}}`,
 /// keyword -> default value.
 pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -86,6 +86,11 @@ pub(crate) fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("Stability", stability)?;
     out.set_item("JointChange", objective.copy()?)?;
     out.set_item("Posture", objective)?;
+    let centring = PyDict::new(py);
+    centring.set_item("point", py.None())?;
+    centring.set_item("weight", mikp_core::stability::ComCentring::DEFAULT_WEIGHT)?;
+    centring.set_item("priority", o.priority)?;
+    out.set_item("ComCentring", centring)?;
     out.set_item("SelfCollision", clearance.copy()?)?;
     out.set_item("Collision", clearance)?;
     out.set_item("decomposed_collision", decomposed)?;

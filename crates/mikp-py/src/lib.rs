@@ -51,6 +51,9 @@ mod _mikp {
     use crate::constraints::PyPosture;
 
     #[pymodule_export]
+    use crate::constraints::PyComCentring;
+
+    #[pymodule_export]
     use crate::collision::PyObstacle;
 
     #[pymodule_export]
@@ -106,7 +109,7 @@ mod _mikp {
     /// The core's default of every keyword a call leaves out, by call (``"solve"`` for the solve
     /// options of :meth:`Robot.solve`, :meth:`Robot.solve_batch` and :meth:`Robot.plan`, ``"plan"``,
     /// ``"tracker"``, ``"frame"`` (the solve options of :meth:`Robot.tracker` and
-    /// :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``): keyword -> value. The
+    /// :meth:`Robot.velocity_step` that differ), ``"Target"``, ``"Stability"``, ``"JointChange"``, ``"Posture"``, ``"ComCentring"``): keyword -> value. The
     /// defaults are defined once, in the Rust core; these stubs show the same values.
     #[pyfunction]
     fn defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {

@@ -71,11 +71,6 @@ pub const ZMP_ROOM: f64 = 0.003;
 /// [`LIMIT_ROOM`] (and, in the CoM-aware search, keep their GCoM near its start).
 const ROOM_UNTIL: f64 = 0.9;
 
-/// Weight of the CoM-aware search's [`ComCentring`] term (the GCoM in metres against the
-/// targets' and supports' equations, which come first): 10 draws it back in a few tens of
-/// iterations on the NAO and Talos (measured with 1, 10 and 100 in `docs/benchmarks.md`).
-const CENTRING_WEIGHT: f64 = 10.0;
-
 /// How much longer than without it the ZMP must make a motion for the planner to search for
 /// a CoM-aware path as well.
 const CENTRING_TRIGGER: f64 = 1.1;
@@ -920,7 +915,7 @@ struct Vias {
 /// along the first target's line, repeatedly, until the step's goal. With `centring` (and
 /// stability), the IK solves of the via points up to [`ROOM_UNTIL`] of the way (and of the goal
 /// as seen from them) also draw the GCoM to where it was at the step's start ([`ComCentring`]
-/// with [`CENTRING_WEIGHT`]), every halving of the way asked first with room from the joint
+/// with its default weight), every halving of the way asked first with room from the joint
 /// limits and only then without; beyond [`ROOM_UNTIL`] they are the nearest answers, so that
 /// the way into a goal that needs the GCoM elsewhere stays continuous (the term's optimum
 /// jumps where the room from the limits ends).
@@ -1060,7 +1055,7 @@ fn search(
 fn centred<'m>(problem: Problem<'m>, centre: Option<&(SupportPolygon, Vector2<f64>)>) -> Result<Problem<'m>> {
     match centre {
         Some((polygon, point)) => {
-            problem.with_constraint(Arc::new(ComCentring::new(polygon.clone(), *point, CENTRING_WEIGHT)))
+            problem.with_constraint(Arc::new(ComCentring::new(polygon, *point, ComCentring::DEFAULT_WEIGHT)))
         }
         None => Ok(problem),
     }

@@ -220,6 +220,15 @@ pub enum ConstraintSpec {
         /// Its weight and priority.
         objective: Objective,
     },
+    /// `argmin |GCoM(q) - point|`: the ground-projected centre of mass (on the plane normal to
+    /// `-z`) drawn to `point` (world `x`, `y`), by default the centroid of the supports' polygon
+    /// ([`crate::stability::ComCentring`]).
+    ComCentring {
+        /// The point, or `None` for the centroid of the supports' polygon at `q0`.
+        point: Option<[f64; 2]>,
+        /// Its weight (default [`crate::stability::ComCentring::DEFAULT_WEIGHT`]) and priority.
+        objective: Objective,
+    },
     /// No self-collision: every checked link pair of the model
     /// ([`crate::collision::CollisionModel::pairs`]) at least the margin apart.
     SelfCollision(Clearance),
@@ -244,6 +253,12 @@ impl ConstraintSpec {
             ConstraintSpec::Posture { q, objective } => {
                 if let Some(v) = q.iter().find(|v| !v.is_finite()) {
                     return Err(Error::NonFinite { what: "posture q".into(), value: *v });
+                }
+                objective.validate()
+            }
+            ConstraintSpec::ComCentring { point, objective } => {
+                if let Some(v) = point.iter().flatten().find(|v| !v.is_finite()) {
+                    return Err(Error::NonFinite { what: "centring point".into(), value: *v });
                 }
                 objective.validate()
             }

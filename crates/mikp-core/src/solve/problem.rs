@@ -20,8 +20,8 @@ use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
 use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
-use crate::stability::{PlacedSupport, StabilityConstraint, SupportPolygon};
-use nalgebra::{Point3, Vector3};
+use crate::stability::{ComCentring, PlacedSupport, StabilityConstraint, SupportPolygon};
+use nalgebra::{Point3, Vector2, Vector3};
 use std::sync::Arc;
 
 /// One pose equation of the problem, resolved against the model.
@@ -307,6 +307,9 @@ impl Spec {
         }
         for c in &self.constraints {
             c.validate()?;
+            if let ConstraintSpec::ComCentring { point: Some(p), .. } = c {
+                p.iter().try_for_each(|&v| check_magnitude(v, || "point of ComCentring".into(), tol))?;
+            }
             problem = problem.bind(c)?;
         }
         problem.check_buffers()?;
@@ -418,6 +421,11 @@ impl<'m> Problem<'m> {
                 c.priority = objective.priority;
                 self.with_constraint(Arc::new(c))
             }
+            ConstraintSpec::ComCentring { point, objective } => {
+                let mut c = self.centring(*point, objective.weight)?;
+                c.priority = objective.priority;
+                self.with_constraint(Arc::new(c))
+            }
             ConstraintSpec::SelfCollision(c) => {
                 let anchor = self.anchor.as_ref().map(|a| a.link);
                 let rows = CollisionConstraint::self_collision(self.model, c.margin, c.activation, c.priority, anchor);
@@ -443,6 +451,28 @@ impl<'m> Problem<'m> {
             }
             ConstraintSpec::Custom(c) => self.with_constraint(c.clone()),
         }
+    }
+
+    /// The GCoM drawn to `point` (world `x`, `y`) or, without one, to the centroid of the
+    /// supports' polygon at `q0`, in the plane normal to `-z`.
+    fn centring(&self, point: Option<[f64; 2]>, weight: f64) -> Result<ComCentring> {
+        if self.model.total_mass() <= 0.0 {
+            return Err(Error::NoMass);
+        }
+        let gravity = crate::stability::default_gravity();
+        let (u, v) = crate::stability::plane_axes(&gravity);
+        let centre = match point {
+            // For the default gravity the plane axes are the world's x and y.
+            Some([x, y]) => Vector2::new(x, y),
+            None if self.supports.is_empty() => {
+                return Err(Error::bad_argument(
+                    "ComCentring",
+                    "without a point needs supports: it draws the GCoM to the centroid of their polygon",
+                ));
+            }
+            None => self.support_polygon(gravity.into_inner())?.centroid(),
+        };
+        Ok(ComCentring { u, v, centre, weight, priority: crate::constraints::OBJECTIVE_PRIORITY })
     }
 
     /// Adds collision rows, kept for the distance report.

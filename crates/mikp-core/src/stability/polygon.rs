@@ -172,6 +172,18 @@ impl SupportPolygon {
         n - sum.abs() == 0
     }
 
+    /// The centroid of the polygon's area (the mean of its vertices when it is degenerate).
+    pub fn centroid(&self) -> Vector2<f64> {
+        let vs = &self.vertices;
+        let area = self.area();
+        if self.shape != PolygonShape::Polygon || area <= 0.0 {
+            return vs.iter().sum::<Vector2<f64>>() / vs.len() as f64;
+        }
+        let moment: Vector2<f64> =
+            (0..vs.len()).map(|i| (vs[i] + vs[(i + 1) % vs.len()]) * vs[i].perp(&vs[(i + 1) % vs.len()])).sum();
+        moment / (6.0 * area)
+    }
+
     /// Area of the polygon [m^2] (zero when degenerate).
     pub fn area(&self) -> f64 {
         let vs = &self.vertices;

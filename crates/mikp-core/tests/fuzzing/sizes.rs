@@ -334,6 +334,11 @@ fn constraints(u: &mut Input<'_>, model: &Model) -> Vec<ConstraintSpec> {
         let weight = if u.flag() { 1e-3 } else { u.pick(&MAGNITUDES) };
         out.push(ConstraintSpec::Posture { q, objective: Objective { weight, ..Objective::default() } });
     }
+    if u.below(4) == 0 {
+        let point = u.flag().then(|| [u.pick(&MAGNITUDES), u.range(-1.0, 1.0)]);
+        let weight = if u.flag() { 10.0 } else { u.pick(&MAGNITUDES) };
+        out.push(ConstraintSpec::ComCentring { point, objective: Objective { weight, ..Objective::default() } });
+    }
     out
 }
 
