@@ -1032,7 +1032,7 @@ class Robot:
             steps: The steps, in order.
             base_pose: The root's world pose at ``q0``.
             constraints: :class:`Stability` (kept, and certified, at every instant of the
-                motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
+                motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, :class:`ComCentring`, which
                 shape every IK solve of the plan).
             interpolation: ``"smooth"``: the natural cubic spline through every via point;
                 ``"linear"`` joint interpolation between via points, stopping at each
@@ -1206,7 +1206,7 @@ class Robot:
             iterates: Record the configuration before every iteration in
                 :attr:`Solution.iterates` (off by default: ``dof`` values per iteration).
             constraints: :class:`Stability`, :class:`SelfCollision`, :class:`Collision`,
-                :class:`JointChange`, :class:`Posture` terms. Every method takes them (as extra
+                :class:`JointChange`, :class:`Posture`, :class:`ComCentring` terms. Every method takes them (as extra
                 Jacobian rows, seed Eq. 6.2); with them ``"auto"`` uses the strict hierarchy
                 (stability, then targets, then objectives). Only the priority-aware methods
                 (``"auto"``, ``"hierarchical"``, ``"prioritized"``) keep objectives from trading
@@ -1290,7 +1290,7 @@ class Robot:
 
         Args:
             supports: Links that keep their world poses at ``q0`` for the whole run.
-            constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms, kept
+            constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture`, :class:`ComCentring` terms, kept
                 at every frame.
             dt: The control period [s] (> 0): each frame moves each joint at most
                 ``velocity_limit * dt``.

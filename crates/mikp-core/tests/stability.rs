@@ -106,6 +106,13 @@ fn com_centring_through_a_spec_keeps_the_margin_and_moves_the_gcom_inside() {
         .constraint(ConstraintSpec::ComCentring { point: None, objective })
         .solve(&nao);
     assert!(matches!(alone, Err(mikp_core::Error::BadArgument { .. })), "{alone:?}");
+    // Built directly (a custom term), a bad weight or point is an error too, not a bad solve.
+    let polygon = spec.build(&nao).unwrap().support_polygon(-Vector3::z()).unwrap();
+    for (centre, weight) in [(nalgebra::Vector2::new(f64::NAN, 0.0), 1.0), (nalgebra::Vector2::zeros(), -1.0)] {
+        let term = stability::ComCentring::new(&polygon, centre, weight);
+        let built = spec.clone().constraint(ConstraintSpec::Custom(Arc::new(term))).build(&nao);
+        assert!(built.is_err(), "{centre:?} {weight}");
+    }
 }
 
 /// Rows of the stability constraint: the last rows of the problem (one per hull edge).

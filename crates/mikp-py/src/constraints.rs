@@ -274,8 +274,13 @@ impl PyComCentring {
 
     fn __repr__(&self) -> String {
         match self.point {
-            Some([x, y]) => format!("ComCentring(point=[{x:?}, {y:?}], weight={:?})", self.inner.weight),
-            None => format!("ComCentring(weight={:?})", self.inner.weight),
+            Some([x, y]) => {
+                format!(
+                    "ComCentring(point=[{x:?}, {y:?}], weight={:?}, priority={})",
+                    self.inner.weight, self.inner.priority
+                )
+            }
+            None => format!("ComCentring(weight={:?}, priority={})", self.inner.weight, self.inner.priority),
         }
     }
 }

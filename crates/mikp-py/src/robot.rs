@@ -774,7 +774,7 @@ impl PyRobot {
     ///     iterates: Record the configuration before every iteration in
     ///         :attr:`Solution.iterates` (off by default: ``dof`` values per iteration).
     ///     constraints: :class:`Stability`, :class:`SelfCollision`, :class:`Collision`,
-    ///         :class:`JointChange`, :class:`Posture` terms. Every method takes them (as extra
+    ///         :class:`JointChange`, :class:`Posture`, :class:`ComCentring` terms. Every method takes them (as extra
     ///         Jacobian rows, seed Eq. 6.2); with them ``"auto"`` uses the strict hierarchy
     ///         (stability, then targets, then objectives). Only the priority-aware methods
     ///         (``"auto"``, ``"hierarchical"``, ``"prioritized"``) keep objectives from trading
@@ -918,7 +918,7 @@ impl PyRobot {
     ///
     /// Args:
     ///     supports: Links that keep their world poses at ``q0`` for the whole run.
-    ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture` terms, kept
+    ///     constraints: :class:`Stability`, :class:`JointChange`, :class:`Posture`, :class:`ComCentring` terms, kept
     ///         at every frame.
     ///     dt: The control period [s] (> 0): each frame moves each joint at most
     ///         ``velocity_limit * dt``.
@@ -1153,7 +1153,7 @@ impl PyRobot {
     ///     steps: The steps, in order.
     ///     base_pose: The root's world pose at ``q0``.
     ///     constraints: :class:`Stability` (kept, and certified, at every instant of the
-    ///         motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, which
+    ///         motion) and optimisation terms (:class:`JointChange`, :class:`Posture`, :class:`ComCentring`, which
     ///         shape every IK solve of the plan).
     ///     interpolation: ``"smooth"``: the natural cubic spline through every via point;
     ///         ``"linear"`` joint interpolation between via points, stopping at each

@@ -14,6 +14,9 @@
 //! ([`super::certify`]), so the margin holds at every instant; likewise for the deviation.
 //! Further supports (a second foot) are held within `support_tolerance` of where they started in
 //! the same way: linear joint interpolation opens a closed kinematic loop at second order.
+//! With stability, when the ZMP makes the timed motion more than `CENTRING_TRIGGER` times as
+//! long as the same path without it, the via points are searched a second time with their
+//! ground-projected CoM held near its start (`search`), and the shorter motion is kept.
 //!
 //! # The path through the via points
 //! With [`Interpolation::Smooth`] (the default) the plan's via points are joined by one natural
@@ -182,7 +185,8 @@ pub struct PlanOptions {
     pub stop_at_steps: bool,
     /// With stability, keep the ZMP `margin` inside the support polygon in the timing (default
     /// true); false times the motion within the joint limits only (the ground-projected CoM's
-    /// margin is still certified), for comparisons.
+    /// margin is still certified), for comparisons, on the nearest via points (without the
+    /// CoM-aware search that the ZMP may call for, see [`plan`]).
     pub zmp: bool,
     /// How the smooth path is shaped through the via points (default [`Smoothing::Through`];
     /// [`Smoothing::MinJerk`] lowers the jerk integral of the jerk point, see
@@ -729,27 +733,35 @@ pub fn plan(
     // the faster of the two timed motions is kept (both are certified the same way).
     if margin.is_some() && vias.complete && opts.timing == Timing::Optimal {
         let with_zmp: f64 = segments.iter().map(|s| s.duration).sum();
-        let free = time_paths(
-            &Timer { margin: None, ..Timer::new(model, &vias.frames, &out.acceleration_limits, margin) },
-            paths,
-            opts,
-            &mut data,
-        )?;
-        if with_zmp > CENTRING_TRIGGER * free.iter().map(|s| s.duration).sum::<f64>() {
-            let centred = search(&mut checker, q0, base_pose, steps, true, &mut |_, _| {})?;
-            if centred.complete {
-                let paths =
-                    geometry(&mut checker, &centred.frames, &centred.points, steps, KNOT_FAMILY[0], jerk_point)?;
-                let timed = time_paths(
-                    &Timer::new(model, &centred.frames, &out.acceleration_limits, margin),
-                    paths,
-                    opts,
-                    &mut data,
-                )?;
-                if timed.iter().map(|s| s.duration).sum::<f64>() < with_zmp {
-                    (vias, segments) = (centred, timed);
-                }
+        // The second search is optional: an error in it (other than an interrupt) keeps the
+        // nearest path.
+        let centred = || -> Result<Option<(Vias, Vec<Segment>)>> {
+            let free = time_paths(
+                &Timer { margin: None, ..Timer::new(model, &vias.frames, &out.acceleration_limits, margin) },
+                paths,
+                opts,
+                &mut data,
+            )?;
+            if with_zmp <= CENTRING_TRIGGER * free.iter().map(|s| s.duration).sum::<f64>() {
+                return Ok(None);
             }
+            let centred = search(&mut checker, q0, base_pose, steps, true, &mut |_, _| {})?;
+            if !centred.complete {
+                return Ok(None);
+            }
+            let paths = geometry(&mut checker, &centred.frames, &centred.points, steps, KNOT_FAMILY[0], jerk_point)?;
+            let timed = time_paths(
+                &Timer::new(model, &centred.frames, &out.acceleration_limits, margin),
+                paths,
+                opts,
+                &mut data,
+            )?;
+            Ok((timed.iter().map(|s| s.duration).sum::<f64>() < with_zmp).then_some((centred, timed)))
+        };
+        match centred() {
+            Ok(Some(kept)) => (vias, segments) = kept,
+            Err(Error::Interrupted) => return Err(Error::Interrupted),
+            Ok(None) | Err(_) => {}
         }
     }
     out.success = vias.complete;

@@ -7,6 +7,8 @@
 
 use super::SupportPolygon;
 use crate::constraints::{Constraint, ConstraintInput, ConstraintKind, OBJECTIVE_PRIORITY};
+use crate::error::{Error, Result};
+use crate::model::Model;
 use nalgebra::{Vector2, Vector3};
 
 /// The term `F = w |GCoM(q) - centre|^2 / 2` as two rows `sqrt(w) (GCoM(q) - centre)`, the
@@ -52,6 +54,26 @@ impl Constraint for ComCentring {
     }
     fn needs_com(&self) -> bool {
         true
+    }
+    /// A model with mass (the GCoM exists), a positive finite weight and a finite point.
+    fn validate(&self, model: &Model) -> Result<()> {
+        if model.total_mass() <= 0.0 {
+            return Err(Error::NoMass);
+        }
+        if !(self.weight.is_finite() && self.weight > 0.0) {
+            return Err(Error::bad_argument(
+                "ComCentring weight",
+                format!("must be positive and finite, got {}", self.weight),
+            ));
+        }
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        match self.centre.iter().find(|c| !c.is_finite()) {
+            Some(&value) => Err(Error::NonFinite { what: "centring point".into(), value }),
+            None if !(finite(&self.u) && finite(&self.v)) => {
+                Err(Error::bad_argument("ComCentring", "plane axes must be finite"))
+            }
+            None => Ok(()),
+        }
     }
     fn evaluate(&self, input: &ConstraintInput<'_>, value: &mut [f64], jacobian: &mut [f64]) {
         let (com, jc) = (input.com.expect("centring asks for the CoM"), input.com_jacobian.expect("and its Jacobian"));
