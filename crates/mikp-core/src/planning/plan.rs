@@ -726,12 +726,14 @@ pub fn plan(
     let margin = opts.stability().map(|s| s.0).filter(|_| opts.zmp);
     let mut data = KinematicsData::new(model);
     let paths = geometry(&mut checker, &vias.frames, &vias.points, steps, KNOT_FAMILY[0], jerk_point)?;
+    // The paths again for the CoM-aware search's trigger, only where it may run.
+    let retry = (margin.is_some() && opts.timing == Timing::Optimal && vias.complete).then(|| paths.clone());
     let mut segments =
-        time_paths(&Timer::new(model, &vias.frames, &out.acceleration_limits, margin), paths.clone(), opts, &mut data)?;
+        time_paths(&Timer::new(model, &vias.frames, &out.acceleration_limits, margin), paths, opts, &mut data)?;
     // A CoM-aware path: when the ZMP lengthens the motion by more than `CENTRING_TRIGGER`, the
     // via points are searched again with their GCoM kept near its start (see `search`), and
     // the faster of the two timed motions is kept (both are certified the same way).
-    if margin.is_some() && vias.complete && opts.timing == Timing::Optimal {
+    if let Some(paths) = retry {
         let with_zmp: f64 = segments.iter().map(|s| s.duration).sum();
         // The second search is optional: an error in it (other than an interrupt) keeps the
         // nearest path.

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::math::Pose;
 use crate::model::Model;
-use crate::problem::{ConstraintSpec, Mask, Spec, Stability, Support, Target};
+use crate::problem::{ConstraintSpec, Mask, Objective, Spec, Stability, Support, Target};
 use crate::stability::{ComCentring, PlacedSupport, StabilityConstraint, SupportPolygon};
 use nalgebra::{Point3, Vector2, Vector3};
 use std::sync::Arc;
@@ -422,8 +422,7 @@ impl<'m> Problem<'m> {
                 self.with_constraint(Arc::new(c))
             }
             ConstraintSpec::ComCentring { point, objective } => {
-                let mut c = self.centring(*point, objective.weight)?;
-                c.priority = objective.priority;
+                let c = self.centring(*point, objective)?;
                 self.with_constraint(Arc::new(c))
             }
             ConstraintSpec::SelfCollision(c) => {
@@ -454,11 +453,9 @@ impl<'m> Problem<'m> {
     }
 
     /// The GCoM drawn to `point` (world `x`, `y`) or, without one, to the centroid of the
-    /// supports' polygon at `q0`, in the plane normal to `-z`.
-    fn centring(&self, point: Option<[f64; 2]>, weight: f64) -> Result<ComCentring> {
-        if self.model.total_mass() <= 0.0 {
-            return Err(Error::NoMass);
-        }
+    /// supports' polygon at `q0`, in the plane normal to `-z` (the term's own validation, when
+    /// it is added, refuses a massless model).
+    fn centring(&self, point: Option<[f64; 2]>, objective: &Objective) -> Result<ComCentring> {
         let gravity = crate::stability::default_gravity();
         let (u, v) = crate::stability::plane_axes(&gravity);
         let centre = match point {
@@ -472,7 +469,7 @@ impl<'m> Problem<'m> {
             }
             None => self.support_polygon(gravity.into_inner())?.centroid(),
         };
-        Ok(ComCentring { u, v, centre, weight, priority: crate::constraints::OBJECTIVE_PRIORITY })
+        Ok(ComCentring { u, v, centre, weight: objective.weight, priority: objective.priority })
     }
 
     /// Adds collision rows, kept for the distance report.

@@ -9,6 +9,7 @@ use super::SupportPolygon;
 use crate::constraints::{Constraint, ConstraintInput, ConstraintKind, OBJECTIVE_PRIORITY};
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::problem::Objective;
 use nalgebra::{Vector2, Vector3};
 
 /// The term `F = w |GCoM(q) - centre|^2 / 2` as two rows `sqrt(w) (GCoM(q) - centre)`, the
@@ -60,12 +61,7 @@ impl Constraint for ComCentring {
         if model.total_mass() <= 0.0 {
             return Err(Error::NoMass);
         }
-        if !(self.weight.is_finite() && self.weight > 0.0) {
-            return Err(Error::bad_argument(
-                "ComCentring weight",
-                format!("must be positive and finite, got {}", self.weight),
-            ));
-        }
+        Objective { weight: self.weight, priority: self.priority }.validate()?;
         let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
         match self.centre.iter().find(|c| !c.is_finite()) {
             Some(&value) => Err(Error::NonFinite { what: "centring point".into(), value }),
